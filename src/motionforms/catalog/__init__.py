@@ -1,0 +1,268 @@
+"""The case catalog: every form of H and F with the cases that generate it.
+
+>>> from motionforms import catalog
+>>> f = catalog.form("F59")
+>>> f.pattern
+('0', '0', '0', 'x4', 'x5', 'x6', '0', '-x6', 'x9')
+>>> catalog.case("g1f2s1c1t1R2u19Z2a2", paper=True).form
+'F59'
+
+The catalog is shipped as SQLite (:func:`motionforms.catalog.store.shipped_path`); it is built
+by ``motionforms catalog build`` and verified by ``motionforms catalog build --check``.
+"""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+from ..cases.describe import describe
+from ..cases.enumeration import ALL_CASES
+from ..cases.labels import Case, LabelError, complete, parse_case
+from ..derivation.forms import basis as _basis
+from ..derivation.forms import parse_pattern
+from . import store
+
+__all__ = [
+    "Form",
+    "CaseInfo",
+    "UnknownFormError",
+    "CaseNotInCatalogError",
+    "LabelError",
+    "forms",
+    "form",
+    "case",
+    "stats",
+    "use",
+]
+
+
+class UnknownFormError(KeyError):
+    """No form with that id in the catalog."""
+
+    def __str__(self) -> str:  # KeyError quotes its argument; keep the message readable
+        return str(self.args[0])
+
+
+class CaseNotInCatalogError(LookupError):
+    """A well-formed label that is not one of the enumerated cases."""
+
+
+_PATH: Path | None = None
+_CON: sqlite3.Connection | None = None
+
+
+def use(path: str | Path | None) -> None:
+    """Point the API at another catalog file (None: the shipped one)."""
+    global _PATH, _CON
+    if _CON is not None:
+        _CON.close()
+    _PATH, _CON = (Path(path) if path else None), None
+
+
+def _con() -> sqlite3.Connection:
+    global _CON
+    if _CON is None:
+        _CON = store.connect(_PATH)
+    return _CON
+
+
+@dataclass(frozen=True)
+class Form:
+    """A matrix form: a 3x3 pattern of 0, parameters and equal / opposite parameters."""
+
+    id: str
+    kind: str
+    number: int
+    paper_id: int | None
+    paper_ids: tuple[int, ...]
+    pattern: tuple[str, ...]
+    parameters: int
+    dof: int
+    det_zero: bool
+    case_count: int
+    paper_case_count: int
+    cases: str
+    paper_cases: str
+
+    @cached_property
+    def codes(self) -> tuple[int, ...]:
+        """Signed codes (0, +-k with k the 1-based position of the parameter's first entry)."""
+        return parse_pattern(self.pattern)
+
+    @cached_property
+    def basis(self) -> np.ndarray:
+        """9 x p matrix of 0 / +-1 with vec(M) = basis @ x (row-major vec)."""
+        return _basis(self.codes)
+
+    def matrix(self, x) -> np.ndarray:
+        """The 3x3 matrix of the form for parameter values ``x`` (length ``parameters``)."""
+        x = np.asarray(x, dtype=float)
+        if x.shape != (self.parameters,):
+            raise ValueError(f"{self.id} has {self.parameters} parameters, got shape {x.shape}")
+        return (self.basis @ x).reshape(3, 3)
+
+    @property
+    def paper_only(self) -> bool:
+        """Generated only under the papers' reading of the labels, not as Tables 1-2 print them."""
+        return self.case_count == 0
+
+    def to_dict(self) -> dict:
+        return {
+            "id": self.id,
+            "kind": self.kind,
+            "paper_id": self.paper_id,
+            "pattern": list(self.pattern),
+            "parameters": self.parameters,
+            "dof": self.dof,
+            "det_zero": self.det_zero,
+            "case_count": self.case_count,
+            "paper_case_count": self.paper_case_count,
+        }
+
+
+def _form_from_row(r: sqlite3.Row) -> Form:
+    ids = tuple(int(x) for x in r["paper_ids"].split(",")) if r["paper_ids"] else ()
+    return Form(
+        id=r["id"],
+        kind=r["kind"],
+        number=r["number"],
+        paper_id=r["paper_id"],
+        paper_ids=ids,
+        pattern=tuple(r["pattern"].split()),
+        parameters=r["parameters"],
+        dof=r["dof"],
+        det_zero=bool(r["det_zero"]),
+        case_count=r["case_count"],
+        paper_case_count=r["paper_case_count"],
+        cases=r["cases"],
+        paper_cases=r["paper_cases"],
+    )
+
+
+def forms(kind: str | None = None) -> list[Form]:
+    """All forms (of one kind, "H" or "F"), in the papers' order."""
+    if kind not in (None, "H", "F"):
+        raise ValueError(f"kind must be 'H' or 'F', not {kind!r}")
+    q = "SELECT * FROM forms" + (" WHERE kind = ?" if kind else "") + " ORDER BY kind DESC, number"
+    return [_form_from_row(r) for r in _con().execute(q, (kind,) if kind else ())]
+
+
+def form(form_id: str) -> Form:
+    """One form by id, e.g. ``"F59"`` or ``"H51"``."""
+    fid = str(form_id).strip().upper()
+    r = _con().execute("SELECT * FROM forms WHERE id = ?", (fid,)).fetchone()
+    if r is None:
+        n = {k: c for k, c in _con().execute("SELECT kind, count(*) FROM forms GROUP BY kind")}
+        raise UnknownFormError(
+            f"unknown form id {form_id!r}: ids are H1-H{_max('H')} and F1-F{_max('F')} "
+            f"({n.get('H', 0)} H and {n.get('F', 0)} F forms; some numbers of the papers' tables "
+            "are not derived)"
+        )
+    return _form_from_row(r)
+
+
+def _max(kind: str) -> int:
+    return _con().execute("SELECT max(number) FROM forms WHERE kind = ?", (kind,)).fetchone()[0]
+
+
+@dataclass(frozen=True)
+class CaseInfo:
+    """One case as the catalog knows it, under one reading of its label."""
+
+    label: str
+    kind: str | None
+    reading: str
+    forms: tuple[str, ...]
+    status: str
+    description: str
+    note: str | None
+    case: Case
+
+    @property
+    def form(self) -> str | None:
+        return self.forms[0] if self.forms else None
+
+    @cached_property
+    def matrix(self) -> list[str]:
+        """The 9 entries (row-major) of H or F, symbolic, up to a common factor."""
+        from ..derivation.engine import symbolic_entries
+        from ..derivation.semantics import semantics
+
+        if self.kind is None or self.status == "incompatible":
+            return []
+        sem = semantics(self.case, self.kind, self.reading)
+        return [str(e) for e in symbolic_entries(sem)]
+
+    @property
+    def pattern(self) -> list[str] | None:
+        return list(form(self.form).pattern) if self.form else None
+
+    def to_dict(self) -> dict:
+        return {
+            "label": self.label,
+            "kind": self.kind,
+            "reading": self.reading,
+            "form": self.form,
+            "forms": list(self.forms),
+            "status": self.status,
+            "pattern": self.pattern,
+            "matrix": self.matrix,
+            "description": self.description,
+            "note": self.note,
+        }
+
+
+_RULES = [
+    (lambda d: d["a"] == 1 and d["R"] != 4, "a quarter turn (a1) is considered only with R4"),
+    (
+        lambda d: d["a"] == 1 and d["T"] == 2 and d["Z"] != 2,
+        "a quarter turn (a1) with a translation is considered only for a screw (Z2)",
+    ),
+    (lambda d: d["R"] == 1 and d["Z"] != 3, "without rotation there is no axis relation (Z3)"),
+    (lambda d: d["T"] == 1 and d["Z"] != 3, "without translation there is no axis relation (Z3)"),
+    (lambda d: d["T"] == 1 and d["D"] != 3, "without translation there is no direction relation"),
+    (lambda d: d["p"] != 3 and d["g"] != 1, "skew is neglected (g1) for orthographic and para-perspective projection"),
+    (lambda d: d["p"] != 2 and (d["b"] != 1 or d["B"] != 1), "beta_u, beta_v vanish (b1B1) except for para-perspective projection"),
+    (lambda d: d["s"] != 1 and not (d["p"] == 3 and d["T"] == 2), "alpha_u / alpha_v is assumed constant (s1); s2, s3 are derived for F only"),
+]  # fmt: skip
+
+
+def case(label: str, *, paper: bool = False) -> CaseInfo:
+    """Look up a case by label; ``paper=True`` reads the label as the papers' tables meant it.
+
+    Labels may leave out families as the papers' tables do (``g1f1s1c1t1R1u24Z3a2``,
+    ``p3g1f1b1B1c1T1t13R2u9Z3a2``); see :func:`motionforms.cases.labels.complete`.
+    """
+    c = complete(parse_case(label))
+    reading = "paper" if paper else "printed"
+    row = _con().execute("SELECT * FROM cases WHERE label = ?", (c.label,)).fetchone()
+    if row is None:
+        d = c.as_dict()
+        if c in ALL_CASES:
+            return CaseInfo(
+                c.label, None, reading, (), "not-homographic-or-fundamental",
+                describe(c), "an enumerated case (Appendix C) that is neither among the "
+                "homographic nor the fundamental sets", c,
+            )  # fmt: skip
+        reasons = [msg for rule, msg in _RULES if rule(d)]
+        why = reasons[0] if reasons else "not among the 2 539 953 cases of Appendix C"
+        raise CaseNotInCatalogError(f"{label!r} ({c.label}) is not an enumerated case: {why}")
+    kind = row["kind"]
+    col, st = ("paper_form", "paper_status") if paper else ("form", "status")
+    fids = tuple(row[col].split(",")) if row[col] else ()
+    return CaseInfo(
+        c.label, kind, reading, fids, row[st], describe(c, reading, kind), row["note"], c
+    )
+
+
+def stats() -> dict:
+    """Counts of cases (Appendix C), forms and incompatible cases, as stored in the catalog."""
+    meta = {r["key"]: json.loads(r["value"]) for r in _con().execute("SELECT * FROM meta")}
+    return {k: meta[k] for k in ("cases", "forms", "forms_printed", "incompatible", "reducible")}
+

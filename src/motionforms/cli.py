@@ -1,0 +1,203 @@
+"""The ``motionforms`` command: a thin layer over the Python API."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+
+from . import __version__
+
+__all__ = ["main"]
+
+
+class CLIError(Exception):
+    """An error reported as one line on stderr."""
+
+
+def _print_json(obj) -> None:
+    json.dump(obj, sys.stdout, indent=2, ensure_ascii=False)
+    sys.stdout.write("\n")
+
+
+def _table(rows: list[list[str]], header: list[str]) -> str:
+    widths = [max(len(str(x)) for x in col) for col in zip(header, *rows)]
+    line = lambda r: "  ".join(str(x).ljust(w) for x, w in zip(r, widths)).rstrip()  # noqa: E731
+    return "\n".join([line(header), line(["-" * w for w in widths])] + [line(r) for r in rows])
+
+
+def _matrix_text(entries: Sequence[str]) -> str:
+    rows = [entries[i * 3 : i * 3 + 3] for i in range(3)]
+    w = max(len(e) for e in entries)
+    return "\n".join("  [ " + "  ".join(e.rjust(w) for e in r) + " ]" for r in rows)
+
+
+# ------------------------------------------------------------------------------- catalog
+
+
+def _cmd_stats(args) -> int:
+    from . import catalog
+
+    s = catalog.stats()
+    if args.json:
+        _print_json(s)
+        return 0
+    c = s["cases"]
+    h = c["homographic"]
+    print(f"cases: {c['intrinsic']} intrinsic x {c['extrinsic']} extrinsic = {c['total']}")
+    print(
+        f"homographic: {h['orthographic']} orthographic + {h['para-perspective']} "
+        f"para-perspective + {h['perspective']} perspective = {h['total']}"
+    )
+    print(
+        f"fundamental: {c['fundamental']} (Appendix C, s1); derived with s2, s3: "
+        f"{c['fundamental_derived']}"
+    )
+    print(
+        f"forms: {s['forms']['H']} H, {s['forms']['F']} F "
+        f"({s['forms_printed']['H']} H, {s['forms_printed']['F']} F under Tables 1-2 as printed)"
+    )
+    inc = s["incompatible"]
+    print(
+        f"incompatible: {inc['H']} H, {inc['F']} F ({inc['F_appendix_c']} of Appendix C's); "
+        f"reducible: {s['reducible']['H']} H, {s['reducible']['F']} F"
+    )
+    return 0
+
+
+def _cmd_forms(args) -> int:
+    from . import catalog
+
+    fs = catalog.forms(args.kind)
+    if args.json:
+        _print_json([f.to_dict() for f in fs])
+        return 0
+    rows = [
+        [f.id, f.paper_id or "-", " ".join(f.pattern), f.parameters, f.dof,
+         "yes" if f.det_zero else "no", f.case_count, f.paper_case_count]
+        for f in fs
+    ]  # fmt: skip
+    print(_table(rows, ["id", "paper", "pattern", "p", "dof", "det=0", "cases", "paper cases"]))
+    return 0
+
+
+def _cmd_form(args) -> int:
+    from . import catalog
+
+    try:
+        f = catalog.form(args.id)
+    except catalog.UnknownFormError as exc:
+        raise CLIError(str(exc)) from None
+    if args.json:
+        d = f.to_dict()
+        d["cases"] = f.cases
+        d["paper_cases"] = f.paper_cases
+        d["basis"] = f.basis.tolist()
+        _print_json(d)
+        return 0
+    print(f"{f.id} ({f.kind}, paper #{f.paper_id if f.paper_id else '-'}): {f.parameters} "
+          f"parameters, {f.dof} dof, det {'identically 0' if f.det_zero else 'not identically 0'}")  # fmt: skip
+    print(_matrix_text(list(f.pattern)))
+    print(f"cases ({f.case_count}, Tables 1-2 as printed): {f.cases or '-'}")
+    print(f"cases ({f.paper_case_count}, the papers' reading): {f.paper_cases or '-'}")
+    return 0
+
+
+def _cmd_case(args) -> int:
+    from . import catalog
+
+    out = []
+    for label in args.labels:
+        try:
+            info = catalog.case(label, paper=args.paper)
+        except (catalog.LabelError, catalog.CaseNotInCatalogError) as exc:
+            raise CLIError(str(exc)) from None
+        out.append(info)
+    if args.json:
+        _print_json([i.to_dict() for i in out])
+        return 0
+    for info in out:
+        print(f"{info.label}  [{info.reading} reading]")
+        print(f"  {info.description}")
+        if info.kind is None or not info.forms:
+            print(f"  {info.status}: {info.note or ''}")
+            continue
+        print(f"  {info.kind}, form {', '.join(info.forms)}"
+              + (" (reducible: one form per component)" if len(info.forms) > 1 else ""))  # fmt: skip
+        print(_matrix_text(info.matrix))
+    return 0
+
+
+def _cmd_build(args) -> int:
+    from .catalog import build as b
+
+    bar = b.progress_bar("confirming")
+    if args.check:
+        data, problems = b.check(args.output, workers=args.workers, progress=bar)
+        status = "differs" if problems else "matches"
+        print(f"re-derived {len(data.cases)} cases, {len(data.forms)} forms in "
+              f"{data.seconds:.1f} s: the catalog {status}")  # fmt: skip
+        for p in problems:
+            print("  " + p)
+        return 1 if problems else 0
+    data = b.build(args.output, workers=args.workers, symbolic=not args.no_symbolic, progress=bar)
+    print(f"derived {len(data.cases)} cases, {len(data.forms)} forms in {data.seconds:.1f} s")
+    return 0
+
+
+# ----------------------------------------------------------------------------------- main
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="motionforms", description=__doc__)
+    p.add_argument("--version", action="version", version=f"motionforms {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
+    cat = sub.add_parser("catalog", help="the case catalog: forms and cases")
+    csub = cat.add_subparsers(dest="catalog_command", required=True)
+
+    s = csub.add_parser("stats", help="counts of cases and forms")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=_cmd_stats)
+
+    s = csub.add_parser("forms", help="list the forms")
+    s.add_argument("--kind", choices=["H", "F"])
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=_cmd_forms)
+
+    s = csub.add_parser("form", help="one form with its cases")
+    s.add_argument("id", help="form id such as F59 or H51")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=_cmd_form)
+
+    s = csub.add_parser("case", help="derive and classify cases by label")
+    s.add_argument("labels", nargs="+", metavar="LABEL")
+    s.add_argument("--paper", action="store_true", help="read labels as the papers' tables meant them")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=_cmd_case)
+
+    s = csub.add_parser("build", help="derive the whole catalog (or --check the shipped one)")
+    s.add_argument("--check", action="store_true", help="re-derive and compare, write nothing")
+    s.add_argument("--output", help="catalog file (default: the one shipped in the package)")
+    s.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    s.add_argument("--no-symbolic", action="store_true", help="skip the symbolic confirmation")
+    s.set_defaults(func=_cmd_build)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except CLIError as exc:
+        print(f"motionforms: error: {exc}", file=sys.stderr)
+        return 2
+    except FileNotFoundError as exc:
+        print(f"motionforms: error: {exc}", file=sys.stderr)
+        return 1
+    except BrokenPipeError:  # pragma: no cover - e.g. piping into head
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
