@@ -3,6 +3,6 @@ by the particular forms of homography and fundamental matrices (D. Lingrand, 200
 
 __version__ = "0.1.0"
 
-from . import catalog, cases  # noqa: E402
+from . import cases, catalog  # noqa: E402
 
 __all__ = ["catalog", "cases", "__version__"]

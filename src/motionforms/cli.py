@@ -96,8 +96,9 @@ def _cmd_form(args) -> int:
         d["basis"] = f.basis.tolist()
         _print_json(d)
         return 0
-    print(f"{f.id} ({f.kind}, paper #{f.paper_id if f.paper_id else '-'}): {f.parameters} "
-          f"parameters, {f.dof} dof, det {'identically 0' if f.det_zero else 'not identically 0'}")  # fmt: skip
+    det = "identically 0" if f.det_zero else "not identically 0"
+    paper = f.paper_id if f.paper_id else "-"
+    print(f"{f.id} ({f.kind}, paper #{paper}): {f.parameters} parameters, {f.dof} dof, det {det}")
     print(_matrix_text(list(f.pattern)))
     print(f"cases ({f.case_count}, Tables 1-2 as printed): {f.cases or '-'}")
     print(f"cases ({f.paper_case_count}, the papers' reading): {f.paper_cases or '-'}")
@@ -123,8 +124,8 @@ def _cmd_case(args) -> int:
         if info.kind is None or not info.forms:
             print(f"  {info.status}: {info.note or ''}")
             continue
-        print(f"  {info.kind}, form {', '.join(info.forms)}"
-              + (" (reducible: one form per component)" if len(info.forms) > 1 else ""))  # fmt: skip
+        extra = " (reducible: one form per component)" if len(info.forms) > 1 else ""
+        print(f"  {info.kind}, form {', '.join(info.forms)}{extra}")
         print(_matrix_text(info.matrix))
     return 0
 
@@ -172,7 +173,9 @@ def _parser() -> argparse.ArgumentParser:
 
     s = csub.add_parser("case", help="derive and classify cases by label")
     s.add_argument("labels", nargs="+", metavar="LABEL")
-    s.add_argument("--paper", action="store_true", help="read labels as the papers' tables meant them")
+    s.add_argument(
+        "--paper", action="store_true", help="read labels as the papers' tables meant them"
+    )
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=_cmd_case)
 

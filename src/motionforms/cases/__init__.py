@@ -11,7 +11,16 @@ from .enumeration import (
     counts,
 )
 from .families import FAMILIES, FAMILY_ORDER, atom, family
-from .labels import Case, CaseSet, LabelError, complete, compress, format_case, parse_case, parse_set
+from .labels import (
+    Case,
+    CaseSet,
+    LabelError,
+    complete,
+    compress,
+    format_case,
+    parse_case,
+    parse_set,
+)
 
 __all__ = [
     "ALL_CASES",

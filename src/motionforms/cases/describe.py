@@ -58,21 +58,26 @@ def describe(case: Case, reading: str = "printed", kind: str | None = None) -> s
     else:
         order = ["first-order rotation", "second-order rotation", "rotation"][R - 2]
         if g.get("a", 2) == 1:
-            order = "quarter-turn rotation" + (" (inexact)" if reading == "paper" and kind == "H" else "")
+            order = "quarter-turn rotation" + (
+                " (inexact)" if reading == "paper" and kind == "H" else ""
+            )
         parts.append(f"{order} {_axis(g['u'])}")
         if p == 2 and g.get("W") == 2:
             parts.append("axis along the gaze direction")
         elif g.get("W") in (1, 2):
-            parts.append(["axis orthogonal to a known direction", "axis along a known direction"][g["W"] - 1])
+            parts.append(
+                ["axis orthogonal to a known direction", "axis along a known direction"][g["W"] - 1]
+            )
     if g.get("T", 1) == 1:
         parts.append("no translation")
     else:
         parts.append(_translation(g["t"]))
         if g.get("D") in (1, 2) and p != 2:
             parts.append(
-                ["translation orthogonal to a known direction", "translation along a known direction"][
-                    g["D"] - 1
-                ]
+                [
+                    "translation orthogonal to a known direction",
+                    "translation along a known direction",
+                ][g["D"] - 1]
             )
         z = g.get("Z", 3)
         if reading == "paper" and kind == "F":

@@ -9,7 +9,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Atom", "Family", "FAMILIES", "FAMILY_ORDER", "family", "atom", "axis_spec", "translation_spec"]
+__all__ = [
+    "Atom",
+    "Family",
+    "FAMILIES",
+    "FAMILY_ORDER",
+    "family",
+    "atom",
+    "axis_spec",
+    "translation_spec",
+]
 
 
 @dataclass(frozen=True)

@@ -227,10 +227,19 @@ _RULES = [
     (lambda d: d["R"] == 1 and d["Z"] != 3, "without rotation there is no axis relation (Z3)"),
     (lambda d: d["T"] == 1 and d["Z"] != 3, "without translation there is no axis relation (Z3)"),
     (lambda d: d["T"] == 1 and d["D"] != 3, "without translation there is no direction relation"),
-    (lambda d: d["p"] != 3 and d["g"] != 1, "skew is neglected (g1) for orthographic and para-perspective projection"),
-    (lambda d: d["p"] != 2 and (d["b"] != 1 or d["B"] != 1), "beta_u, beta_v vanish (b1B1) except for para-perspective projection"),
-    (lambda d: d["s"] != 1 and not (d["p"] == 3 and d["T"] == 2), "alpha_u / alpha_v is assumed constant (s1); s2, s3 are derived for F only"),
-]  # fmt: skip
+    (
+        lambda d: d["p"] != 3 and d["g"] != 1,
+        "skew is neglected (g1) for orthographic and para-perspective projection",
+    ),
+    (
+        lambda d: d["p"] != 2 and (d["b"] != 1 or d["B"] != 1),
+        "beta_u, beta_v vanish (b1B1) except for para-perspective projection",
+    ),
+    (
+        lambda d: d["s"] != 1 and not (d["p"] == 3 and d["T"] == 2),
+        "alpha_u / alpha_v is assumed constant (s1); s2, s3 are derived for F only",
+    ),
+]
 
 
 def case(label: str, *, paper: bool = False) -> CaseInfo:
@@ -265,4 +274,3 @@ def stats() -> dict:
     """Counts of cases (Appendix C), forms and incompatible cases, as stored in the catalog."""
     meta = {r["key"]: json.loads(r["value"]) for r in _con().execute("SELECT * FROM meta")}
     return {k: meta[k] for k in ("cases", "forms", "forms_printed", "incompatible", "reducible")}
-

@@ -80,7 +80,8 @@ def derive_catalog(
     progress: Callable[[int, int], None] | None = None,
     only: Sequence[tuple[str, Case]] | None = None,
 ) -> CatalogData:
-    """Derive the catalog (or, with ``only``, just those (kind, case) pairs; no numbering)."""
+    """Derive the catalog; with ``only``, just those (kind, case) pairs, which are not numbered:
+    their rows then carry patterns instead of form ids."""
     t0 = time.perf_counter()
     if only is None:
         work = [(k, c) for k, cs in _case_sets().items() for c in cs]
@@ -105,20 +106,22 @@ def derive_catalog(
     for (kind, _), ids in zip(work, refs):
         for j in ids:
             patterns[kind].update(derived[j].patterns)
-    if only is None:
-        numbers = {k: _number_forms(k, patterns[k]) for k in patterns}
-    else:
-        numbers = {k: {p: (None, []) for p in patterns[k]} for k in patterns}
+    numbers = {k: _number_forms(k, patterns[k]) for k in patterns} if only is None else None
 
     def form_ids(kind: str, j: int) -> str | None:
+        """Form ids; patterns ("0 0 x3 ...", ";"-joined) when only some cases are derived."""
         d = derived[j]
         if not d.compatible:
             return None
+        if numbers is None:
+            return ";".join(" ".join(pattern_tokens(p)) for p in d.patterns)
         return ",".join(f"{kind}{numbers[kind][p][0]}" for p in d.patterns)
 
     def status(j: int) -> str:
         d = derived[j]
-        return "incompatible" if not d.compatible else ("reducible" if len(d.patterns) > 1 else "ok")
+        return (
+            "incompatible" if not d.compatible else ("reducible" if len(d.patterns) > 1 else "ok")
+        )
 
     case_rows = []
     members: dict[tuple, list[Case]] = defaultdict(list)  # (kind, pattern, reading) -> cases
@@ -129,8 +132,16 @@ def derive_catalog(
                 members[(kind, p, reading)].append(case)
         reasons = sorted({derived[j].reason for j in ids if derived[j].reason})
         case_rows.append(
-            (case.label, kind, *case.values, form_ids(kind, jp), status(jp),
-             form_ids(kind, jq), status(jq), "; ".join(reasons) or None)  # fmt: skip
+            (
+                case.label,
+                kind,
+                *case.values,
+                form_ids(kind, jp),
+                status(jp),
+                form_ids(kind, jq),
+                status(jq),
+                "; ".join(reasons) or None,
+            )  # fmt: skip
         )
 
     forms = []

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import csv
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from importlib import resources
 
 from ..derivation.forms import parse_pattern
@@ -29,7 +29,7 @@ def _int(x: str) -> int | None:
     return int(x) if x.isdigit() else None
 
 
-@lru_cache(maxsize=None)
+@cache
 def paper_forms(kind: str) -> tuple[PaperForm, ...]:
     """Rows of the F table (RAS, 188 rows) or the H table (CVIU, 108 rows)."""
     name = {"F": "paper_F_forms.csv", "H": "paper_H_forms.csv"}[kind]

@@ -68,9 +68,7 @@ def connect(path: str | Path | None = None) -> sqlite3.Connection:
     """Open the catalog read-only (the shipped one by default)."""
     path = Path(path) if path else shipped_path()
     if not path.exists():
-        raise FileNotFoundError(
-            f"no catalog at {path}; build it with `motionforms catalog build`"
-        )
+        raise FileNotFoundError(f"no catalog at {path}; build it with `motionforms catalog build`")
     con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
     con.row_factory = sqlite3.Row
     return con
@@ -87,7 +85,8 @@ def write(path: str | Path, meta: dict, forms: list[dict], cases: list[tuple]) -
     try:
         con.executescript(SCHEMA)
         con.executemany(
-            "INSERT INTO meta VALUES (?, ?)", [(k, json.dumps(v, sort_keys=True)) for k, v in meta.items()]
+            "INSERT INTO meta VALUES (?, ?)",
+            [(k, json.dumps(v, sort_keys=True)) for k, v in meta.items()],
         )
         cols = [
             "id", "kind", "number", "paper_id", "paper_ids", "pattern", "parameters", "dof",

@@ -109,7 +109,9 @@ def basis(pattern: Sequence[int]) -> np.ndarray:
 def det_is_zero(pattern: Sequence[int]) -> bool:
     """Whether det vanishes identically on the pattern (its parameters taken as free)."""
     xs = sp.symbols("x1:10")
-    m = sp.Matrix(3, 3, [0 if c == 0 else (xs[abs(c) - 1] if c > 0 else -xs[abs(c) - 1]) for c in pattern])
+    m = sp.Matrix(
+        3, 3, [0 if c == 0 else (xs[abs(c) - 1] if c > 0 else -xs[abs(c) - 1]) for c in pattern]
+    )
     return sp.expand(m.det()) == 0
 
 

@@ -9,14 +9,15 @@ Matrices are computed up to a non-zero factor (adjugates instead of inverses, de
 cleared), which changes none of the zero / equal / opposite relations a form records:
 
 * perspective H (t = 0): ``H = A2 R adj(A1)``;
-* orthographic and para-perspective H: ``H = (A2 G)_{-3} adj((A1)_{-3})`` with the homogeneous
-  displacement ``G = [[R, t], [0, 1]]`` and ``(.)_{-3}`` dropping the third column (sections 2.4-2.5);
+* orthographic and para-perspective H: ``H = (A2 G)_{-3} adj((A1)_{-3})`` with the
+  homogeneous displacement ``G = [[R, t], [0, 1]]`` and ``(.)_{-3}`` dropping the third column
+  (sections 2.4-2.5);
 * F (perspective): ``F = [A2 t]x A2 R A1^-1 ~ adj(A2)^T [t]x R adj(A1)``.
 """
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import sympy as sp
@@ -220,7 +221,7 @@ def _polynomial_vector(v: list[sp.Expr]) -> tuple[tuple[sp.Expr, ...], sp.Expr]:
     return tuple(sp.expand(sp.cancel(x * den)) for x in v), sp.expand(den)
 
 
-@lru_cache(maxsize=None)
+@cache
 def displacement_branches(R: int, u: int, t: int, Z: str) -> tuple[tuple, ...]:
     """Axis and translation of a displacement after its relation Z is substituted.
 
@@ -424,7 +425,9 @@ def displacement_factor(kind: str, p: int, d: Displacement, field, branch: int =
     if p == 3:
         return R
     zero = field.const(0)
-    return [[tden * R[i][0], tden * R[i][1], w * tv[i]] for i in range(3)] + [[zero, zero, tden * w]]
+    return [[tden * R[i][0], tden * R[i][1], w * tv[i]] for i in range(3)] + [
+        [zero, zero, tden * w]
+    ]
 
 
 def build_matrix(sem: Semantics, field, branch: int = 0):
