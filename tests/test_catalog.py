@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from motionforms import catalog
-from motionforms.cases import F_CASES, H_CASES
+from motionforms.cases import F_CASES, H_CASES, Case
 from motionforms.catalog.build import derive_catalog
 from motionforms.catalog.paper import paper_forms
 
@@ -104,15 +104,11 @@ def test_shipped_catalog_equals_rebuild_of_a_sample():
     assert len(data.cases) == len(sample)
     con = catalog._con()
     for row in data.cases:
-        label, kind = row[0], row[1]
-        fresh = {"form": (row[-5], row[-4]), "paper_form": (row[-3], row[-2])}
+        label, kind = Case(row[:16]).label, row[16]
+        fresh = {"form": row[17:19], "paper_form": row[19:21]}
         stored = con.execute("SELECT * FROM cases WHERE label = ?", (label,)).fetchone()
         assert stored is not None and stored["kind"] == kind
-        for col, status in (("form", "status"), ("paper_form", "paper_status")):
-            patterns, fresh_status = fresh[col]
-            assert stored[status] == fresh_status, label
-            if stored[col] is None:
-                assert patterns is None
-                continue
-            stored_patterns = [" ".join(catalog.form(f).pattern) for f in stored[col].split(",")]
-            assert stored_patterns == patterns.split(";"), label
+        for col in ("form", "paper_form"):
+            want = [p for p in fresh[col] if p is not None]
+            got = stored[col].split(",") if stored[col] else []
+            assert [" ".join(catalog.form(f).pattern) for f in got] == want, label

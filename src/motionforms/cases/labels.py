@@ -26,6 +26,7 @@ __all__ = [
 ]
 
 UNION_SEPARATORS = ("⊕", "+", "|")
+_POSITION = {f: i for i, f in enumerate(FAMILY_ORDER)}
 _NULL_TRANSLATION_VARIANT = 13  # the papers' tables print "T1t13" for a null translation
 
 
@@ -47,7 +48,7 @@ class Case:
         return cls(tuple(mapping.get(f) for f in FAMILY_ORDER))
 
     def __getitem__(self, letter: str) -> int | None:
-        return self.values[FAMILY_ORDER.index(letter)]
+        return self.values[_POSITION[letter]]
 
     def get(self, letter: str, default: int | None = None) -> int | None:
         v = self[letter]
@@ -264,32 +265,35 @@ def format_case(case: Case, style: str = "canonical") -> str:
 
 
 def compress(cases: Iterable[Case], style: str = "canonical") -> str:
-    """Write a set of cases back as bracket labels joined by ``⊕`` (deterministic)."""
-    terms = {tuple(None if v is None else frozenset([v]) for v in c.values) for c in cases}
+    """Write a set of cases back as bracket labels joined by ``⊕`` (deterministic).
+
+    Terms that differ in one family only are merged until nothing merges any more.
+    """
+    single: dict[int | None, frozenset[int] | None] = {None: None}
+    terms: set[Term] = set()
+    for c in cases:
+        for v in c.values:
+            if v not in single:
+                single[v] = frozenset([v])
+        terms.add(tuple(single[v] for v in c.values))
     changed = True
     while changed:
         changed = False
         for i in reversed(range(len(FAMILY_ORDER))):
-            groups: dict[tuple, set[int]] = {}
-            rest_of: dict[tuple, Term] = {}
+            groups: dict[tuple, list[Term]] = {}
             for t in terms:
-                key = t[:i] + (None,) + t[i + 1 :]
-                if t[i] is None:
-                    key = ("absent",) + t
-                    groups.setdefault(key, set())
-                    rest_of[key] = t
+                groups.setdefault(t[:i] + t[i + 1 :], []).append(t)
+            if len(groups) == len(terms):
+                continue
+            merged: set[Term] = set()
+            for members in groups.values():
+                t = members[0]
+                if len(members) == 1 or t[i] is None:
+                    merged.update(members)
                     continue
-                groups.setdefault(key, set()).update(t[i])
-                rest_of[key] = t
-            merged = set()
-            for key, nums in groups.items():
-                if key[0] == "absent":
-                    merged.add(rest_of[key])
-                    continue
-                t = rest_of[key]
-                merged.add(t[:i] + (frozenset(nums),) + t[i + 1 :])
-            if len(merged) < len(terms):
-                changed = True
+                nums = frozenset().union(*(m[i] for m in members))
+                merged.add(t[:i] + (nums,) + t[i + 1 :])
+            changed = changed or len(merged) < len(terms)
             terms = merged
     ordered = sorted(terms, key=lambda t: tuple(sorted(s) if s else [] for s in t))
     return " ⊕ ".join(_format_term(t, style) for t in ordered)

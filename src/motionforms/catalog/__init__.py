@@ -250,7 +250,8 @@ def case(label: str, *, paper: bool = False) -> CaseInfo:
     """
     c = complete(parse_case(label))
     reading = "paper" if paper else "printed"
-    row = _con().execute("SELECT * FROM cases WHERE label = ?", (c.label,)).fetchone()
+    where = " AND ".join(f"{col} = ?" for col in store.FAMILY_COLUMNS.values())
+    row = _con().execute(f"SELECT * FROM case_forms WHERE {where}", c.values).fetchone()
     if row is None:
         d = c.as_dict()
         if c in ALL_CASES:
@@ -263,11 +264,23 @@ def case(label: str, *, paper: bool = False) -> CaseInfo:
         why = reasons[0] if reasons else "not among the 2 539 953 cases of Appendix C"
         raise CaseNotInCatalogError(f"{label!r} ({c.label}) is not an enumerated case: {why}")
     kind = row["kind"]
-    col, st = ("paper_form", "paper_status") if paper else ("form", "status")
-    fids = tuple(row[col].split(",")) if row[col] else ()
-    return CaseInfo(
-        c.label, kind, reading, fids, row[st], describe(c, reading, kind), row["note"], c
-    )
+    a, b = ("paper_form", "paper_form_b") if paper else ("form", "form_b")
+    fids = tuple(f"{kind}{row[k]}" for k in (a, b) if row[k] is not None)
+    status = "incompatible" if not fids else "reducible" if len(fids) > 1 else "ok"
+    note = _incompatibility(c, kind, reading) if not fids else None
+    return CaseInfo(c.label, kind, reading, fids, status, describe(c, reading, kind), note, c)
+
+
+def _incompatibility(c: Case, kind: str, reading: str) -> str:
+    from ..derivation.matrices import Incompatible, displacement_branches
+    from ..derivation.semantics import semantics
+
+    d = semantics(c, kind, reading).displacement
+    try:
+        displacement_branches(d.R, d.u, d.t, d.Z)
+    except Incompatible as exc:
+        return str(exc)
+    return "incompatible"
 
 
 def stats() -> dict:

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..cases.enumeration import F_CASES, F_CASES_APPENDIX_C, H_CASES, counts
-from ..cases.labels import Case, compress
+from ..cases.labels import Case, LabelError, complete, compress, parse_case
 from ..derivation.engine import K_POINTS, derive
 from ..derivation.forms import det_is_zero, parameter_count, pattern_tokens, sort_key
 from ..derivation.matrices import PRIME
@@ -55,19 +55,29 @@ def _case_sets() -> dict[str, list[Case]]:
     return {"H": list(H_CASES), "F": list(F_CASES)}
 
 
-def _number_forms(kind: str, patterns: set[tuple]) -> dict[tuple, tuple[int, list[int]]]:
-    """Pattern -> (form number, paper ids): the paper's number when the pattern is in its table."""
+def _number_forms(
+    kind: str, patterns: set[tuple], example_pattern: Callable[[str], tuple | None]
+) -> dict[tuple, tuple[int, list[int]]]:
+    """Pattern -> (form number, paper ids): the paper's number when the pattern is in its table.
+
+    A row whose printed pattern repeats an earlier row's (RAS F140 and F141) is a misprint; its
+    number goes to the form its example case generates (``example_pattern``), if that form has
+    no number of its own. New forms are numbered after the table, in the table's order.
+    """
     paper: dict[tuple, list[int]] = defaultdict(list)
     top = 0
-    for row in paper_forms(kind):
+    rows = paper_forms(kind)
+    for row in rows:
         top = max(top, row.id)
         if row.pattern is not None:
             paper[row.pattern].append(row.id)
-    out = {}
-    new = sorted((p for p in patterns if p not in paper), key=sort_key)
-    for p in patterns:
-        if p in paper:
-            out[p] = (paper[p][0], sorted(paper[p]))
+    out = {p: (ids[0], sorted(ids)) for p, ids in paper.items() if p in patterns}
+    for row in rows:
+        if row.pattern is not None and paper[row.pattern][0] != row.id:
+            ex = example_pattern(row.cases)
+            if ex is not None and ex in patterns and ex not in paper and ex not in out:
+                out[ex] = (row.id, [row.id])
+    new = sorted((p for p in patterns if p not in out), key=sort_key)
     for i, p in enumerate(new):
         out[p] = (top + 1 + i, [])
     return out
@@ -106,43 +116,41 @@ def derive_catalog(
     for (kind, _), ids in zip(work, refs):
         for j in ids:
             patterns[kind].update(derived[j].patterns)
-    numbers = {k: _number_forms(k, patterns[k]) for k in patterns} if only is None else None
 
-    def form_ids(kind: str, j: int) -> str | None:
-        """Form ids; patterns ("0 0 x3 ...", ";"-joined) when only some cases are derived."""
-        d = derived[j]
-        if not d.compatible:
+    def example_pattern(kind: str, label: str) -> tuple | None:
+        """The (first) pattern of a paper row's example case under the paper reading."""
+        try:
+            s = semantics(complete(parse_case(label)), kind, "paper")
+        except LabelError:
             return None
-        if numbers is None:
-            return ";".join(" ".join(pattern_tokens(p)) for p in d.patterns)
-        return ",".join(f"{kind}{numbers[kind][p][0]}" for p in d.patterns)
+        j = index.get(s)
+        return derived[j].patterns[0] if j is not None and derived[j].compatible else None
 
-    def status(j: int) -> str:
-        d = derived[j]
-        return (
-            "incompatible" if not d.compatible else ("reducible" if len(d.patterns) > 1 else "ok")
-        )
+    numbers = None
+    if only is None:
+        numbers = {
+            k: _number_forms(k, patterns[k], lambda lab, k=k: example_pattern(k, lab))
+            for k in patterns
+        }
+
+    def numbered(kind: str, j: int) -> list:
+        """Form numbers of the (one or two) components; patterns when not numbered."""
+        pats = list(derived[j].patterns)
+        if numbers is None:
+            out = [" ".join(pattern_tokens(p)) for p in pats]
+        else:
+            out = [numbers[kind][p][0] for p in pats]
+        if len(out) > 2:
+            raise RuntimeError(f"more than two components: {sems[j]}")
+        return (out + [None, None])[:2]
 
     case_rows = []
     members: dict[tuple, list[Case]] = defaultdict(list)  # (kind, pattern, reading) -> cases
     for (kind, case), ids in zip(work, refs):
-        jp, jq = ids
         for reading, j in zip(READINGS, ids):
             for p in derived[j].patterns:
                 members[(kind, p, reading)].append(case)
-        reasons = sorted({derived[j].reason for j in ids if derived[j].reason})
-        case_rows.append(
-            (
-                case.label,
-                kind,
-                *case.values,
-                form_ids(kind, jp),
-                status(jp),
-                form_ids(kind, jq),
-                status(jq),
-                "; ".join(reasons) or None,
-            )  # fmt: skip
-        )
+        case_rows.append((*case.values, kind, *numbered(kind, ids[0]), *numbered(kind, ids[1])))
 
     forms = []
     if only is None:
@@ -217,7 +225,7 @@ def _read(con: sqlite3.Connection) -> tuple[dict, list[dict], list[tuple]]:
 
     meta = {r["key"]: json.loads(r["value"]) for r in con.execute("SELECT * FROM meta")}
     forms = [dict(r) for r in con.execute("SELECT * FROM forms ORDER BY kind, number")]
-    cases = [tuple(r) for r in con.execute("SELECT * FROM cases ORDER BY label")]
+    cases = [tuple(r) for r in con.execute("SELECT * FROM case_forms")]
     return meta, forms, cases
 
 
@@ -239,9 +247,10 @@ def check(path: str | Path | None = None, **kw) -> tuple[CatalogData, list[str]]
         for fid in set(stored) - {f["id"] for f in fresh_forms}:
             problems.append(f"form {fid} is stored but not derived")
     fresh_cases = sorted(data.cases)
+    cases = sorted(cases)
     if cases != fresh_cases:
-        stored_c = {c[0]: c for c in cases}
-        fresh_c = {c[0]: c for c in fresh_cases}
+        stored_c = {Case(c[:16]).label: c for c in cases}
+        fresh_c = {Case(c[:16]).label: c for c in fresh_cases}
         diff = [k for k in fresh_c if stored_c.get(k) != fresh_c[k]]
         diff += [k for k in stored_c if k not in fresh_c]
         problems.append(f"{len(diff)} cases differ, e.g. {diff[:5]}")

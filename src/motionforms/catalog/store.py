@@ -5,9 +5,12 @@ Tables:
 * ``forms(id, kind, number, paper_id, paper_ids, pattern, parameters, dof, det_zero,
   case_count, paper_case_count, cases, paper_cases)`` — ``pattern`` is 9 space-separated tokens
   row-major; ``cases`` / ``paper_cases`` the compressed labels under each reading.
-* ``cases(label, kind, <one column per family>, form, status, paper_form, paper_status, note)`` —
-  one row per homographic or fundamental case of Appendix C (F also for s2, s3); ``form`` is a
-  form id (comma-separated when the constraint variety is reducible), NULL when incompatible.
+* ``case_forms(<one integer column per family>, kind, form, form_b, paper_form, paper_form_b)``
+  — one row per homographic or fundamental case of Appendix C (F also for s2, s3); ``form`` is
+  the form number under Tables 1-2 as printed (NULL when the case is incompatible), ``form_b``
+  the second one when the constraint variety is reducible; ``paper_*`` the same under the papers'
+  reading. The view ``cases(label, kind, <families>, form, status, paper_form, paper_status)``
+  shows them with labels and form ids (``SELECT * FROM cases WHERE label = '...'``).
 * ``meta(key, value)`` — counts and build parameters as JSON.
 """
 
@@ -43,6 +46,22 @@ FAMILY_COLUMNS = {
 }
 assert list(FAMILY_COLUMNS) == list(FAMILY_ORDER)
 
+_LABEL_SQL = " || ".join(f"'{f}' || {c}" for f, c in FAMILY_COLUMNS.items())
+
+
+def _form_sql(a: str, b: str) -> str:
+    return (
+        f"CASE WHEN {a} IS NULL THEN NULL ELSE kind || {a} || COALESCE(',' || kind || {b}, '') END"
+    )
+
+
+def _status_sql(a: str, b: str) -> str:
+    return (
+        f"CASE WHEN {a} IS NULL THEN 'incompatible' WHEN {b} IS NOT NULL THEN 'reducible' "
+        "ELSE 'ok' END"
+    )
+
+
 SCHEMA = f"""
 CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE forms (
@@ -52,11 +71,19 @@ CREATE TABLE forms (
     case_count INTEGER NOT NULL, paper_case_count INTEGER NOT NULL,
     cases TEXT NOT NULL, paper_cases TEXT NOT NULL
 );
-CREATE TABLE cases (
-    label TEXT PRIMARY KEY, kind TEXT NOT NULL,
+CREATE TABLE case_forms (
     {", ".join(f"{c} INTEGER NOT NULL" for c in FAMILY_COLUMNS.values())},
-    form TEXT, status TEXT NOT NULL, paper_form TEXT, paper_status TEXT NOT NULL, note TEXT
+    kind TEXT NOT NULL,
+    form INTEGER, form_b INTEGER, paper_form INTEGER, paper_form_b INTEGER,
+    PRIMARY KEY ({", ".join(FAMILY_COLUMNS.values())})
 ) WITHOUT ROWID;
+CREATE VIEW cases AS SELECT
+    {_LABEL_SQL} AS label, kind,
+    {", ".join(FAMILY_COLUMNS.values())},
+    {_form_sql("form", "form_b")} AS form, {_status_sql("form", "form_b")} AS status,
+    {_form_sql("paper_form", "paper_form_b")} AS paper_form,
+    {_status_sql("paper_form", "paper_form_b")} AS paper_status
+FROM case_forms;
 """
 
 
@@ -96,8 +123,8 @@ def write(path: str | Path, meta: dict, forms: list[dict], cases: list[tuple]) -
             f"INSERT INTO forms ({', '.join(cols)}) VALUES ({', '.join('?' * len(cols))})",
             [tuple(f[c] for c in cols) for f in forms],
         )
-        n = 2 + len(FAMILY_COLUMNS) + 5
-        con.executemany(f"INSERT INTO cases VALUES ({', '.join('?' * n)})", cases)
+        n = len(FAMILY_COLUMNS) + 5
+        con.executemany(f"INSERT INTO case_forms VALUES ({', '.join('?' * n)})", cases)
         con.commit()
         con.execute("VACUUM")
     finally:

@@ -110,12 +110,7 @@ def polynomial_entries(sem: Semantics, branch: int = 0) -> list:
     import symengine as se
 
     P, E, Q = _sym_factors(sem, branch)
-    zero = se.Integer(0)
-    PE = [
-        [sum((P[i][k] * E[k][j] for k in range(len(E))), zero) for j in range(3)] for i in range(3)
-    ]
-    M = [[sum((PE[i][k] * Q[k][j] for k in range(3)), zero) for j in range(3)] for i in range(3)]
-    return [se.expand(M[i][j]) for i in range(3) for j in range(3)]
+    return list((se.DenseMatrix(P) * se.DenseMatrix(E) * se.DenseMatrix(Q)).expand())
 
 
 def symbolic_entries(sem: Semantics, branch: int = 0) -> list:
