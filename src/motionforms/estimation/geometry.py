@@ -1,0 +1,108 @@
+"""Residuals and linear systems of H and F, vectorised over points and over hypotheses."""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "homogeneous",
+    "sampson_h",
+    "sampson_f",
+    "sampson",
+    "design_h",
+    "design_f",
+    "sampson_weights",
+    "gram",
+]
+
+
+def homogeneous(x: np.ndarray) -> np.ndarray:
+    return np.concatenate([x, np.ones((len(x), 1))], axis=1)
+
+
+def sampson_f(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """Squared Sampson distances, F of shape (3, 3) or (S, 3, 3) -> (N,) or (S, N)."""
+    F = np.asarray(F)
+    single = F.ndim == 2
+    F = F[None] if single else F
+    X1, X2 = homogeneous(x1).T, homogeneous(x2).T  # (3, N)
+    a = F @ X1  # (S, 3, N): F x1
+    b = np.swapaxes(F, 1, 2) @ X2  # F' x2
+    num = (X2 * a).sum(axis=1)
+    den = a[:, 0] ** 2 + a[:, 1] ** 2 + b[:, 0] ** 2 + b[:, 1] ** 2
+    e2 = num**2 / np.maximum(den, 1e-300)
+    return e2[0] if single else e2
+
+
+def sampson_h(H: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """Squared Sampson distances of x2 ~ H x1 (first-order distance in the joint 4-D space)."""
+    H = np.asarray(H)
+    single = H.ndim == 2
+    H = H[None] if single else H
+    p = H @ homogeneous(x1).T  # (S, 3, N)
+    u, v = x2[:, 0], x2[:, 1]
+    c = p[:, 2]
+    e1 = u * c - p[:, 0]
+    e2 = v * c - p[:, 1]
+    h = H[:, :, :, None]  # (S, 3, 3, 1)
+    # d e / d (x, y, u, v)
+    j11 = u * h[:, 2, 0] - h[:, 0, 0]
+    j12 = u * h[:, 2, 1] - h[:, 0, 1]
+    j21 = v * h[:, 2, 0] - h[:, 1, 0]
+    j22 = v * h[:, 2, 1] - h[:, 1, 1]
+    c2 = c**2
+    a11 = j11**2 + j12**2 + c2
+    a22 = j21**2 + j22**2 + c2
+    a12 = j11 * j21 + j12 * j22
+    det = np.maximum(a11 * a22 - a12**2, 1e-300)
+    r = (a22 * e1**2 - 2 * a12 * e1 * e2 + a11 * e2**2) / det
+    return r[0] if single else r
+
+
+def sampson_weights(kind: str, M: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """Per-match weights that turn algebraic residuals into Sampson ones at the estimate M."""
+    if kind == "F":
+        a = M @ homogeneous(x1).T
+        b = M.T @ homogeneous(x2).T
+        den = a[0] ** 2 + a[1] ** 2 + b[0] ** 2 + b[1] ** 2
+    else:
+        p = M @ homogeneous(x1).T
+        u, v = x2[:, 0], x2[:, 1]
+        j = [
+            u * M[2, 0] - M[0, 0],
+            u * M[2, 1] - M[0, 1],
+            v * M[2, 0] - M[1, 0],
+            v * M[2, 1] - M[1, 1],
+        ]
+        den = (sum(x**2 for x in j) + 2 * p[2] ** 2) / 2
+    return 1.0 / np.maximum(den, 1e-12 * np.max(den))
+
+
+def sampson(kind: str, M: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    return sampson_h(M, x1, x2) if kind == "H" else sampson_f(M, x1, x2)
+
+
+def design_h(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """(2N, 9) DLT rows of x2 ~ H x1 for row-major vec(H)."""
+    n = len(x1)
+    X = homogeneous(x1)
+    A = np.zeros((2 * n, 9))
+    A[0::2, 0:3] = X
+    A[0::2, 6:9] = -x2[:, :1] * X
+    A[1::2, 3:6] = X
+    A[1::2, 6:9] = -x2[:, 1:2] * X
+    return A
+
+
+def design_f(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """(N, 9) rows of x2' F x1 = 0 for row-major vec(F)."""
+    X1, X2 = homogeneous(x1), homogeneous(x2)
+    return (X2[:, :, None] * X1[:, None, :]).reshape(len(x1), 9)
+
+
+def gram(kind: str, x1: np.ndarray, x2: np.ndarray, w: np.ndarray | None = None) -> np.ndarray:
+    """The 9x9 Gram matrix A' W A of the linear system (one per pair and weighting)."""
+    A = design_h(x1, x2) if kind == "H" else design_f(x1, x2)
+    if w is not None:
+        A = A * (np.repeat(w, 2) if kind == "H" else w)[:, None] ** 0.5
+    return A.T @ A

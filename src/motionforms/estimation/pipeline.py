@@ -1,0 +1,157 @@
+"""Every form of the catalog fitted to one pair of views, with shared work.
+
+1. the general H and F are estimated robustly (:mod:`.robust`): inlier sets and noise level;
+2. one Gram matrix per kind on those inliers fits every form linearly (:mod:`.linear`);
+3. every form is scored on all matches by the criterion (outliers capped alike);
+4. the best candidates are re-fitted on their own inliers and refined on the Sampson
+   distance in their own parameters (det F = 0 enforced where the form does not make it
+   identical), then re-scored.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..selection.criteria import LAMBDA3, MANIFOLD_DIM, R_DATA, criterion_value
+from .geometry import gram, sampson, sampson_weights
+from .linear import bank
+from .robust import RobustFit, refine_sigma, robust_general
+
+__all__ = ["Candidate", "FitResult", "fit_forms"]
+
+
+@dataclass
+class Candidate:
+    form: str
+    kind: str
+    dof: int
+    M: np.ndarray  # 3x3 internal coordinates, unit norm
+    residuals: np.ndarray  # squared Sampson distance of every match (internal units)
+    criterion: float
+    refined: bool = False
+
+    def inliers(self, sigma: float) -> np.ndarray:
+        return self.residuals < LAMBDA3 * (R_DATA - MANIFOLD_DIM[self.kind]) * sigma**2
+
+
+@dataclass
+class FitResult:
+    candidates: list[Candidate]  # best first
+    sigma: float
+    general: dict[str, RobustFit] = field(default_factory=dict)
+
+
+def _score(kind, forms, M, e2, sigma, criterion):
+    return [
+        float(criterion_value(criterion, e2[i], sigma, kind, forms[i].dof)) for i in range(len(M))
+    ]
+
+
+def _refine(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: int = 8):
+    """Re-fit on the candidate's inliers, then Levenberg-Marquardt on Sampson distances."""
+    kind = cand.kind
+    B = form.basis.astype(float)
+    M = cand.M
+    for _ in range(2):  # linear re-fit on own inliers (IRLS-like)
+        inl = sampson(kind, M, x1, x2) < LAMBDA3 * (R_DATA - MANIFOLD_DIM[kind]) * sigma**2
+        if inl.sum() < max(form.dof, 2):
+            break
+        fit = bank(kind).fit(gram(kind, x1[inl], x2[inl]), {form.id})
+        M = fit[form.id][0]
+    inl = sampson(kind, M, x1, x2) < LAMBDA3 * (R_DATA - MANIFOLD_DIM[kind]) * sigma**2
+    if form.dof > 0 and inl.sum() > form.dof:
+        a, b = x1[inl], x2[inl]
+        x = np.linalg.lstsq(B, M.ravel(), rcond=None)[0]
+        penalise_det = kind == "F" and not form.det_zero
+        w_det = 10.0 * np.sqrt(len(a))
+
+        def residuals(X):  # X: (S, p) -> (S, m)
+            Ms = (X @ B.T).reshape(-1, 3, 3)
+            Ms = Ms / np.linalg.norm(Ms, axis=(1, 2), keepdims=True)
+            r = np.sqrt(sampson(kind, Ms, a, b)) / sigma
+            if penalise_det:
+                r = np.concatenate([r, w_det * np.linalg.det(Ms)[:, None]], axis=1)
+            return r
+
+        lam = 1e-3
+        r0 = residuals(x[None])[0]
+        cost = r0 @ r0
+        for _ in range(iters):
+            h = 1e-6 * max(np.linalg.norm(x), 1e-12)
+            X = np.vstack([x, x + h * np.eye(len(x))])
+            R = residuals(X)
+            J = (R[1:] - R[0]).T / h  # (m, p)
+            g = J.T @ R[0]
+            A = J.T @ J
+            step = np.linalg.solve(A + lam * np.diag(np.diag(A) + 1e-12), -g)
+            xn = x + step
+            rn = residuals(xn[None])[0]
+            if rn @ rn < cost:
+                x, cost, lam = xn / np.linalg.norm(xn), rn @ rn, lam * 0.3
+            else:
+                lam *= 10
+            if np.linalg.norm(step) < 1e-10 * np.linalg.norm(x):
+                break
+        M = (B @ x).reshape(3, 3)
+        M = M / np.linalg.norm(M)
+    e2 = sampson(kind, M, x1, x2)
+    crit = float(criterion_value(criterion, e2, sigma, kind, form.dof))
+    return Candidate(form.id, kind, form.dof, M, e2, crit, refined=True)
+
+
+def fit_forms(
+    x1: np.ndarray,
+    x2: np.ndarray,
+    rng: np.random.Generator,
+    *,
+    criterion: str = "gric",
+    scorer: str = "msac",
+    refine_top: int = 6,
+    shortlist: int = 24,
+    subsample: int = 300,
+    kinds: tuple[str, ...] = ("H", "F"),
+) -> FitResult:
+    """Fit and score every form of the catalog (internal coordinates)."""
+    n = len(x1)
+    general = {k: robust_general(k, x1, x2, rng, scorer=scorer) for k in kinds}
+    sigma = max(min(g.sigma for g in general.values()), 1e-12)
+    sub = np.sort(rng.permutation(n)[:subsample]) if n > subsample else np.arange(n)
+    cands: list[Candidate] = []
+    for kind in kinds:
+        fb = bank(kind)
+        g = general[kind]
+        inl = g.inliers
+        if inl.sum() < 2:
+            continue
+        w = sampson_weights(kind, g.M, x1[inl], x2[inl])
+        fits = fb.fit(gram(kind, x1[inl], x2[inl], w))
+        ids = list(fits)
+        M = np.stack([fits[i][0] for i in ids])
+        forms = [fb.forms[i] for i in ids]
+        # every form scored on a subsample; the shortlist on all matches
+        e2s = sampson(kind, M, x1[sub], x2[sub])
+        quick = _score(kind, forms, M, e2s, sigma, criterion)
+        keep = np.argsort(quick)[:shortlist]
+        e2 = sampson(kind, M[keep], x1, x2)
+        crit = _score(kind, [forms[j] for j in keep], M[keep], e2, sigma, criterion)
+        cands += [
+            Candidate(ids[j], kind, forms[j].dof, M[j], e2[i], crit[i]) for i, j in enumerate(keep)
+        ]
+    cands.sort(key=lambda c: c.criterion)
+    refined = [
+        _refine(c, bank(c.kind).forms[c.form], x1, x2, sigma, criterion) for c in cands[:refine_top]
+    ]
+    done = {c.form for c in refined}
+    cands = refined + [c for c in cands if c.form not in done]
+    cands.sort(key=lambda c: c.criterion)
+    # the best model's own noise level, if lower, re-scores every candidate alike
+    best = cands[0]
+    s_best = refine_sigma(best.kind, best.residuals, sigma)
+    if s_best < sigma:
+        sigma = s_best
+        for c in cands:
+            c.criterion = float(criterion_value(criterion, c.residuals, sigma, c.kind, c.dof))
+        cands.sort(key=lambda c: c.criterion)
+    return FitResult(cands, sigma, general)

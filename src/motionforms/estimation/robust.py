@@ -1,0 +1,169 @@
+"""Robust estimation of the general H and F: batched sampling, LMedS or MSAC scoring, local
+optimisation. Samplers, solvers and scorers are separate pieces, as in OpenCV's usac.
+
+The general models give the inlier sets and the noise level from which every particular form is
+then fitted and scored (see :mod:`motionforms.estimation.pipeline`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .geometry import design_f, design_h, gram, sampson, sampson_weights
+
+__all__ = ["RobustFit", "robust_general", "CHI2_MEDIAN", "sigma_from_median"]
+
+#: Median of chi-square with 1 and 2 degrees of freedom: Sampson distances to F (codimension 1)
+#: and to H (codimension 2) of Gaussian noise are sigma^2 chi2_1 and sigma^2 chi2_2.
+CHI2_MEDIAN = {"F": 0.454936, "H": 1.386294}
+MIN_SAMPLE = {"H": 4, "F": 8}
+
+
+@dataclass
+class RobustFit:
+    kind: str
+    M: np.ndarray  # 3x3, unit Frobenius norm
+    residuals: np.ndarray  # squared Sampson distances of every match
+    inliers: np.ndarray  # bool mask
+    sigma: float
+    hypotheses: int
+
+
+def sigma_from_median(kind: str, med: float, n: int, p: int) -> float:
+    """Rousseeuw's LMedS scale with the small-sample correction (1 + 5 / (n - p))."""
+    return float(np.sqrt(med / CHI2_MEDIAN[kind]) * (1 + 5 / max(n - p, 1)))
+
+
+def _truncated_mean(codim: int, c: float) -> float:
+    """E[chi2_codim | chi2_codim < c] (codim 1 or 2)."""
+    from math import erf, exp, pi, sqrt
+
+    if codim == 2:
+        return (2 - (c + 2) * exp(-c / 2)) / (1 - exp(-c / 2))
+    p = erf(sqrt(c / 2))
+    return 1 - 2 * sqrt(c) * exp(-c / 2) / sqrt(2 * pi) / p
+
+
+def refine_sigma(kind: str, r: np.ndarray, sigma: float, k: float = 2.5, iters: int = 5) -> float:
+    """Noise level from the residuals within k sigma, corrected for the truncation.
+
+    The LMedS scale is biased up by outliers (the median falls in the inliers' upper quantiles);
+    this fixed point is not.
+    """
+    codim = 2 if kind == "H" else 1
+    c = k * k
+    corr = _truncated_mean(codim, c)
+    for _ in range(iters):
+        inl = r < c * sigma**2
+        if inl.sum() < 5:
+            break
+        sigma = float(np.sqrt(r[inl].mean() / corr))
+    return sigma
+
+
+def _solve_minimal(kind: str, x1: np.ndarray, x2: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """Null vectors of the (S, m, 9) sample systems -> (S, 3, 3); F projected to rank 2."""
+    a, b = x1[idx], x2[idx]  # (S, m, 2)
+    S, m = idx.shape
+    if kind == "H":
+        A = design_h(a.reshape(-1, 2), b.reshape(-1, 2)).reshape(S, 2 * m, 9)
+    else:
+        A = design_f(a.reshape(-1, 2), b.reshape(-1, 2)).reshape(S, m, 9)
+    _, _, vt = np.linalg.svd(A)
+    M = vt[:, -1].reshape(S, 3, 3)
+    if kind == "F":
+        u, s, vt = np.linalg.svd(M)
+        s[:, 2] = 0
+        M = np.einsum("sij,sj,sjk->sik", u, s, vt)
+    return M / np.linalg.norm(M, axis=(1, 2), keepdims=True)
+
+
+def _refit(kind: str, x1, x2, w=None) -> np.ndarray:
+    G = gram(kind, x1, x2, w)
+    _, V = np.linalg.eigh(G)
+    M = V[:, 0].reshape(3, 3)
+    if kind == "F":
+        u, s, vt = np.linalg.svd(M)
+        M = u @ np.diag([s[0], s[1], 0]) @ vt
+    return M / np.linalg.norm(M)
+
+
+def _local_optimisation(kind, M, x1, x2, n, m, dof, iters: int = 6):
+    """Sampson-weighted refits on the inliers, re-estimating the scale, while the cost drops."""
+    r = sampson(kind, M, x1, x2)
+    best = (np.inf, M, r)
+    for _ in range(iters):
+        sig = refine_sigma(kind, r, sigma_from_median(kind, float(np.median(r)), n, dof))
+        t2 = (2.5 * sig) ** 2
+        cost = float(np.minimum(r, t2).sum())
+        if cost >= best[0] * (1 - 1e-6):
+            break
+        best = (cost, M, r)
+        inl = r < t2
+        if inl.sum() < m:
+            break
+        M = _refit(kind, x1[inl], x2[inl], sampson_weights(kind, M, x1[inl], x2[inl]))
+        r = sampson(kind, M, x1, x2)
+    return best[1], best[2]
+
+
+def robust_general(
+    kind: str,
+    x1: np.ndarray,
+    x2: np.ndarray,
+    rng: np.random.Generator,
+    *,
+    scorer: str = "msac",
+    confidence: float = 0.99,
+    max_hypotheses: int = 1000,
+    min_hypotheses: int = 128,
+    batch: int = 64,
+    local_optimisations: int = 4,
+) -> RobustFit:
+    """General H (4-point DLT) or F (8-point) by LMedS; ``scorer="msac"`` then re-scores the
+    hypotheses with the truncated quadratic cost at 2.5 sigma of the LMedS scale."""
+    n = len(x1)
+    m = MIN_SAMPLE[kind]
+    dof = 8 if kind == "H" else 7
+    best_med, best_M, drawn = np.inf, None, 0
+    all_M, all_r = [], []
+    needed = max_hypotheses
+    while drawn < min(max(needed, min_hypotheses), max_hypotheses):
+        k = min(batch, max_hypotheses - drawn)
+        idx = np.argsort(rng.random((k, n)), axis=1)[:, :m]
+        M = _solve_minimal(kind, x1, x2, idx)
+        r = sampson(kind, M, x1, x2)
+        med = np.median(r, axis=1)
+        j = int(np.argmin(med))
+        if med[j] < best_med:
+            best_med, best_M = float(med[j]), M[j]
+        all_M.append(M)
+        all_r.append(r)
+        drawn += k
+        # adaptive stop: inlier ratio of the best hypothesis at 2.5 sigma
+        sig = sigma_from_median(kind, best_med, n, dof)
+        ratio = float(np.mean(sampson(kind, best_M, x1, x2) < (2.5 * sig) ** 2))
+        ratio = min(max(ratio, 1e-3), 1 - 1e-9)
+        needed = int(np.ceil(np.log(1 - confidence) / np.log(1 - ratio**m)))
+    R = np.concatenate(all_r)
+    Ms = np.concatenate(all_M)
+    sig = sigma_from_median(kind, best_med, n, dof)
+    if scorer == "msac":
+        cost = np.minimum(R, (2.5 * sig) ** 2).sum(axis=1)
+    elif scorer == "lmeds":
+        cost = np.median(R, axis=1)
+    else:
+        raise ValueError(f"scorer must be 'lmeds' or 'msac', not {scorer!r}")
+    # local optimisation of the few best hypotheses (LO-RANSAC); keep the best outcome
+    best = None
+    for j in np.argsort(cost)[:local_optimisations]:
+        M, r = _local_optimisation(kind, Ms[j], x1, x2, n, m, dof)
+        c = float(np.minimum(r, (2.5 * sig) ** 2).sum())
+        if best is None or c < best[0]:
+            best = (c, M, r)
+    _, M, r = best
+    sig = refine_sigma(kind, r, sigma_from_median(kind, float(np.median(r)), n, dof))
+    inl = r < (2.5 * sig) ** 2
+    return RobustFit(kind, M, r, inl, sig, drawn)

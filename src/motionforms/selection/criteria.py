@@ -1,0 +1,53 @@
+"""Information criteria for geometric model selection.
+
+Both treat every candidate's outliers the same way: a squared residual counts at most
+``lambda3 (r - d)`` (in units of sigma^2), so a match that no candidate explains costs every
+candidate the same.
+
+* GRIC (Torr 1998): ``sum rho(e^2 / sigma^2) + lambda1 d n + lambda2 k`` with
+  ``rho(x) = min(x, lambda3 (r - d))``, r = 4 (two image points), lambda1 = ln r,
+  lambda2 = ln(r n), lambda3 = 2; d = 2 for H (a 2-D manifold in the 4-D joint space), 3 for F.
+* Geometric AIC (Kanatani 1998): ``J / sigma^2 + 2 (d n + k)`` with J the residual sum, i.e.
+  Kanatani's ``J + 2 (dN + k) eps^2`` divided by eps^2, with the same capping of J.
+
+k is the number of degrees of freedom of the model (dof of the form); n the number of matches.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["CRITERIA", "gric", "g_aic", "criterion_value", "MANIFOLD_DIM"]
+
+R_DATA = 4
+LAMBDA3 = 2.0
+MANIFOLD_DIM = {"H": 2, "F": 3}
+
+
+def _capped(e2: np.ndarray, sigma: float, d: int) -> np.ndarray:
+    return np.minimum(np.asarray(e2) / sigma**2, LAMBDA3 * (R_DATA - d))
+
+
+def gric(e2: np.ndarray, sigma: float, kind: str, k: int) -> np.ndarray:
+    """GRIC of residuals ``e2`` (..., n) squared, in the same units as sigma."""
+    d = MANIFOLD_DIM[kind]
+    n = np.shape(e2)[-1]
+    return _capped(e2, sigma, d).sum(axis=-1) + np.log(R_DATA) * d * n + np.log(R_DATA * n) * k
+
+
+def g_aic(e2: np.ndarray, sigma: float, kind: str, k: int) -> np.ndarray:
+    """Kanatani's geometric AIC (normalised by sigma^2), residuals capped as in GRIC."""
+    d = MANIFOLD_DIM[kind]
+    n = np.shape(e2)[-1]
+    return _capped(e2, sigma, d).sum(axis=-1) + 2.0 * (d * n + k)
+
+
+CRITERIA = {"gric": gric, "g-aic": g_aic}
+
+
+def criterion_value(name: str, e2, sigma: float, kind: str, k: int):
+    try:
+        fn = CRITERIA[name]
+    except KeyError:
+        raise ValueError(f"unknown criterion {name!r}; choose from {sorted(CRITERIA)}") from None
+    return fn(e2, sigma, kind, k)
