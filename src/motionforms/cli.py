@@ -8,6 +8,7 @@ import sys
 from collections.abc import Sequence
 
 from . import __version__
+from .errors import MotionformsError
 
 __all__ = ["main"]
 
@@ -147,6 +148,46 @@ def _cmd_build(args) -> int:
     return 0
 
 
+# ------------------------------------------------------------------------------- analyze
+
+
+def _cmd_analyze(args) -> int:
+    from .analysis import analyze
+    from .io import read_matches
+
+    if args.matches is None:
+        raise CLIError("give the matches with --matches FILE (.csv or .npy)")
+    if args.image_size is None:
+        raise CLIError("give the image size with --image-size W H")
+    x1, x2 = read_matches(args.matches)
+    a = analyze(
+        x1,
+        x2,
+        image_size=args.image_size,
+        focal=args.focal,
+        principal_point=args.principal_point,
+        seed=args.seed,
+        criterion=args.criterion,
+    )
+    d = a.to_dict()
+    if args.json:
+        _print_json(d)
+        return 0
+    print(f"{d['input']['matches']} matches, noise {d['noise_px']} px: {d['status']}")
+    if d["reason"]:
+        print(f"  {d['reason']}")
+    s = d["selected"]
+    if s:
+        print(f"selected {s['form']} ({s['kind']}, {s['dof']} dof, {s['inliers']} inliers, "
+              f"rms {s['rms_px']} px): {s['description']}")  # fmt: skip
+        print(_matrix_text(s["pattern"]))
+        print("cases: " + " ⊕ ".join(s["cases"][:4]) + (" ⊕ ..." if len(s["cases"]) > 4 else ""))
+    rows = [[r["form"], r["kind"], r["dof"], r["criterion"], r["rms_px"], r["inliers"]]
+            for r in d["ranking"]]  # fmt: skip
+    print(_table(rows, ["form", "kind", "dof", d["input"]["criterion"], "rms px", "inliers"]))
+    return 0
+
+
 # ----------------------------------------------------------------------------------- main
 
 
@@ -179,6 +220,16 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=_cmd_case)
 
+    s = sub.add_parser("analyze", help="select the particular case of two views' matches")
+    s.add_argument("--matches", metavar="FILE", help="CSV (x1,y1,x2,y2 header) or .npy (N, 4)")
+    s.add_argument("--image-size", nargs=2, type=float, metavar=("W", "H"))
+    s.add_argument("--focal", type=float, help="focal length in pixels, if known")
+    s.add_argument("--principal-point", nargs=2, type=float, metavar=("CX", "CY"))
+    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--criterion", choices=["gric", "g-aic"], default=None)
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=_cmd_analyze)
+
     s = csub.add_parser("build", help="derive the whole catalog (or --check the shipped one)")
     s.add_argument("--check", action="store_true", help="re-derive and compare, write nothing")
     s.add_argument("--output", help="catalog file (default: the one shipped in the package)")
@@ -193,6 +244,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return args.func(args)
     except CLIError as exc:
+        print(f"motionforms: error: {exc}", file=sys.stderr)
+        return 2
+    except MotionformsError as exc:
         print(f"motionforms: error: {exc}", file=sys.stderr)
         return 2
     except FileNotFoundError as exc:

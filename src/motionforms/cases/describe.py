@@ -1,11 +1,11 @@
-"""Plain-language descriptions of cases."""
+"""Plain-language descriptions of cases and of what a set of cases has in common."""
 
 from __future__ import annotations
 
-from .families import axis_spec, translation_spec
-from .labels import Case
+from .families import FAMILY_ORDER, axis_spec, translation_spec
+from .labels import Case, CaseSet
 
-__all__ = ["describe"]
+__all__ = ["describe", "describe_common"]
 
 _AXIS_NAME = ["x-axis", "y-axis", "optical axis (z)"]
 
@@ -28,62 +28,91 @@ def _translation(n: int) -> str:
     return "general translation"
 
 
+def _one(values: dict, letter: str):
+    """The family's value when it is the same in every case, else None."""
+    s = values.get(letter)
+    return next(iter(s)) if s is not None and len(s) == 1 else None
+
+
+def _phrases(values: dict[str, set[int]], reading: str, kind: str | None) -> list[str]:
+    one = lambda f: _one(values, f)  # noqa: E731
+    out = []
+    p = one("p")
+    if p:
+        out.append(["orthographic", "para-perspective", "perspective"][p - 1] + " projection")
+    if one("g"):
+        out.append(["zero skew", "constant skew", "free skew"][one("g") - 1])
+    s = one("s")
+    if s:
+        if reading == "paper" and kind == "H" and s == 1:
+            out.append("alpha_u = 1")
+        else:
+            out.append(["unit aspect", "free alpha_u", "constant unknown aspect"][s - 1])
+    if one("f"):
+        out.append(["focal known", "constant focal", "free focal"][one("f") - 1])
+    if p == 2:
+        if one("b"):
+            out.append(["beta_v null", "beta_v constant", "beta_v free"][one("b") - 1])
+        if one("B"):
+            out.append(["beta_u = beta_v", "beta_u / beta_v constant", "beta_u free"][one("B") - 1])
+    if one("c"):
+        out.append(
+            ["principal point known", "constant principal point", "free principal point"][
+                one("c") - 1
+            ]
+        )
+    R, a, u = one("R"), one("a"), one("u")
+    rotating = values.get("R") is not None and 1 not in values["R"]
+    if R == 1:
+        out.append("no rotation")
+    elif rotating:
+        if a == 1:
+            order = "quarter-turn rotation"
+            if reading == "paper" and kind == "H":
+                order += " (inexact)"
+        elif R in (2, 3, 4):
+            order = ["first-order rotation", "second-order rotation", "rotation"][R - 2]
+        else:
+            order = "rotation"
+        out.append(f"{order} {_axis(u)}" if u else order)
+        W = one("W")
+        if W == 2 and p == 2:
+            out.append("axis along the gaze direction")
+        elif W in (1, 2):
+            out.append(f"axis {['orthogonal to', 'along'][W - 1]} a known direction")
+    T, t = one("T"), one("t")
+    if T == 1:
+        out.append("no translation")
+    elif T == 2:
+        out.append(_translation(t) if t else "translation")
+        D = one("D")
+        if D in (1, 2) and p != 2:
+            out.append(f"translation {['orthogonal to', 'along'][D - 1]} a known direction")
+        z = one("Z")
+        if z and reading == "paper" and kind == "F":
+            z = {1: 2, 2: 3, 3: 3}[z]
+        if rotating and z == 1:
+            out.append("translation orthogonal to the rotation axis")
+        elif rotating and z == 2:
+            out.append("screw motion (translation along the axis)")
+    return out
+
+
 def describe(case: Case, reading: str = "printed", kind: str | None = None) -> str:
-    """e.g. ``perspective; zero skew; unit aspect; focal known; ...; no translation``.
+    """e.g. ``perspective projection; zero skew; unit aspect; focal known; ...; no translation``.
 
     ``reading="paper"`` describes the H table's meaning of s1 (alpha_u = 1) and of the
     quarter turn, and the F table's shifted Z labels (see :mod:`motionforms.derivation.semantics`).
     """
-    g = case.as_dict()
-    p = g.get("p", 3)
-    parts = [["orthographic", "para-perspective", "perspective"][p - 1] + " projection"]
-    parts.append(["zero skew", "constant skew", "free skew"][g["g"] - 1])
-    s = g.get("s", 1)
-    if reading == "paper" and kind == "H" and s == 1:
-        parts.append("alpha_u = 1")
-    else:
-        parts.append(["unit aspect", "free alpha_u", "constant unknown aspect"][s - 1])
-    parts.append(["focal known", "constant focal", "free focal"][g["f"] - 1])
-    if p == 2:
-        parts.append(["beta_v null", "beta_v constant", "beta_v free"][g.get("b", 1) - 1])
-        parts.append(
-            ["beta_u = beta_v", "beta_u / beta_v constant", "beta_u free"][g.get("B", 1) - 1]
-        )
-    parts.append(
-        ["principal point known", "constant principal point", "free principal point"][g["c"] - 1]
-    )
-    R = g["R"]
-    if R == 1:
-        parts.append("no rotation")
-    else:
-        order = ["first-order rotation", "second-order rotation", "rotation"][R - 2]
-        if g.get("a", 2) == 1:
-            order = "quarter-turn rotation" + (
-                " (inexact)" if reading == "paper" and kind == "H" else ""
-            )
-        parts.append(f"{order} {_axis(g['u'])}")
-        if p == 2 and g.get("W") == 2:
-            parts.append("axis along the gaze direction")
-        elif g.get("W") in (1, 2):
-            parts.append(
-                ["axis orthogonal to a known direction", "axis along a known direction"][g["W"] - 1]
-            )
-    if g.get("T", 1) == 1:
-        parts.append("no translation")
-    else:
-        parts.append(_translation(g["t"]))
-        if g.get("D") in (1, 2) and p != 2:
-            parts.append(
-                [
-                    "translation orthogonal to a known direction",
-                    "translation along a known direction",
-                ][g["D"] - 1]
-            )
-        z = g.get("Z", 3)
-        if reading == "paper" and kind == "F":
-            z = {1: 2, 2: 3, 3: 3}[z]
-        if R != 1 and z == 1:
-            parts.append("translation orthogonal to the rotation axis")
-        elif R != 1 and z == 2:
-            parts.append("screw motion (translation along the axis)")
-    return "; ".join(parts)
+    values = {f: {v} for f, v in case.as_dict().items()}
+    return "; ".join(_phrases(values, reading, kind))
+
+
+def describe_common(cases: CaseSet, reading: str = "printed", kind: str | None = None) -> str:
+    """What every case of a set has in common, in words (families that vary are left out)."""
+    values: dict[str, set[int]] = {}
+    for term in cases.terms:
+        for f, s in zip(FAMILY_ORDER, term):
+            if s is not None:
+                values.setdefault(f, set()).update(s)
+    return "; ".join(_phrases(values, reading, kind))

@@ -1,0 +1,214 @@
+"""``analyze``: point matches in, the particular case of motion and camera out."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import catalog
+from .cases.describe import describe_common
+from .cases.labels import parse_set
+from .errors import InvalidInputError, TooFewMatchesError
+from .estimation.coordinates import Coordinates
+from .estimation.pipeline import Candidate, fit_forms
+from .selection.criteria import CRITERIA
+
+__all__ = ["Analysis", "analyze", "MIN_MATCHES", "DEFAULT_CRITERION"]
+
+#: No form can be estimated robustly from fewer matches (the general H needs 4).
+MIN_MATCHES = 4
+#: Below this many matches the selection is reported as degenerate (too little evidence).
+RELIABLE_MATCHES = 12
+DEFAULT_CRITERION = "gric"
+RANKING_SIZE = 10
+
+
+@dataclass
+class Analysis:
+    status: str  # "ok" or "degenerate"
+    reason: str | None
+    coordinates: Coordinates
+    sigma: float  # noise level, internal units
+    selected: Candidate | None
+    ranking: list[Candidate]
+    input: dict
+    parameters: dict = field(default_factory=dict)
+
+    @property
+    def form(self) -> catalog.Form | None:
+        return catalog.form(self.selected.form) if self.selected else None
+
+    def matrix_px(self, cand: Candidate | None = None) -> np.ndarray:
+        c = cand or self.selected
+        if c.kind == "H":
+            return self.coordinates.homography_to_pixels(c.M)
+        return self.coordinates.fundamental_to_pixels(c.M)
+
+    def _summary(self, c: Candidate) -> dict:
+        inl = c.inliers(self.sigma)
+        rms = None
+        if inl.any():
+            rms = float(np.sqrt(np.mean(c.residuals[inl]))) * self.coordinates.scale
+        return {
+            "form": c.form,
+            "kind": c.kind,
+            "dof": c.dof,
+            "criterion": round(c.criterion, 4),
+            "rms_px": None if rms is None else round(rms, 4),
+            "inliers": int(inl.sum()),
+        }
+
+    def to_dict(self) -> dict:
+        sel = None
+        if self.selected is not None:
+            c, f = self.selected, self.form
+            sel = {
+                **self._summary(c),
+                "pattern": list(f.pattern),
+                "matrix": (c.M / _sign_norm(c.M)).round(12).tolist(),
+                "matrix_px": (self.matrix_px() / _sign_norm(self.matrix_px())).round(12).tolist(),
+                "cases": _cases(f),
+                "description": _common_description(f),
+            }
+            sel["criterion_name"] = self.input["criterion"]
+        return {
+            "status": self.status,
+            "reason": self.reason,
+            "selected": sel,
+            "parameters": self.parameters,
+            "ranking": [self._summary(c) for c in self.ranking[:RANKING_SIZE]],
+            "noise_px": round(self.sigma * self.coordinates.scale, 4),
+            "coordinates": {
+                "origin": list(self.coordinates.origin),
+                "scale": self.coordinates.scale,
+            },
+            "input": self.input,
+        }
+
+
+def _sign_norm(M: np.ndarray) -> float:
+    """Norm with the sign of the largest entry, for a stable printed sign."""
+    i = np.unravel_index(np.argmax(np.abs(M)), M.shape)
+    return float(np.linalg.norm(M) * np.sign(M[i]))
+
+
+def _cases(f: catalog.Form) -> list[str]:
+    text = f.cases or f.paper_cases
+    return [t.strip() for t in text.split("⊕")] if text else []
+
+
+def _common_description(f: catalog.Form) -> str:
+    """What every generating case of the form agrees on, in words."""
+    if f.cases:
+        return describe_common(parse_set(f.cases), "printed", f.kind)
+    if f.paper_cases:
+        return describe_common(parse_set(f.paper_cases), "paper", f.kind)
+    return ""
+
+
+def _validate(x1, x2, image_size, focal, principal_point):
+    try:
+        x1 = np.asarray(x1, dtype=float)
+        x2 = np.asarray(x2, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"matches must be numeric arrays: {exc}") from None
+    if x1.ndim != 2 or x1.shape[1] != 2 or x2.shape != x1.shape:
+        raise InvalidInputError(
+            f"x1 and x2 must both have shape (N, 2); got {x1.shape} and {x2.shape}"
+        )
+    if not (np.isfinite(x1).all() and np.isfinite(x2).all()):
+        bad = int((~np.isfinite(x1)).any(axis=1).sum() + (~np.isfinite(x2)).any(axis=1).sum())
+        raise InvalidInputError(f"matches contain NaN or infinite values ({bad} rows); remove them")
+    if len(x1) < MIN_MATCHES:
+        raise TooFewMatchesError(
+            f"got {len(x1)} matches; at least {MIN_MATCHES} are needed to estimate any form"
+        )
+    try:
+        w, h = (float(v) for v in image_size)
+    except (TypeError, ValueError):
+        raise InvalidInputError("image_size must be (width, height)") from None
+    if not (np.isfinite([w, h]).all() and w > 0 and h > 0):
+        raise InvalidInputError(f"image_size must be positive, got {image_size}")
+    if focal is not None and not (np.isfinite(focal) and focal > 0):
+        raise InvalidInputError(f"focal must be a positive number of pixels, got {focal}")
+    if principal_point is not None:
+        pp = np.asarray(principal_point, dtype=float)
+        if pp.shape != (2,) or not np.isfinite(pp).all():
+            raise InvalidInputError(f"principal_point must be (cx, cy), got {principal_point}")
+    return x1, x2, (w, h)
+
+
+def _degeneracy(x1: np.ndarray, x2: np.ndarray, scale: float) -> str | None:
+    n = len(x1)
+    if n < RELIABLE_MATCHES:
+        return f"too few matches ({n}) for a reliable selection (at least {RELIABLE_MATCHES})"
+    for name, x in (("first", x1), ("second", x2)):
+        c = x - x.mean(axis=0)
+        s = np.linalg.svd(c, compute_uv=False) / np.sqrt(n)
+        if s[0] < 1e-6 * scale:
+            return f"all matches are at one point in the {name} image"
+        if s[1] < 1e-3 * s[0]:
+            return f"all matches lie on a line in the {name} image"
+    return None
+
+
+def analyze(
+    x1,
+    x2,
+    *,
+    image_size,
+    focal: float | None = None,
+    principal_point=None,
+    seed: int = 0,
+    criterion: str | None = None,
+    scorer: str = "msac",
+) -> Analysis:
+    """Fit every form of the catalog to the matches ``x1 -> x2`` (pixels, shape (N, 2)) and
+    select the best by an information criterion (``"gric"`` by default, or ``"g-aic"``).
+
+    The same input and seed give the same output.
+    """
+    criterion = criterion or DEFAULT_CRITERION
+    if criterion not in CRITERIA:
+        raise InvalidInputError(f"unknown criterion {criterion!r}; choose from {sorted(CRITERIA)}")
+    x1, x2, size = _validate(x1, x2, image_size, focal, principal_point)
+    coords = Coordinates.for_image(size, focal, principal_point)
+    inp = {
+        "matches": len(x1),
+        "image_size": list(size),
+        "focal": focal,
+        "principal_point": None if principal_point is None else list(map(float, principal_point)),
+        "seed": seed,
+        "criterion": criterion,
+    }
+    reason = _degeneracy(x1, x2, coords.scale)
+    a, b = coords.to_internal(x1), coords.to_internal(x2)
+    if reason and len(x1) < 8:
+        return Analysis("degenerate", reason, coords, 0.0, None, [], inp)
+    res = fit_forms(a, b, np.random.default_rng(seed), criterion=criterion, scorer=scorer)
+    ranking = _tie_break(res.candidates, len(x1))
+    best = ranking[0]
+    if reason is None:
+        frac = best.inliers(res.sigma).mean()
+        if frac < 0.2:
+            reason = (
+                f"no form explains the matches better than chance (best: {best.form}, "
+                f"{100 * frac:.0f}% inliers)"
+            )
+    status = "degenerate" if reason else "ok"
+    return Analysis(status, reason, coords, res.sigma, None if reason else best, ranking, inp)
+
+
+def _tie_break(cands: list[Candidate], n: int) -> list[Candidate]:
+    """Best first; candidates within noise of the best go to the one with fewer dof.
+
+    "Within noise": a criterion difference below ln(4n)/2, half the penalty of one parameter.
+    """
+    if not cands:
+        return cands
+    best = cands[0].criterion
+    tol = 0.5 * np.log(4 * n)
+    close = [c for c in cands if c.criterion - best < tol]
+    first = min(close, key=lambda c: (c.dof, c.criterion))
+    return [first] + [c for c in cands if c is not first]

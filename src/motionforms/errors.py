@@ -1,0 +1,19 @@
+"""Exceptions of the public API: each says what is wrong and what to do."""
+
+__all__ = ["MotionformsError", "InvalidInputError", "TooFewMatchesError", "MatchesFileError"]
+
+
+class MotionformsError(ValueError):
+    """Base class of motionforms' errors about the user's input."""
+
+
+class InvalidInputError(MotionformsError):
+    """Wrong shapes, non-finite values, bad image size, focal or principal point."""
+
+
+class TooFewMatchesError(InvalidInputError):
+    """Fewer matches than any form can be estimated from."""
+
+
+class MatchesFileError(MotionformsError):
+    """A matches file that is missing, empty, ragged or not numeric."""
