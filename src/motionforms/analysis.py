@@ -7,8 +7,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import catalog
-from .cases.describe import describe_common
-from .cases.labels import parse_set
+from .cases.describe import describe, describe_common
+from .cases.labels import parse_case, parse_set
 from .errors import InvalidInputError, TooFewMatchesError
 from .estimation.coordinates import Coordinates
 from .estimation.pipeline import Candidate, fit_forms
@@ -197,7 +197,37 @@ def analyze(
                 f"{100 * frac:.0f}% inliers)"
             )
     status = "degenerate" if reason else "ok"
-    return Analysis(status, reason, coords, res.sigma, None if reason else best, ranking, inp)
+    out = Analysis(status, reason, coords, res.sigma, None if reason else best, ranking, inp)
+    if out.selected is not None:
+        out.parameters = _parameters(out, a, b, seed)
+    return out
+
+
+def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
+    """Backtrack to the selected form's cases; the best case's parameters with std errors."""
+    from .interpretation import interpret, physical_parameters, raw_parameters
+
+    c = an.selected
+    fits = interpret(an.form, c.M, a, b, c.inliers(an.sigma), an.sigma, an.input["criterion"], seed)
+    if not fits:
+        return {}
+    best = fits[0]
+    return {
+        "case": best.label,
+        "case_description": describe(parse_case(best.label)),
+        "cases_tried": [
+            {
+                "case": f.label,
+                "parameters": len(f.symbols),
+                "criterion": round(f.criterion, 4),
+                "rms_px": round(f.rms * an.coordinates.scale, 4),
+                "cases": f.count,
+            }
+            for f in fits
+        ],  # fmt: skip
+        "raw": raw_parameters(best),
+        **physical_parameters(best, an.coordinates),
+    }
 
 
 def _tie_break(cands: list[Candidate], n: int) -> list[Candidate]:

@@ -21,6 +21,10 @@ from .robust import RobustFit, refine_sigma, robust_general
 
 __all__ = ["Candidate", "FitResult", "fit_forms"]
 
+REFINE_POINTS = 400
+#: The 4-point H is well conditioned; the 8-point F needs more draws to avoid a poor basin.
+MIN_HYPOTHESES = {"H": 32, "F": 128}
+
 
 @dataclass
 class Candidate:
@@ -43,13 +47,12 @@ class FitResult:
     general: dict[str, RobustFit] = field(default_factory=dict)
 
 
-def _score(kind, forms, M, e2, sigma, criterion):
-    return [
-        float(criterion_value(criterion, e2[i], sigma, kind, forms[i].dof)) for i in range(len(M))
-    ]
+def _score(kind, forms, e2, sigma, criterion) -> np.ndarray:
+    dof = np.array([f.dof for f in forms])
+    return criterion_value(criterion, e2, sigma, kind, dof)
 
 
-def _refine(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: int = 8):
+def _refine(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: int = 5):
     """Re-fit on the candidate's inliers, then Levenberg-Marquardt on Sampson distances."""
     kind = cand.kind
     B = form.basis.astype(float)
@@ -63,6 +66,9 @@ def _refine(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: 
     inl = sampson(kind, M, x1, x2) < LAMBDA3 * (R_DATA - MANIFOLD_DIM[kind]) * sigma**2
     if form.dof > 0 and inl.sum() > form.dof:
         a, b = x1[inl], x2[inl]
+        if len(a) > REFINE_POINTS:  # the Jacobian on a fixed subset of the inliers
+            keep = np.linspace(0, len(a) - 1, REFINE_POINTS).astype(int)
+            a, b = a[keep], b[keep]
         x = np.linalg.lstsq(B, M.ravel(), rcond=None)[0]
         penalise_det = kind == "F" and not form.det_zero
         w_det = 10.0 * np.sqrt(len(a))
@@ -108,14 +114,17 @@ def fit_forms(
     *,
     criterion: str = "gric",
     scorer: str = "msac",
-    refine_top: int = 6,
+    refine_top: int = 4,
     shortlist: int = 24,
     subsample: int = 300,
     kinds: tuple[str, ...] = ("H", "F"),
 ) -> FitResult:
     """Fit and score every form of the catalog (internal coordinates)."""
     n = len(x1)
-    general = {k: robust_general(k, x1, x2, rng, scorer=scorer) for k in kinds}
+    general = {
+        k: robust_general(k, x1, x2, rng, scorer=scorer, min_hypotheses=MIN_HYPOTHESES[k])
+        for k in kinds
+    }
     sigma = max(min(g.sigma for g in general.values()), 1e-12)
     sub = np.sort(rng.permutation(n)[:subsample]) if n > subsample else np.arange(n)
     cands: list[Candidate] = []
@@ -132,12 +141,13 @@ def fit_forms(
         forms = [fb.forms[i] for i in ids]
         # every form scored on a subsample; the shortlist on all matches
         e2s = sampson(kind, M, x1[sub], x2[sub])
-        quick = _score(kind, forms, M, e2s, sigma, criterion)
+        quick = _score(kind, forms, e2s, sigma, criterion)
         keep = np.argsort(quick)[:shortlist]
         e2 = sampson(kind, M[keep], x1, x2)
-        crit = _score(kind, [forms[j] for j in keep], M[keep], e2, sigma, criterion)
+        crit = _score(kind, [forms[j] for j in keep], e2, sigma, criterion)
         cands += [
-            Candidate(ids[j], kind, forms[j].dof, M[j], e2[i], crit[i]) for i, j in enumerate(keep)
+            Candidate(ids[j], kind, forms[j].dof, M[j], e2[i], float(crit[i]))
+            for i, j in enumerate(keep)
         ]
     cands.sort(key=lambda c: c.criterion)
     refined = [

@@ -90,7 +90,7 @@ def _refit(kind: str, x1, x2, w=None) -> np.ndarray:
     return M / np.linalg.norm(M)
 
 
-def _local_optimisation(kind, M, x1, x2, n, m, dof, iters: int = 6):
+def _local_optimisation(kind, M, x1, x2, n, m, dof, iters: int = 4):
     """Sampson-weighted refits on the inliers, re-estimating the scale, while the cost drops."""
     r = sampson(kind, M, x1, x2)
     best = (np.inf, M, r)
@@ -119,37 +119,46 @@ def robust_general(
     confidence: float = 0.99,
     max_hypotheses: int = 1000,
     min_hypotheses: int = 128,
-    batch: int = 64,
-    local_optimisations: int = 4,
+    batch: int = 128,
+    local_optimisations: int = 2,
+    preemptive: int = 256,
 ) -> RobustFit:
     """General H (4-point DLT) or F (8-point) by LMedS; ``scorer="msac"`` then re-scores the
-    hypotheses with the truncated quadratic cost at 2.5 sigma of the LMedS scale."""
+    hypotheses with the truncated quadratic cost at 2.5 sigma of the LMedS scale.
+
+    Hypotheses are scored on a fixed random subset of ``preemptive`` matches (pre-emptive
+    scoring); the best few are locally optimised on all matches (LO-RANSAC).
+    """
     n = len(x1)
     m = MIN_SAMPLE[kind]
     dof = 8 if kind == "H" else 7
-    best_med, best_M, drawn = np.inf, None, 0
+    sub = rng.permutation(n)[:preemptive] if n > preemptive else np.arange(n)
+    s1, s2 = x1[sub], x2[sub]
+    ns = len(sub)
+    best_med, best_j, drawn = np.inf, -1, 0
     all_M, all_r = [], []
     needed = max_hypotheses
     while drawn < min(max(needed, min_hypotheses), max_hypotheses):
         k = min(batch, max_hypotheses - drawn)
         idx = np.argsort(rng.random((k, n)), axis=1)[:, :m]
         M = _solve_minimal(kind, x1, x2, idx)
-        r = sampson(kind, M, x1, x2)
+        r = sampson(kind, M, s1, s2)
         med = np.median(r, axis=1)
-        j = int(np.argmin(med))
-        if med[j] < best_med:
-            best_med, best_M = float(med[j]), M[j]
         all_M.append(M)
         all_r.append(r)
+        j = int(np.argmin(med))
+        if med[j] < best_med:
+            best_med, best_j = float(med[j]), drawn + j
         drawn += k
         # adaptive stop: inlier ratio of the best hypothesis at 2.5 sigma
-        sig = sigma_from_median(kind, best_med, n, dof)
-        ratio = float(np.mean(sampson(kind, best_M, x1, x2) < (2.5 * sig) ** 2))
+        sig = sigma_from_median(kind, best_med, ns, dof)
+        rb = np.concatenate(all_r)[best_j]
+        ratio = float(np.mean(rb < (2.5 * sig) ** 2))
         ratio = min(max(ratio, 1e-3), 1 - 1e-9)
         needed = int(np.ceil(np.log(1 - confidence) / np.log(1 - ratio**m)))
     R = np.concatenate(all_r)
     Ms = np.concatenate(all_M)
-    sig = sigma_from_median(kind, best_med, n, dof)
+    sig = sigma_from_median(kind, best_med, ns, dof)
     if scorer == "msac":
         cost = np.minimum(R, (2.5 * sig) ** 2).sum(axis=1)
     elif scorer == "lmeds":

@@ -10,7 +10,8 @@ candidate the same.
 * Geometric AIC (Kanatani 1998): ``J / sigma^2 + 2 (d n + k)`` with J the residual sum, i.e.
   Kanatani's ``J + 2 (dN + k) eps^2`` divided by eps^2, with the same capping of J.
 
-k is the number of degrees of freedom of the model (dof of the form); n the number of matches.
+k is the number of degrees of freedom of the model (dof of the form; an array scores several
+models of one kind at once, ``e2`` then (models, n)); n the number of matches.
 """
 
 from __future__ import annotations
@@ -28,14 +29,14 @@ def _capped(e2: np.ndarray, sigma: float, d: int) -> np.ndarray:
     return np.minimum(np.asarray(e2) / sigma**2, LAMBDA3 * (R_DATA - d))
 
 
-def gric(e2: np.ndarray, sigma: float, kind: str, k: int) -> np.ndarray:
+def gric(e2: np.ndarray, sigma: float, kind: str, k) -> np.ndarray:
     """GRIC of residuals ``e2`` (..., n) squared, in the same units as sigma."""
     d = MANIFOLD_DIM[kind]
     n = np.shape(e2)[-1]
     return _capped(e2, sigma, d).sum(axis=-1) + np.log(R_DATA) * d * n + np.log(R_DATA * n) * k
 
 
-def g_aic(e2: np.ndarray, sigma: float, kind: str, k: int) -> np.ndarray:
+def g_aic(e2: np.ndarray, sigma: float, kind: str, k) -> np.ndarray:
     """Kanatani's geometric AIC (normalised by sigma^2), residuals capped as in GRIC."""
     d = MANIFOLD_DIM[kind]
     n = np.shape(e2)[-1]

@@ -1,0 +1,308 @@
+"""Backtracking: from the selected form to the cases that generate it, and their parameters.
+
+The selected form's cases are grouped by what their matrices mean (:class:`Semantics`); for the
+simplest parameterisations (fewest symbols) the case's own matrix M(theta) — the symbolic
+derivation of the catalog, compiled — is fitted to the inliers (Sampson distance, up to scale)
+starting from the form's estimate, and the cases are ranked by the same criterion. The best
+case's parameters come with standard errors from the Jacobian at the optimum; rotation angle
+and axis, translation direction, focal lengths, principal point and skew are reported in
+pixels and degrees.
+
+This is the papers' "future work (i)": given a form, find which of its cases the data support.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from .. import catalog
+from ..cases.labels import Case
+from ..derivation.engine import polynomial_entries
+from ..derivation.semantics import Semantics, semantics
+from ..estimation.coordinates import Coordinates
+from ..estimation.geometry import sampson
+from ..selection.criteria import criterion_value
+
+__all__ = ["CaseFit", "interpret", "physical_parameters"]
+
+MAX_PARAMETERISATIONS = 8
+STARTS = 6
+
+
+@dataclass
+class CaseFit:
+    label: str  # one representative label
+    count: int  # cases of the form with this parameterisation
+    symbols: tuple[str, ...]
+    values: np.ndarray
+    cov: np.ndarray  # pseudo-inverse of J'J (sigma^2 units)
+    null: np.ndarray  # directions of parameter space the data do not determine
+    criterion: float
+    rms: float  # internal units
+    M: np.ndarray
+    semantics: Semantics
+    labels: list[str] = field(default_factory=list)
+
+
+def _cases_of(form: catalog.Form) -> list[Case]:
+    con = catalog._con()
+    cols = ", ".join(catalog.store.FAMILY_COLUMNS.values())
+    rows = con.execute(
+        f"SELECT {cols} FROM case_forms WHERE kind = ? AND (form = ? OR form_b = ?)",
+        (form.kind, form.number, form.number),
+    ).fetchall()
+    return [Case(tuple(r)) for r in rows]
+
+
+def _symbols(sem: Semantics) -> list:
+    """The free symbols of the case matrix, from its (cached) factors: no expansion needed."""
+    from ..derivation.engine import _sym_factors
+
+    P, E, Q = _sym_factors(sem, 0)
+    syms = {s for m in (P, E, Q) for row in m for e in row for s in e.free_symbols}
+    return sorted(syms, key=lambda s: str(s))
+
+
+def _compile(sem: Semantics):
+    import symengine as se
+
+    entries = polynomial_entries(sem)
+    syms = _symbols(sem)
+    if not syms:
+        M = np.array([float(e) for e in entries]).reshape(3, 3)
+        return (), (lambda th: M)
+    f = se.Lambdify(syms, entries, real=True)
+
+    def M(th):
+        return np.asarray(f(np.asarray(th, float)), float).reshape(3, 3)
+
+    return tuple(str(s) for s in syms), M
+
+
+def _covariance(J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(J'J)^+ (units of sigma^2) and the basis of the directions the data do not determine
+    (e.g. a common scale of both focal lengths when only their ratio is observable)."""
+    A = J.T @ J
+    w, V = np.linalg.eigh(A)
+    tiny = w <= 1e-9 * max(w.max(), 1e-300)
+    inv = np.where(tiny, 0.0, 1.0 / np.where(tiny, 1.0, w))
+    return (V * inv) @ V.T, V[:, tiny]
+
+
+def _variance(g: np.ndarray, cov: np.ndarray, null: np.ndarray) -> float:
+    """Variance of a derived quantity with gradient g; infinite if g sees a null direction."""
+    if null.size and np.abs(g @ null).max() > 1e-6 * max(np.linalg.norm(g), 1e-300):
+        return np.inf
+    return float(g @ cov @ g)
+
+
+def _unit(M):
+    n = np.linalg.norm(M)
+    return M / n if n > 0 else M
+
+
+def _fit_case(sym, Mf, M_hat, kind, a, b, sigma, rng):
+    k = len(sym)
+    target = _unit(M_hat)
+    if k == 0:
+        return np.zeros(0), _unit(Mf(np.zeros(0)))
+
+    def algebraic(th):
+        M = _unit(Mf(th))
+        s = np.sign(np.vdot(M, target)) or 1.0
+        return (s * M - target).ravel()
+
+    best = None
+    for i in range(STARTS):
+        th0 = rng.normal(0, 1, k) * (0.3 if i else 0.05)
+        try:
+            r = least_squares(algebraic, th0, method="lm", max_nfev=200 * (k + 1))
+        except ValueError:
+            continue
+        if best is None or r.cost < best.cost:
+            best = r
+    th = best.x
+
+    def geometric(t):
+        return np.sqrt(sampson(kind, _unit(Mf(t)), a, b)) / sigma
+
+    r = least_squares(geometric, th, method="lm" if len(a) > k else "trf", max_nfev=100 * (k + 1))
+    return r.x, _unit(Mf(r.x))
+
+
+def interpret(
+    form: catalog.Form,
+    M_hat: np.ndarray,
+    x1: np.ndarray,
+    x2: np.ndarray,
+    inliers: np.ndarray,
+    sigma: float,
+    criterion: str,
+    seed: int = 0,
+) -> list[CaseFit]:
+    """Fit the simplest parameterisations among the form's cases; best first."""
+    cases = _cases_of(form)
+    groups: dict[Semantics, list[Case]] = {}
+    for c in cases:
+        groups.setdefault(semantics(c, form.kind, "printed"), []).append(c)
+    # simplest first: fewest parameters, then perspective before the affine approximations,
+    # exact rotations before expansions
+    order = sorted(
+        groups.items(),
+        key=lambda kv: (
+            len(_symbols(kv[0])),
+            -kv[0].intrinsics.p,
+            -kv[0].displacement.R,
+            kv[1][0].label,
+        ),
+    )
+    a, b = x1[inliers], x2[inliers]
+    rng = np.random.default_rng(seed)
+    fits = []
+    for sem, cs in order[:MAX_PARAMETERISATIONS]:
+        sym, Mf = _compile(sem)
+        k = len(sym)
+        th, M = _fit_case(sym, Mf, M_hat, form.kind, a, b, sigma, rng)
+        e2_all = sampson(form.kind, M, x1, x2)
+        crit = float(criterion_value(criterion, e2_all, sigma, form.kind, k))
+        e2 = sampson(form.kind, M, a, b)
+        # covariance from the Jacobian of the normalised residuals at the optimum
+        cov, null = np.zeros((k, k)), np.zeros((k, 0))
+        if k:
+            h = 1e-6
+            r0 = np.sqrt(e2) / sigma
+            J = np.stack(
+                [
+                    (
+                        np.sqrt(sampson(form.kind, _unit(Mf(th + h * np.eye(k)[j])), a, b)) / sigma
+                        - r0
+                    )
+                    / h
+                    for j in range(k)
+                ],
+                axis=1,
+            )
+            cov, null = _covariance(J)
+        fits.append(
+            CaseFit(
+                label=cs[0].label,
+                count=len(cs),
+                symbols=sym,
+                values=th,
+                cov=cov,
+                null=null,
+                criterion=crit,
+                rms=float(np.sqrt(np.mean(e2))),
+                M=M,
+                semantics=sem,
+                labels=[c.label for c in cs[:5]],
+            )
+        )
+    # ties within noise (half a parameter's penalty) keep the simpler, then the listed order
+    fits_in_order = list(fits)
+    best = min(f.criterion for f in fits) if fits else 0.0
+    tol = 0.5 * np.log(4 * len(x1))
+    close = [f for f in fits_in_order if f.criterion - best < tol]
+    first = min(close, key=lambda f: (len(f.symbols), fits_in_order.index(f))) if close else None
+    fits.sort(key=lambda f: (f.criterion, len(f.symbols)))
+    if first is not None:
+        fits.remove(first)
+        fits.insert(0, first)
+    return fits
+
+
+def sigma2(fit: CaseFit) -> float:
+    """The covariances are in units of sigma^2 of the normalised residuals: factor 1."""
+    return 1.0
+
+
+def raw_parameters(fit: CaseFit) -> dict:
+    """The case's own symbols with standard errors (None where not determined)."""
+    out = {}
+    for i, name in enumerate(fit.symbols):
+        e = np.zeros(len(fit.symbols))
+        e[i] = 1.0
+        var = _variance(e, fit.cov, fit.null)
+        out[name] = {"value": float(fit.values[i]), "std": float(np.sqrt(var))}
+    return out
+
+
+def physical_parameters(fit: CaseFit, coords: Coordinates) -> dict:
+    """The case's parameters in physical units, each ``{"value", "std"}``.
+
+    Focal lengths, principal point and skew in pixels (internal unit = ``coords.scale``);
+    rotation angle in degrees with the axis as a unit vector; translation as a unit direction.
+    Standard errors are propagated from the parameter covariance by finite differences.
+    """
+    sym = list(fit.symbols)
+    x, cov = fit.values, fit.cov * sigma2(fit)
+    idx = {s: i for i, s in enumerate(sym)}
+    d = fit.semantics.displacement
+    s = coords.scale
+    out: dict = {}
+
+    def put(name, fn):
+        v = fn(x)
+        g = np.zeros((np.size(v), len(x)))
+        for j in range(len(x)):
+            e = np.zeros(len(x))
+            e[j] = 1e-7
+            g[:, j] = (np.atleast_1d(fn(x + e)) - np.atleast_1d(v)) / 1e-7
+        var = np.array([_variance(gi, cov, fit.null) if np.any(gi) else 0.0 for gi in g])
+        std = np.sqrt(np.maximum(var, 0))
+        if np.ndim(v) == 0:
+            out[name] = {"value": float(v), "std": float(std[0])}
+        else:
+            out[name] = {"value": np.asarray(v).tolist(), "std": std.tolist()}
+
+    def val(name, default, th):
+        return th[idx[name]] if name in idx else default
+
+    # matrices are defined up to sign: focal lengths are reported positive
+    for name, label in (("f", "focal_px"), ("f_1", "focal_1_px"), ("f_2", "focal_2_px")):
+        if name in idx:
+            put(label, lambda th, n=name: s * abs(th[idx[n]]))
+    if "f_1" in idx and "f_2" in idx:
+        put("focal_ratio", lambda th: abs(th[idx["f_2"]] / th[idx["f_1"]]))
+    for pre, label in (("", "principal_point_px"), ("_1", "principal_point_1_px"),
+                       ("_2", "principal_point_2_px")):  # fmt: skip
+        if "u0" + pre in idx or "v0" + pre in idx:
+            put(label, lambda th, p=pre: np.array(coords.origin)
+                + s * np.array([val("u0" + p, 0.0, th), val("v0" + p, 0.0, th)]))  # fmt: skip
+    for name in ("g", "g_1", "g_2"):
+        if name in idx:
+            put("skew" + name[1:] + "_px", lambda th, n=name: s * th[idx[n]])
+    from ..derivation.matrices import displacement_branches
+
+    u_expr, t_expr, t_den = displacement_branches(d.R, d.u, d.t, d.Z)[0]
+
+    def vec(exprs, th):
+        import sympy as sp
+
+        env = {sp.Symbol(k): th[i] for k, i in idx.items()}
+        return np.array([float(sp.sympify(e).subs(env)) for e in exprs])
+
+    if d.t and d.a != "quarter":
+        put("translation_direction", lambda th: vec(t_expr, th) / np.linalg.norm(vec(t_expr, th)))
+    if d.R != 1:
+
+        def axis(th):
+            return vec(u_expr, th)
+
+        if "th" in idx and d.a == "free":
+
+            def angle(th):
+                r = th[idx["th"]] * np.linalg.norm(axis(th))
+                return np.degrees(r if d.R in (2, 3) else 2 * np.arctan(r / 2))
+
+            put("rotation_angle_deg", angle)
+            put(
+                "rotation_axis",
+                lambda th: np.sign(th[idx["th"]]) * axis(th) / np.linalg.norm(axis(th)),
+            )
+        elif d.a == "quarter":
+            out["rotation_angle_deg"] = {"value": 90.0, "std": 0.0}
+    return out
