@@ -72,19 +72,32 @@ class Analysis:
                 "description": _common_description(f),
             }
             sel["criterion_name"] = self.input["criterion"]
-        return {
-            "status": self.status,
-            "reason": self.reason,
-            "selected": sel,
-            "parameters": self.parameters,
-            "ranking": [self._summary(c) for c in self.ranking[:RANKING_SIZE]],
-            "noise_px": round(self.sigma * self.coordinates.scale, 4),
-            "coordinates": {
-                "origin": list(self.coordinates.origin),
-                "scale": self.coordinates.scale,
-            },
-            "input": self.input,
-        }
+        return _finite(
+            {
+                "status": self.status,
+                "reason": self.reason,
+                "selected": sel,
+                "parameters": self.parameters,
+                "ranking": [self._summary(c) for c in self.ranking[:RANKING_SIZE]],
+                "noise_px": round(self.sigma * self.coordinates.scale, 4),
+                "coordinates": {
+                    "origin": list(self.coordinates.origin),
+                    "scale": self.coordinates.scale,
+                },
+                "input": self.input,
+            }
+        )
+
+
+def _finite(obj):
+    """JSON-safe: infinite or NaN numbers (undetermined standard errors) become None."""
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    if isinstance(obj, float) and not np.isfinite(obj):
+        return None
+    return obj
 
 
 def _sign_norm(M: np.ndarray) -> float:
@@ -190,12 +203,7 @@ def analyze(
     ranking = _tie_break(res.candidates, len(x1))
     best = ranking[0]
     if reason is None:
-        frac = best.inliers(res.sigma).mean()
-        if frac < 0.2:
-            reason = (
-                f"no form explains the matches better than chance (best: {best.form}, "
-                f"{100 * frac:.0f}% inliers)"
-            )
+        reason = _chance(a, b, best, res.sigma, seed)
     status = "degenerate" if reason else "ok"
     out = Analysis(status, reason, coords, res.sigma, None if reason else best, ranking, inp)
     if out.selected is not None:
@@ -228,6 +236,30 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
         "raw": raw_parameters(best),
         **physical_parameters(best, an.coordinates),
     }
+
+
+#: The best model must explain the matches this much better (median squared residual) than the
+#: same estimator explains randomly re-paired matches.
+CHANCE_RATIO = 0.05
+
+
+def _chance(a: np.ndarray, b: np.ndarray, best: Candidate, sigma: float, seed: int) -> str | None:
+    """Is the selection better than chance? Compare with the matches shuffled (pairs broken)."""
+    from .estimation.robust import robust_general
+
+    frac = float(best.inliers(sigma).mean())
+    if frac < 0.2:
+        return f"no form explains more than {100 * frac:.0f}% of the matches"
+    rng = np.random.default_rng(seed + 1)
+    shuffled = robust_general(best.kind, a, b[rng.permutation(len(b))], rng, max_hypotheses=128)
+    real = float(np.median(best.residuals))
+    null = float(np.median(shuffled.residuals))
+    if real > CHANCE_RATIO * null:
+        return (
+            f"no form explains the matches better than chance (median residual "
+            f"{real / max(null, 1e-300):.2f} of that of randomly re-paired matches)"
+        )
+    return None
 
 
 def _tie_break(cands: list[Candidate], n: int) -> list[Candidate]:

@@ -1,0 +1,149 @@
+"""analyze(): exact recovery, selection on particular scenes, determinism, bad input."""
+
+import json
+
+import numpy as np
+import pytest
+
+from motionforms import catalog
+from motionforms.analysis import analyze
+from motionforms.errors import InvalidInputError, TooFewMatchesError
+from motionforms.estimation.geometry import sampson
+from motionforms.synthetic import scene
+
+# a dozen forms of both kinds, as labels (their forms come from the catalog)
+EXACT = [
+    "p3g1f1b1B1c1T1t13R1u4Z3a2",  # static: identity
+    "p3g1f3b1B1c1T1t13R1u4Z3a2",  # zoom
+    "p3g1f1b1B1c1T1t13R4u9Z3a2",  # rotation about the optical axis
+    "p3g1f1b1B1c2T1t13R2u9Z3a2",  # H51
+    "p3g1f2b1B1c1T1t13R4u1Z3a2",  # pan, constant focal
+    "p3g2f2b1B1c2T1t13R4u4Z3a2",  # general rotation, constant intrinsics
+    "g1f1s1c1t1R1u24Z3a2",  # F1: x-translation
+    "g1f1s1c1t9R1u24Z3a2",  # forward translation
+    "g1f3s1c1t1R1u24Z3a2",  # x-translation with zoom
+    "g1f2s1c1t1R2u19Z3a2",  # x-translation, small rotation
+    "g1f1s1c2t4R3u12Z3a2",
+    "g3f3s2c3t12R4u12Z3a2",  # general F
+]
+
+
+@pytest.mark.parametrize("label", EXACT)
+def test_exact_recovery_without_noise(label):
+    """Noise-free data of a case: the case's form fits exactly (residuals ~ 0)."""
+    rng = np.random.default_rng(1)
+    sc = scene(label, rng, n=120, noise=0.0, exact_model=True)
+    form = catalog.form(catalog.case(label).form)
+    a = analyze(sc.x1, sc.x2, image_size=sc.image_size)
+    cands = {c.form: c for c in a.ranking}
+    assert form.id in cands
+    c = cands[form.id]
+    rms_px = np.sqrt(np.mean(c.residuals)) * a.coordinates.scale
+    assert rms_px < 1e-6
+    # and the matrix is the true one, up to scale and sign
+    M = a.matrix_px(c)
+    T = sc.M_px
+    assert min(np.linalg.norm(M - T), np.linalg.norm(M + T)) < 1e-6
+
+
+CLEAN = [
+    ("p3g1f1b1B1c1T1t13R1u4Z3a2", "static camera"),
+    ("p3g1f1b1B1c1T1t13R4u9Z3a2", "rotation about the optical axis"),
+    ("p3g1f3b1B1c1T1t13R1u4Z3a2", "zoom only"),
+    ("g1f1s1c1t1R1u24Z3a2", "rectified stereo"),
+    ("g1f1s1c1t9R1u24Z3a2", "forward motion"),
+]
+
+
+@pytest.mark.parametrize("label, what", CLEAN)
+def test_selection_on_particular_scenes(label, what):
+    want = catalog.case(label).form
+    hits = 0
+    for seed in range(3):
+        sc = scene(label, np.random.default_rng(seed), n=400, noise=0.5, outliers=0.2)
+        a = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=seed)
+        hits += a.status == "ok" and a.selected.form == want
+    assert hits >= 2, what
+
+
+def test_pan_with_focal_given():
+    sc = scene("p3g1f1b1B1c1T1t13R4u1Z3a2", np.random.default_rng(4), n=400, noise=0.5,
+               outliers=0.1, focal=650.0)  # fmt: skip
+    a = analyze(sc.x1, sc.x2, image_size=sc.image_size, focal=650.0)
+    assert a.selected.form == catalog.case("p3g1f1b1B1c1T1t13R4u1Z3a2").form
+    p = a.to_dict()["parameters"]
+    assert abs(abs(p["rotation_angle_deg"]["value"]) - abs(sc.truth["angle_deg"])) < 0.2
+
+
+def test_parameters_have_standard_errors():
+    sc = scene("p3g1f2b1B1c1T1t13R4u1Z3a2", np.random.default_rng(2), n=400, noise=0.5)
+    d = analyze(sc.x1, sc.x2, image_size=sc.image_size).to_dict()
+    f = d["parameters"]["focal_px"]
+    assert abs(f["value"] - sc.K1[1, 1]) < 5 * f["std"] + 1.0
+    assert 0 < f["std"] < 20
+
+
+def test_determinism():
+    sc = scene("g1f2s1c1t1R2u19Z3a2", np.random.default_rng(3), n=300, noise=0.5, outliers=0.2)
+    d1 = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=7).to_dict()
+    d2 = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=7).to_dict()
+    assert json.dumps(d1, sort_keys=True) == json.dumps(d2, sort_keys=True)
+
+
+def test_json_contract():
+    sc = scene("p3g1f1b1B1c1T1t13R4u9Z3a2", np.random.default_rng(5), n=200, noise=0.5)
+    d = analyze(sc.x1, sc.x2, image_size=sc.image_size).to_dict()
+    json.dumps(d)  # serialisable, no NaN / inf
+    s = d["selected"]
+    for k in ("form", "kind", "pattern", "dof", "matrix", "matrix_px", "inliers", "criterion",
+              "cases", "description"):  # fmt: skip
+        assert k in s
+    assert d["status"] == "ok" and len(s["pattern"]) == 9 and np.shape(s["matrix_px"]) == (3, 3)
+    for r in d["ranking"]:
+        assert {"form", "kind", "dof", "criterion", "rms_px", "inliers"} <= set(r)
+    assert set(d["coordinates"]) == {"origin", "scale"}
+    # matrix_px maps pixels: x2 ~ H x1 for the inliers
+    H = np.array(s["matrix_px"])
+    x1h = np.c_[sc.x1, np.ones(len(sc.x1))]
+    p = (H @ x1h.T).T
+    err = np.linalg.norm(p[:, :2] / p[:, 2:] - sc.x2, axis=1)
+    assert np.median(err) < 2.0
+
+
+def test_degenerate_inputs_are_reported():
+    rng = np.random.default_rng(0)
+    x = np.c_[np.linspace(0, 700, 50), np.full(50, 300.0)]  # all on a line
+    a = analyze(x, x + rng.normal(0, 0.3, x.shape), image_size=(800, 600))
+    assert a.status == "degenerate" and "line" in a.reason and a.selected is None
+    x1 = rng.uniform(0, 800, (200, 2))
+    x2 = rng.uniform(0, 800, (200, 2))  # no relation at all
+    a = analyze(x1, x2, image_size=(800, 600))
+    assert a.status == "degenerate" and a.selected is None
+    a = analyze(x1[:6], x1[:6] + 1, image_size=(800, 600))
+    assert a.status == "degenerate" and "too few" in a.reason
+
+
+@pytest.mark.parametrize(
+    "x1, x2, kw, err, part",
+    [
+        (np.zeros((10, 3)), np.zeros((10, 3)), {}, InvalidInputError, r"shape \(N, 2\)"),
+        (np.zeros((10, 2)), np.zeros((9, 2)), {}, InvalidInputError, "shape"),
+        (np.full((10, 2), np.nan), np.zeros((10, 2)), {}, InvalidInputError, "NaN"),
+        (np.zeros((3, 2)), np.zeros((3, 2)), {}, TooFewMatchesError, "at least 4"),
+        (np.zeros((10, 2)), np.zeros((10, 2)), {"focal": -1.0}, InvalidInputError, "focal"),
+        (np.zeros((10, 2)), np.zeros((10, 2)), {"image_size": (0, 5)}, InvalidInputError, "positive"),
+        ([["a", "b"]] * 5, [["a", "b"]] * 5, {}, InvalidInputError, "numeric"),
+    ],
+)
+def test_bad_input_raises_specific_errors(x1, x2, kw, err, part):
+    kw = {"image_size": (800, 600), **kw}
+    with pytest.raises(err, match=part):
+        analyze(x1, x2, **kw)
+
+
+def test_sampson_is_a_distance():
+    # a point moved by d off the epipolar line of F1 has Sampson distance ~ d / sqrt(2)
+    F = np.array([[0, 0, 0], [0, 0, -1], [0, 1, 0.0]])
+    x1 = np.array([[0.1, 0.2]])
+    x2 = np.array([[0.3, 0.2 + 0.01]])
+    assert np.isclose(np.sqrt(sampson("F", F, x1, x2))[0], 0.01 / np.sqrt(2))
