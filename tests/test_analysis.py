@@ -131,7 +131,13 @@ def test_degenerate_inputs_are_reported():
         (np.full((10, 2), np.nan), np.zeros((10, 2)), {}, InvalidInputError, "NaN"),
         (np.zeros((3, 2)), np.zeros((3, 2)), {}, TooFewMatchesError, "at least 4"),
         (np.zeros((10, 2)), np.zeros((10, 2)), {"focal": -1.0}, InvalidInputError, "focal"),
-        (np.zeros((10, 2)), np.zeros((10, 2)), {"image_size": (0, 5)}, InvalidInputError, "positive"),
+        (
+            np.zeros((10, 2)),
+            np.zeros((10, 2)),
+            {"image_size": (0, 5)},
+            InvalidInputError,
+            "positive",
+        ),
         ([["a", "b"]] * 5, [["a", "b"]] * 5, {}, InvalidInputError, "numeric"),
     ],
 )

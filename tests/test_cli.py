@@ -96,3 +96,66 @@ def test_console_script_runs():
         text=True,
     )
     assert r.returncode == 2 and "Traceback" not in r.stderr and r.stderr.strip()
+
+
+def _write_matches(tmp_path, x1, x2, name="m.csv"):
+    p = tmp_path / name
+    rows = ["x1,y1,x2,y2"] + [f"{a},{b},{c},{d}" for (a, b), (c, d) in zip(x1, x2)]
+    p.write_text("\n".join(rows) + "\n")
+    return p
+
+
+def test_analyze_matches_csv_and_npy(capsys, tmp_path):
+    import numpy as np
+
+    from motionforms.synthetic import scene
+
+    sc = scene("p3g1f1b1B1c1T1t13R4u9Z3a2", np.random.default_rng(0), n=200, noise=0.5)
+    p = _write_matches(tmp_path, sc.x1, sc.x2)
+    code, out, _ = run(
+        capsys, "analyze", "--matches", str(p), "--image-size", "800", "600", "--json"
+    )
+    d = json.loads(out)
+    assert code == 0 and d["status"] == "ok" and d["input"]["matches"] == 200
+    q = tmp_path / "m.npy"
+    np.save(q, np.c_[sc.x1, sc.x2])
+    code, out2, _ = run(
+        capsys, "analyze", "--matches", str(q), "--image-size", "800", "600", "--json"
+    )
+    assert code == 0 and json.loads(out2)["selected"]["form"] == d["selected"]["form"]
+    code, text, _ = run(capsys, "analyze", "--matches", str(p), "--image-size", "800", "600")
+    assert code == 0 and "selected" in text
+
+
+@pytest.mark.parametrize(
+    "content, part",
+    [
+        ("", "empty"),
+        ("x1,y1,x2,y2\n", "no matches"),
+        ("a,b,c,d\n1,2,3,4\n", "header"),
+        ("x1,y1,x2,y2\n1,2,3\n", "line 2"),
+        ("x1,y1,x2,y2\n1,2,3,zz\n", "not a number"),
+        ("x1,y1,x2,y2\n" + "1,2,3,4\n" * 3, "at least 4"),
+        ("x1,y1,x2,y2\n" + "1,2,nan,4\n" * 10, "NaN"),
+    ],
+)
+def test_analyze_bad_files(capsys, tmp_path, content, part):
+    p = tmp_path / "bad.csv"
+    p.write_text(content)
+    code, out, err = run(capsys, "analyze", "--matches", str(p), "--image-size", "800", "600")
+    assert code == 2 and not out and part in err and err.count("\n") == 1
+
+
+def test_analyze_missing_file_and_arguments(capsys, tmp_path):
+    code, _, err = run(
+        capsys, "analyze", "--matches", str(tmp_path / "nope.csv"), "--image-size", "8", "6"
+    )
+    assert code == 2 and "no such matches file" in err
+    code, _, err = run(capsys, "analyze", "--matches", str(tmp_path / "nope.csv"))
+    assert code == 2 and "--image-size" in err
+    bad = tmp_path / "bad.npy"
+    import numpy as np
+
+    np.save(bad, np.zeros((5, 3)))
+    code, _, err = run(capsys, "analyze", "--matches", str(bad), "--image-size", "8", "6")
+    assert code == 2 and "(N, 4)" in err

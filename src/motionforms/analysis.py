@@ -176,11 +176,14 @@ def analyze(
     seed: int = 0,
     criterion: str | None = None,
     scorer: str = "msac",
+    cases: bool = True,
 ) -> Analysis:
     """Fit every form of the catalog to the matches ``x1 -> x2`` (pixels, shape (N, 2)) and
     select the best by an information criterion (``"gric"`` by default, or ``"g-aic"``).
 
-    The same input and seed give the same output.
+    With ``cases=True`` the selected form is backtracked to its cases and the best case's
+    parameters are estimated (``Analysis.parameters``). The same input and seed give the same
+    output.
     """
     criterion = criterion or DEFAULT_CRITERION
     if criterion not in CRITERIA:
@@ -201,12 +204,17 @@ def analyze(
         return Analysis("degenerate", reason, coords, 0.0, None, [], inp)
     res = fit_forms(a, b, np.random.default_rng(seed), criterion=criterion, scorer=scorer)
     ranking = _tie_break(res.candidates, len(x1))
+    from .estimation.linear import bank
+    from .estimation.pipeline import polish
+
+    ranking[0] = polish(ranking[0], bank(ranking[0].kind).forms[ranking[0].form], a, b,
+                        res.sigma, criterion)  # fmt: skip
     best = ranking[0]
     if reason is None:
         reason = _chance(a, b, best, res.sigma, seed)
     status = "degenerate" if reason else "ok"
     out = Analysis(status, reason, coords, res.sigma, None if reason else best, ranking, inp)
-    if out.selected is not None:
+    if cases and out.selected is not None:
         out.parameters = _parameters(out, a, b, seed)
     return out
 
@@ -262,15 +270,20 @@ def _chance(a: np.ndarray, b: np.ndarray, best: Candidate, sigma: float, seed: i
     return None
 
 
+TIE = 1.0
+
+
 def _tie_break(cands: list[Candidate], n: int) -> list[Candidate]:
     """Best first; candidates within noise of the best go to the one with fewer dof.
 
-    "Within noise": a criterion difference below ln(4n)/2, half the penalty of one parameter.
+    "Within noise": a criterion difference below TIE (1.0): the criteria already charge each
+    parameter (ln 4n for GRIC), and the residual sum of a model nested in another differs from
+    it by a chi-square of one degree of freedom per parameter, whose spread is about 1.4.
     """
     if not cands:
         return cands
     best = cands[0].criterion
-    tol = 0.5 * np.log(4 * n)
+    tol = TIE
     close = [c for c in cands if c.criterion - best < tol]
     first = min(close, key=lambda c: (c.dof, c.criterion))
     return [first] + [c for c in cands if c is not first]

@@ -52,22 +52,37 @@ def _score(kind, forms, e2, sigma, criterion) -> np.ndarray:
     return criterion_value(criterion, e2, sigma, kind, dof)
 
 
-def _refine(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: int = 5):
+def _refine(
+    cand: Candidate,
+    form,
+    x1,
+    x2,
+    sigma: float,
+    criterion: str,
+    iters: int = 5,
+    points: int | None = None,
+    gate: float | None = None,
+    linear: bool = True,
+):
     """Re-fit on the candidate's inliers, then Levenberg-Marquardt on Sampson distances."""
     kind = cand.kind
     B = form.basis.astype(float)
     M = cand.M
-    for _ in range(2):  # linear re-fit on own inliers (IRLS-like)
-        inl = sampson(kind, M, x1, x2) < LAMBDA3 * (R_DATA - MANIFOLD_DIM[kind]) * sigma**2
+    points = REFINE_POINTS if points is None and linear else points
+    if gate is None:
+        gate = LAMBDA3 * (R_DATA - MANIFOLD_DIM[kind]) * sigma**2
+    for _ in range(2 if linear else 0):  # linear re-fit on own inliers (IRLS-like)
+        inl = sampson(kind, M, x1, x2) < gate
         if inl.sum() < max(form.dof, 2):
             break
-        fit = bank(kind).fit(gram(kind, x1[inl], x2[inl]), {form.id})
+        a, b = x1[inl], x2[inl]
+        fit = bank(kind).fit(gram(kind, a, b, sampson_weights(kind, M, a, b)), {form.id})
         M = fit[form.id][0]
-    inl = sampson(kind, M, x1, x2) < LAMBDA3 * (R_DATA - MANIFOLD_DIM[kind]) * sigma**2
+    inl = sampson(kind, M, x1, x2) < gate
     if form.dof > 0 and inl.sum() > form.dof:
         a, b = x1[inl], x2[inl]
-        if len(a) > REFINE_POINTS:  # the Jacobian on a fixed subset of the inliers
-            keep = np.linspace(0, len(a) - 1, REFINE_POINTS).astype(int)
+        if points is not None and len(a) > points:  # the Jacobian on a fixed subset
+            keep = np.linspace(0, len(a) - 1, points).astype(int)
             a, b = a[keep], b[keep]
         x = np.linalg.lstsq(B, M.ravel(), rcond=None)[0]
         penalise_det = kind == "F" and not form.det_zero
@@ -107,6 +122,45 @@ def _refine(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: 
     return Candidate(form.id, kind, form.dof, M, e2, crit, refined=True)
 
 
+#: chi-square 99 % quantiles of the Sampson distance (codimension 2 for H, 1 for F).
+CHI2_99 = {"H": 9.21, "F": 6.63}
+
+
+def polish(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: int = 10):
+    """Final estimate of one candidate: Sampson-weighted least squares in the form's subspace on
+    all its inliers (99 % chi-square gate), iterated; then Levenberg-Marquardt on all of them."""
+    kind = cand.kind
+    M = cand.M
+    gate = CHI2_99[kind] * sigma**2
+    for _ in range(iters):
+        inl = sampson(kind, M, x1, x2) < gate
+        if inl.sum() <= form.dof:
+            break
+        a, b = x1[inl], x2[inl]
+        M_new = bank(kind).fit(gram(kind, a, b, sampson_weights(kind, M, a, b)), {form.id})[
+            form.id
+        ][0]
+        if np.linalg.norm(M_new - np.sign(np.vdot(M_new, M)) * M) < 1e-12:
+            M = M_new
+            break
+        M = M_new
+    tmp = Candidate(cand.form, kind, cand.dof, M, sampson(kind, M, x1, x2), cand.criterion)
+    return _refine(tmp, form, x1, x2, sigma, criterion, points=None, gate=gate, linear=False)
+
+
+def _noise_level(general: dict[str, RobustFit]) -> float:
+    """One noise level for every candidate.
+
+    On data that a homography explains, the general F is degenerate (any [e]x H fits) and its
+    scale is biased low by the free epipole; so the H scale is used when H explains the matches
+    about as well as F (within 50 %), the F scale otherwise.
+    """
+    h, f = general.get("H"), general.get("F")
+    if h is None or f is None:
+        return max((h or f).sigma, 1e-12)
+    return max(h.sigma if h.sigma < 1.5 * f.sigma else f.sigma, 1e-12)
+
+
 def fit_forms(
     x1: np.ndarray,
     x2: np.ndarray,
@@ -114,7 +168,7 @@ def fit_forms(
     *,
     criterion: str = "gric",
     scorer: str = "msac",
-    refine_top: int = 4,
+    refine_top: int = 3,
     shortlist: int = 24,
     subsample: int = 300,
     kinds: tuple[str, ...] = ("H", "F"),
@@ -125,7 +179,7 @@ def fit_forms(
         k: robust_general(k, x1, x2, rng, scorer=scorer, min_hypotheses=MIN_HYPOTHESES[k])
         for k in kinds
     }
-    sigma = max(min(g.sigma for g in general.values()), 1e-12)
+    sigma = _noise_level(general)
     sub = np.sort(rng.permutation(n)[:subsample]) if n > subsample else np.arange(n)
     cands: list[Candidate] = []
     for kind in kinds:

@@ -204,7 +204,7 @@ def interpret(
     # ties within noise (half a parameter's penalty) keep the simpler, then the listed order
     fits_in_order = list(fits)
     best = min(f.criterion for f in fits) if fits else 0.0
-    tol = 0.5 * np.log(4 * len(x1))
+    tol = 1.0  # as the form selection (motionforms.analysis.TIE)
     close = [f for f in fits_in_order if f.criterion - best < tol]
     first = min(close, key=lambda f: (len(f.symbols), fits_in_order.index(f))) if close else None
     fits.sort(key=lambda f: (f.criterion, len(f.symbols)))

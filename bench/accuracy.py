@@ -1,0 +1,102 @@
+"""Accuracy benchmark: the selected particular form versus OpenCV's general H or F (USAC_MAGSAC).
+
+    python bench/accuracy.py [--trials 10] [--noise 1.0] [--outliers 0.2] [--n 500]
+
+Each scenario is a particular case (``motionforms.synthetic``); both estimators get the same
+noisy matches. Error against the noise-free truth, in pixels:
+
+* H: rms over a 20 x 20 grid of the image of |H_est(x) - H_true(x)|;
+* F: rms symmetric epipolar distance of 300 noise-free correspondences of the scene.
+
+A trial where our selection is of the other kind (H for F data or the reverse) counts as a
+failure of ours (error = inf). Prints one JSON object: per scenario, the median errors and
+their ratio (OpenCV / ours; the goal is >= 1.5).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import cv2
+import numpy as np
+
+from motionforms.analysis import analyze
+from motionforms.synthetic import scene
+
+SCENARIOS = {
+    "static camera": "p3g1f1b1B1c1T1t13R1u4Z3a2",
+    "rotation about the optical axis": "p3g1f1b1B1c1T1t13R4u9Z3a2",
+    "pan, constant focal": "p3g1f2b1B1c1T1t13R4u1Z3a2",
+    "zoom only": "p3g1f3b1B1c1T1t13R1u4Z3a2",
+    "rotation, constant intrinsics": "p3g1f2b1B1c2T1t13R4u4Z3a2",
+    "rectified stereo": "g1f2s1c1t1R1u24Z3a2",
+    "forward motion": "g1f2s1c1t9R1u24Z3a2",
+    "x-translation, small pan, auto-focus": "g1f3s1c1t1R2u1Z3a2",
+}
+
+
+def h_error(H, T, size):
+    w, h = size
+    g = np.stack(np.meshgrid(np.linspace(0, w, 20), np.linspace(0, h, 20)), -1).reshape(-1, 2)
+    X = np.c_[g, np.ones(len(g))]
+    a = (H @ X.T).T
+    b = (T @ X.T).T
+    return float(np.sqrt(np.mean(np.sum((a[:, :2] / a[:, 2:] - b[:, :2] / b[:, 2:]) ** 2, 1))))
+
+
+def f_error(F, x1, x2):
+    X1, X2 = np.c_[x1, np.ones(len(x1))], np.c_[x2, np.ones(len(x2))]
+    l2 = (F @ X1.T).T
+    l1 = (F.T @ X2.T).T
+    d2 = np.abs(np.sum(X2 * l2, 1)) / np.hypot(l2[:, 0], l2[:, 1])
+    d1 = np.abs(np.sum(X1 * l1, 1)) / np.hypot(l1[:, 0], l1[:, 1])
+    return float(np.sqrt(np.mean((d1**2 + d2**2) / 2)))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--trials", type=int, default=10)
+    ap.add_argument("--noise", type=float, default=1.0)
+    ap.add_argument("--outliers", type=float, default=0.2)
+    ap.add_argument("--n", type=int, default=500)
+    args = ap.parse_args()
+    cv2.setRNGSeed(0)
+    report = {}
+    for name, label in SCENARIOS.items():
+        ours, cvs, forms = [], [], []
+        for k in range(args.trials):
+            sc = scene(label, np.random.default_rng(k), n=args.n, noise=args.noise,
+                       outliers=args.outliers)  # fmt: skip
+            clean = scene(label, np.random.default_rng(k), n=300, noise=0.0)
+            a = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=k, cases=False)
+            x1 = sc.x1.astype(np.float64)
+            x2 = sc.x2.astype(np.float64)
+            if sc.kind == "H":
+                M, _ = cv2.findHomography(x1, x2, cv2.USAC_MAGSAC, 2.0, maxIters=10000,
+                                          confidence=0.999)  # fmt: skip
+                cvs.append(h_error(M, sc.M_px, sc.image_size))
+            else:
+                M, _ = cv2.findFundamentalMat(x1, x2, cv2.USAC_MAGSAC, 2.0, 0.999, 10000)
+                cvs.append(f_error(M[:3], clean.x1, clean.x2))
+            sel = a.selected
+            forms.append(sel.form if sel else None)
+            if sel is None or sel.kind != sc.kind:
+                ours.append(np.inf)
+            elif sc.kind == "H":
+                ours.append(h_error(a.matrix_px(), sc.M_px, sc.image_size))
+            else:
+                ours.append(f_error(a.matrix_px(), clean.x1, clean.x2))
+        mo, mc = float(np.median(ours)), float(np.median(cvs))
+        report[name] = {
+            "label": label,
+            "ours_px": round(mo, 4),
+            "opencv_magsac_px": round(mc, 4),
+            "ratio": round(mc / mo, 2) if mo > 0 else None,
+            "selected": max(set(forms), key=forms.count),
+        }
+    print(json.dumps({"settings": vars(args), "scenarios": report}, indent=1))
+
+
+if __name__ == "__main__":
+    main()
