@@ -89,7 +89,7 @@ def _phrases(values: dict[str, set[int]], reading: str, kind: str | None) -> lis
         if D in (1, 2) and p != 2:
             out.append(f"translation {['orthogonal to', 'along'][D - 1]} a known direction")
         z = one("Z")
-        if z and reading == "paper" and kind == "F":
+        if z and reading == "paper":
             z = {1: 2, 2: 3, 3: 3}[z]
         if rotating and z == 1:
             out.append("translation orthogonal to the rotation axis")

@@ -5,8 +5,8 @@ out to have used (verified against their example rows; docs/catalog-vs-paper.md)
 
 * H table (CVIU Appendix A): s1 is alpha_u = 1 (not alpha_u = alpha_v), and the quarter turn a1
   is not exact: r = 2u but the Rodrigues denominator 1 + r'r/4 stays a free parameter.
-* F table (RAS Appendix A): the Z label is shifted: Z1 is the screw (t parallel to u) and Z2
-  no relation; t orthogonal to u does not occur.
+* both tables: the Z label is shifted: Z1 is the screw (t parallel to u) and Z2 no relation;
+  t orthogonal to u does not occur.
 
 Two labels with the same :class:`Semantics` have the same matrix, so the derivation works on
 semantics and the catalog maps labels onto them.
@@ -67,7 +67,7 @@ def kind_of(case: Case) -> str | None:
 
 _S_PRINTED = {1: "equal", 2: "free", 3: "ratio"}
 _Z_PRINTED = {1: "perpendicular", 2: "screw", 3: "none"}
-_Z_PAPER_F = {1: "screw", 2: "none", 3: "none"}
+_Z_PAPER = {1: "screw", 2: "none", 3: "none"}
 
 
 def semantics(case: Case, kind: str, reading: str = "printed") -> Semantics:
@@ -82,8 +82,8 @@ def semantics(case: Case, kind: str, reading: str = "printed") -> Semantics:
             s = "one"
         if a == "quarter":
             a = "quarter-inexact"
-    if reading == "paper" and kind == "F":
-        Z = _Z_PAPER_F[case["Z"]]
+    if reading == "paper":
+        Z = _Z_PAPER[case["Z"]]
     p = case["p"]
     para = p == 2
     intr = Intrinsics(
