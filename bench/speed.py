@@ -54,15 +54,18 @@ def main() -> None:
                               params=[(w + h) / 2, w / 2, h / 2])  # fmt: skip
         idx = np.c_[np.arange(n), np.arange(n)].astype(np.uint32)
 
-        def colmap():
+        def colmap(cam=cam, x1=x1, x2=x2, idx=idx):
             pycolmap.estimate_two_view_geometry(cam, x1, cam, x2, idx)
 
-        def opencv():
+        def opencv(x1=x1, x2=x2):
             cv2.findHomography(x1, x2, cv2.USAC_MAGSAC, 1.0)
             cv2.findFundamentalMat(x1, x2, cv2.USAC_MAGSAC, 1.0, 0.99)
 
-        t_ours = timed(lambda: analyze(x1, x2, image_size=(w, h), cases=False), args.repeat)
-        t_cases = timed(lambda: analyze(x1, x2, image_size=(w, h), cases=True), 2)
+        def ours(x1=x1, x2=x2, size=(w, h), cases=False):
+            analyze(x1, x2, image_size=size, cases=cases)
+
+        t_ours = timed(ours, args.repeat)
+        t_cases = timed(lambda: ours(cases=True), 2)
         t_colmap = timed(colmap, args.repeat)
         t_cv = timed(opencv, args.repeat)
         out.append(

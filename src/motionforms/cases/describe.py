@@ -104,6 +104,13 @@ def describe(case: Case, reading: str = "printed", kind: str | None = None) -> s
     ``reading="paper"`` describes the H table's meaning of s1 (alpha_u = 1) and of the
     quarter turn, and the F table's shifted Z labels (see :mod:`motionforms.derivation.semantics`).
     """
+    if reading == "paper" and kind == "H":
+        from ..derivation.semantics import H_PAPER_AXIS, H_PAPER_TRANSLATION
+
+        case = case.replace(
+            u=H_PAPER_AXIS.get(case["u"], case["u"]),
+            t=H_PAPER_TRANSLATION.get(case["t"], case["t"]),
+        )
     values = {f: {v} for f, v in case.as_dict().items()}
     return "; ".join(_phrases(values, reading, kind))
 

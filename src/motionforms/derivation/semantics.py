@@ -5,6 +5,8 @@ out to have used (verified against their example rows; docs/catalog-vs-paper.md)
 
 * H table (CVIU Appendix A): s1 is alpha_u = 1 (not alpha_u = alpha_v), and the quarter turn a1
   is not exact: r = 2u but the Rodrigues denominator 1 + r'r/4 stays a free parameter.
+* H table, also: u2 / u3, u6 / u7 and t6 / t7 are exchanged (axis orthogonal to x read as
+  orthogonal to z and back; likewise the translation with t1 = 1).
 * both tables: the Z label is shifted: Z1 is the screw (t parallel to u) and Z2 no relation;
   t orthogonal to u does not occur.
 
@@ -68,6 +70,9 @@ def kind_of(case: Case) -> str | None:
 _S_PRINTED = {1: "equal", 2: "free", 3: "ratio"}
 _Z_PRINTED = {1: "perpendicular", 2: "screw", 3: "none"}
 _Z_PAPER = {1: "screw", 2: "none", 3: "none"}
+#: The H table's exchanged axis and translation labels (found by deriving its listed cases).
+H_PAPER_AXIS = {2: 3, 3: 2, 6: 7, 7: 6}
+H_PAPER_TRANSLATION = {6: 7, 7: 6}
 
 
 def semantics(case: Case, kind: str, reading: str = "printed") -> Semantics:
@@ -78,6 +83,10 @@ def semantics(case: Case, kind: str, reading: str = "printed") -> Semantics:
     a = "quarter" if case["a"] == 1 else "free"
     Z = _Z_PRINTED[case["Z"]]
     if reading == "paper" and kind == "H":
+        case = case.replace(
+            u=H_PAPER_AXIS.get(case["u"], case["u"]),
+            t=H_PAPER_TRANSLATION.get(case["t"], case["t"]),
+        )
         if case["s"] == 1:
             s = "one"
         if a == "quarter":
