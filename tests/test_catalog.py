@@ -102,13 +102,11 @@ def test_shipped_catalog_equals_rebuild_of_a_sample():
     sample += [("F", c) for c in rng.sample(list(F_CASES), 350)]
     data = derive_catalog(only=sample, workers=1)
     assert len(data.cases) == len(sample)
-    con = catalog._con()
     for row in data.cases:
         label, kind = Case(row[:16]).label, row[16]
-        fresh = {"form": row[17:19], "paper_form": row[19:21]}
-        stored = con.execute("SELECT * FROM cases WHERE label = ?", (label,)).fetchone()
-        assert stored is not None and stored["kind"] == kind
-        for col in ("form", "paper_form"):
-            want = [p for p in fresh[col] if p is not None]
-            got = stored[col].split(",") if stored[col] else []
-            assert [" ".join(catalog.form(f).pattern) for f in got] == want, label
+        fresh = {False: row[17:19], True: row[19:21]}
+        for paper in (False, True):
+            stored = catalog.case(label, paper=paper)
+            assert stored.kind == kind
+            want = [p for p in fresh[paper] if p is not None]
+            assert [" ".join(catalog.form(f).pattern) for f in stored.forms] == want, label

@@ -10,7 +10,9 @@ Tables:
   the form number under Tables 1-2 as printed (NULL when the case is incompatible), ``form_b``
   the second one when the constraint variety is reducible; ``paper_*`` the same under the papers'
   reading. The view ``cases(label, kind, <families>, form, status, paper_form, paper_status)``
-  shows them with labels and form ids (``SELECT * FROM cases WHERE label = '...'``).
+  shows them with labels and form ids (``SELECT * FROM cases WHERE label = '...'`` works but
+  scans the table: for lookups filter ``case_forms`` by its family columns, its primary key,
+  or use :func:`motionforms.catalog.case`).
 * ``meta(key, value)`` — counts and build parameters as JSON.
 """
 

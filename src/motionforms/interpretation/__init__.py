@@ -66,6 +66,35 @@ def _symbols(sem: Semantics) -> list:
     return sorted(syms, key=lambda s: str(s))
 
 
+_LEVEL = {1: 0, 2: 1, 3: 2}
+
+
+def parameter_count(sem: Semantics) -> int:
+    """How many parameters the case matrix has, read off its semantics (cheap, no algebra)."""
+    from ..derivation.matrices import displacement_branches
+
+    i, d = sem.intrinsics, sem.displacement
+    n = _LEVEL[i.g] + _LEVEL[i.f] + {"equal": 0, "one": 0, "ratio": 1, "free": 2}[i.s]
+    n += 2 * _LEVEL[i.c]
+    if i.p == 2:  # only the second frame's beta enters H (its third column is dropped in A1)
+        n += (0 if i.b == 1 else 1) + (0 if i.B == 1 else 1)
+    if d.R != 1:
+        u, t, tden = displacement_branches(d.R, d.u, d.t, d.Z)[0]
+        free = {s for e in (*u, *t, tden) for s in e.free_symbols}
+        if d.a == "quarter":
+            nz = sum(1 for x in u if x != 0)
+            n += len(
+                {s for e in t for s in e.free_symbols} - {s for e in u for s in e.free_symbols}
+            )
+            n += nz - 1
+        else:
+            n += len(free) + 1  # the angle (or the inexact quarter turn's denominator)
+    elif d.t:
+        _, t, _ = displacement_branches(d.R, d.u, d.t, d.Z)[0]
+        n += len({s for e in t for s in e.free_symbols})
+    return n
+
+
 def _compile(sem: Semantics):
     import symengine as se
 
@@ -153,7 +182,7 @@ def interpret(
     order = sorted(
         groups.items(),
         key=lambda kv: (
-            len(_symbols(kv[0])),
+            parameter_count(kv[0]),
             -kv[0].intrinsics.p,
             -kv[0].displacement.R,
             kv[1][0].label,
