@@ -51,6 +51,8 @@ def test_form(capsys):
     code, out, _ = run(capsys, "catalog", "form", "F59", "--json")
     f = json.loads(out)
     assert code == 0 and f["id"] == "F59" and f["pattern"][3] == "x4" and f["cases"]
+    assert all({"cases", "description"} <= set(t) for t in f["cases"] + f["paper_cases"])
+    assert "first-order rotation" in " ".join(t["description"] for t in f["paper_cases"])
     code, out, _ = run(capsys, "catalog", "form", "F59")
     assert code == 0 and "F59" in out and "-x6" in out
 

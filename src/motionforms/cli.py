@@ -92,8 +92,9 @@ def _cmd_form(args) -> int:
         raise CLIError(str(exc)) from None
     if args.json:
         d = f.to_dict()
-        d["cases"] = f.cases
-        d["paper_cases"] = f.paper_cases
+        d["description"] = f.description
+        d["cases"] = f.descriptions()
+        d["paper_cases"] = f.descriptions(paper=True)
         d["basis"] = f.basis.tolist()
         _print_json(d)
         return 0
@@ -101,8 +102,11 @@ def _cmd_form(args) -> int:
     paper = f.paper_id if f.paper_id else "-"
     print(f"{f.id} ({f.kind}, paper #{paper}): {f.parameters} parameters, {f.dof} dof, det {det}")
     print(_matrix_text(list(f.pattern)))
-    print(f"cases ({f.case_count}, Tables 1-2 as printed): {f.cases or '-'}")
-    print(f"cases ({f.paper_case_count}, the papers' reading): {f.paper_cases or '-'}")
+    print(f"common to all its cases: {f.description}")
+    for paper, n in ((False, f.case_count), (True, f.paper_case_count)):
+        print(f"cases ({n}, {'the papers reading' if paper else 'Tables 1-2 as printed'}):")
+        for t in f.descriptions(paper) or [{"cases": "-", "description": ""}]:
+            print(f"  {t['cases']}" + (f"\n      {t['description']}" if t["description"] else ""))
     return 0
 
 

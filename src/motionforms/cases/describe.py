@@ -19,6 +19,21 @@ def _axis(n: int) -> str:
     return "about a general axis"
 
 
+def _common_axis(us: set[int]) -> str:
+    """What several axis families share: along one axis, or orthogonal to one."""
+    specs = [axis_spec(n) for n in us]
+    if not specs:
+        return ""
+    along = {k for k, _, z in specs if len(z) == 2}
+    if len(along) == 1 and all(len(z) == 2 for _, _, z in specs):
+        return f"about the {_AXIS_NAME[next(iter(along))]}"
+    # the component every axis has zero (along-axis families have two)
+    common = set.intersection(*({*z} for _, _, z in specs))
+    if common:
+        return f"about an axis orthogonal to the {_AXIS_NAME[min(common)]}"
+    return ""
+
+
 def _translation(n: int) -> str:
     k, zeros = translation_spec(n)
     if len(zeros) == 2:
@@ -74,7 +89,7 @@ def _phrases(values: dict[str, set[int]], reading: str, kind: str | None) -> lis
             order = ["first-order rotation", "second-order rotation", "rotation"][R - 2]
         else:
             order = "rotation"
-        out.append(f"{order} {_axis(u)}" if u else order)
+        out.append(f"{order} {_axis(u) if u else _common_axis(values.get('u', set()))}".rstrip())
         W = one("W")
         if W == 2 and p == 2:
             out.append("axis along the gaze direction")

@@ -107,6 +107,28 @@ class Form:
             raise ValueError(f"{self.id} has {self.parameters} parameters, got shape {x.shape}")
         return (self.basis @ x).reshape(3, 3)
 
+    def descriptions(self, paper: bool = False) -> list[dict]:
+        """Each compressed term of the form's cases with what its cases have in common."""
+        from ..cases.describe import describe_common
+        from ..cases.labels import parse_set
+
+        text = self.paper_cases if paper else self.cases
+        reading = "paper" if paper else "printed"
+        return [
+            {"cases": t, "description": describe_common(parse_set(t), reading, self.kind)}
+            for t in (text.split(" ⊕ ") if text else [])
+        ]
+
+    @property
+    def description(self) -> str:
+        """What all the form's cases (as printed, else under the papers' reading) share."""
+        from ..cases.describe import describe_common
+        from ..cases.labels import parse_set
+
+        if self.cases:
+            return describe_common(parse_set(self.cases), "printed", self.kind)
+        return describe_common(parse_set(self.paper_cases), "paper", self.kind)
+
     @property
     def paper_only(self) -> bool:
         """Generated only under the papers' reading of the labels, not as Tables 1-2 print them."""
