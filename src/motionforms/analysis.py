@@ -259,7 +259,11 @@ def _chance(a: np.ndarray, b: np.ndarray, best: Candidate, sigma: float, seed: i
     if frac < 0.2:
         return f"no form explains more than {100 * frac:.0f}% of the matches"
     rng = np.random.default_rng(seed + 1)
-    shuffled = robust_general(best.kind, a, b[rng.permutation(len(b))], rng, max_hypotheses=128)
+    sub = rng.permutation(len(a))[:300]
+    shuffled = robust_general(
+        best.kind, a[sub], b[rng.permutation(len(b))[:300]], rng,
+        max_hypotheses=64, min_hypotheses=64, local_optimisations=1,
+    )  # fmt: skip
     real = float(np.median(best.residuals))
     null = float(np.median(shuffled.residuals))
     if real > CHANCE_RATIO * null:

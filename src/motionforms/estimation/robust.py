@@ -63,21 +63,42 @@ def refine_sigma(kind: str, r: np.ndarray, sigma: float, k: float = 2.5, iters: 
     return sigma
 
 
+def _samples(rng: np.random.Generator, n: int, k: int, m: int) -> np.ndarray:
+    """k samples of m distinct indices in [0, n) (rows with a repeat are drawn again)."""
+    idx = rng.integers(0, n, size=(k, m))
+    for _ in range(20):
+        s = np.sort(idx, axis=1)
+        bad = np.any(s[:, 1:] == s[:, :-1], axis=1)
+        if not bad.any():
+            break
+        idx[bad] = rng.integers(0, n, size=(int(bad.sum()), m))
+    return idx
+
+
 def _solve_minimal(kind: str, x1: np.ndarray, x2: np.ndarray, idx: np.ndarray) -> np.ndarray:
-    """Null vectors of the (S, m, 9) sample systems -> (S, 3, 3); F projected to rank 2."""
+    """Minimal-sample solutions (S, 3, 3). H: the 8 x 9 system with h33 = 1, one batched solve
+    (a sample whose system is singular gets a zero matrix); F: null vector by SVD (F33 is 0 in
+    many particular cases, so it cannot be fixed to 1), projected to rank 2."""
     a, b = x1[idx], x2[idx]  # (S, m, 2)
     S, m = idx.shape
     if kind == "H":
         A = design_h(a.reshape(-1, 2), b.reshape(-1, 2)).reshape(S, 2 * m, 9)
+        lhs, rhs = A[:, :, :8], -A[:, :, 8]
+        scale = np.abs(lhs).max(axis=(1, 2))
+        ok = np.abs(np.linalg.det(lhs / scale[:, None, None])) > 1e-12
+        h = np.zeros((S, 9))
+        if ok.any():
+            h[ok, :8] = np.linalg.solve(lhs[ok], rhs[ok][..., None])[..., 0]
+            h[ok, 8] = 1.0
+        M = h.reshape(S, 3, 3)
     else:
         A = design_f(a.reshape(-1, 2), b.reshape(-1, 2)).reshape(S, m, 9)
-    _, _, vt = np.linalg.svd(A)
-    M = vt[:, -1].reshape(S, 3, 3)
-    if kind == "F":
-        u, s, vt = np.linalg.svd(M)
-        s[:, 2] = 0
-        M = np.einsum("sij,sj,sjk->sik", u, s, vt)
-    return M / np.linalg.norm(M, axis=(1, 2), keepdims=True)
+        M = np.linalg.svd(A)[2][:, -1].reshape(S, 3, 3)
+        u, sv, vt = np.linalg.svd(M)  # rank 2: the hypotheses score much better so
+        sv[:, 2] = 0
+        M = np.einsum("sij,sj,sjk->sik", u, sv, vt)
+    n = np.linalg.norm(M, axis=(1, 2), keepdims=True)
+    return M / np.where(n > 0, n, 1.0)
 
 
 def _refit(kind: str, x1, x2, w=None) -> np.ndarray:
@@ -90,7 +111,7 @@ def _refit(kind: str, x1, x2, w=None) -> np.ndarray:
     return M / np.linalg.norm(M)
 
 
-def _local_optimisation(kind, M, x1, x2, n, m, dof, iters: int = 4):
+def _local_optimisation(kind, M, x1, x2, n, m, dof, iters: int = 3):
     """Sampson-weighted refits on the inliers, re-estimating the scale, while the cost drops."""
     r = sampson(kind, M, x1, x2)
     best = (np.inf, M, r)
@@ -140,7 +161,7 @@ def robust_general(
     needed = max_hypotheses
     while drawn < min(max(needed, min_hypotheses), max_hypotheses):
         k = min(batch, max_hypotheses - drawn)
-        idx = np.argsort(rng.random((k, n)), axis=1)[:, :m]
+        idx = _samples(rng, n, k, m)
         M = _solve_minimal(kind, x1, x2, idx)
         r = sampson(kind, M, s1, s2)
         med = np.median(r, axis=1)
@@ -154,7 +175,7 @@ def robust_general(
         sig = sigma_from_median(kind, best_med, ns, dof)
         rb = np.concatenate(all_r)[best_j]
         ratio = float(np.mean(rb < (2.5 * sig) ** 2))
-        ratio = min(max(ratio, 1e-3), 1 - 1e-9)
+        ratio = min(max(ratio, 1e-3), 1 - 1e-6)
         needed = int(np.ceil(np.log(1 - confidence) / np.log(1 - ratio**m)))
     R = np.concatenate(all_r)
     Ms = np.concatenate(all_M)

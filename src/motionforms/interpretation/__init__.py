@@ -29,6 +29,7 @@ from ..selection.criteria import criterion_value
 __all__ = ["CaseFit", "interpret", "physical_parameters"]
 
 MAX_PARAMETERISATIONS = 8
+MAX_CANDIDATE_CASES = 2000
 STARTS = 6
 
 
@@ -69,30 +70,30 @@ def _symbols(sem: Semantics) -> list:
 _LEVEL = {1: 0, 2: 1, 3: 2}
 
 
-def parameter_count(sem: Semantics) -> int:
-    """How many parameters the case matrix has, read off its semantics (cheap, no algebra)."""
-    from ..derivation.matrices import displacement_branches
+def parameter_count(case: Case) -> int:
+    """About how many parameters the matrix of a case (as printed) has, read off its labels with
+    no algebra: used only to try the simplest parameterisations first."""
+    from ..cases.families import axis_spec, translation_spec
 
-    i, d = sem.intrinsics, sem.displacement
-    n = _LEVEL[i.g] + _LEVEL[i.f] + {"equal": 0, "one": 0, "ratio": 1, "free": 2}[i.s]
-    n += 2 * _LEVEL[i.c]
-    if i.p == 2:  # only the second frame's beta enters H (its third column is dropped in A1)
-        n += (0 if i.b == 1 else 1) + (0 if i.B == 1 else 1)
-    if d.R != 1:
-        u, t, tden = displacement_branches(d.R, d.u, d.t, d.Z)[0]
-        free = {s for e in (*u, *t, tden) for s in e.free_symbols}
-        if d.a == "quarter":
-            nz = sum(1 for x in u if x != 0)
-            n += len(
-                {s for e in t for s in e.free_symbols} - {s for e in u for s in e.free_symbols}
-            )
-            n += nz - 1
-        else:
-            n += len(free) + 1  # the angle (or the inexact quarter turn's denominator)
-    elif d.t:
-        _, t, _ = displacement_branches(d.R, d.u, d.t, d.Z)[0]
-        n += len({s for e in t for s in e.free_symbols})
-    return n
+    g = case.as_dict()
+    n = _LEVEL[g["g"]] + _LEVEL[g["f"]] + {1: 0, 2: 2, 3: 1}[g["s"]] + 2 * _LEVEL[g["c"]]
+    if g["p"] == 2:  # only the second frame's beta enters H (its third column is dropped in A1)
+        n += (g["b"] != 1) + (g["B"] != 1)
+    nt, tz = 0, ()
+    if g["T"] == 2:
+        _, tz = translation_spec(g["t"])
+        nt = 2 - len(tz)
+    if g["R"] == 1:
+        return n + nt
+    _, _, uz = axis_spec(g["u"])
+    nu = 2 - len(uz)
+    if g["a"] == 1:
+        return n + nu  # the unit axis; a screw's translation follows it
+    if g["T"] == 2 and g["Z"] == 2:
+        return n + 1 + max(nu - sum(1 for k in tz if k not in uz), 0)
+    if g["T"] == 2 and g["Z"] == 1:
+        return n + 1 + max(nu + nt - 1, 0)
+    return n + 1 + nu + nt
 
 
 def _compile(sem: Semantics):
@@ -174,6 +175,14 @@ def interpret(
 ) -> list[CaseFit]:
     """Fit the simplest parameterisations among the form's cases; best first."""
     cases = _cases_of(form)
+    # only the simplest cases are candidates: those of the lowest parameter counts (all the
+    # cases of one semantics have the same count, so groups stay whole)
+    counts = np.array([parameter_count(c) for c in cases])
+    if len(cases) > MAX_CANDIDATE_CASES:
+        cut = np.sort(counts)[MAX_CANDIDATE_CASES]
+        cases = [c for c, k in zip(cases, counts) if k < cut] or [
+            c for c, k in zip(cases, counts) if k == cut
+        ]
     groups: dict[Semantics, list[Case]] = {}
     for c in cases:
         groups.setdefault(semantics(c, form.kind, "printed"), []).append(c)
@@ -182,10 +191,10 @@ def interpret(
     order = sorted(
         groups.items(),
         key=lambda kv: (
-            parameter_count(kv[0]),
+            parameter_count(kv[1][0]),
             -kv[0].intrinsics.p,
             -kv[0].displacement.R,
-            kv[1][0].label,
+            kv[1][0].values,
         ),
     )
     a, b = x1[inliers], x2[inliers]
