@@ -12,7 +12,7 @@ from .cases.labels import parse_case, parse_set
 from .errors import InvalidInputError, TooFewMatchesError
 from .estimation.coordinates import Coordinates
 from .estimation.pipeline import Candidate, fit_forms
-from .selection.criteria import CRITERIA
+from .selection.criteria import CAP, CRITERIA
 
 __all__ = ["Analysis", "analyze", "MIN_MATCHES", "DEFAULT_CRITERION"]
 
@@ -21,6 +21,9 @@ MIN_MATCHES = 4
 #: Below this many matches the selection is reported as degenerate (too little evidence).
 RELIABLE_MATCHES = 12
 DEFAULT_CRITERION = "gric"
+#: MSAC threshold of the robust general fits (Sampson distance, pixels); the noise level is
+#: then estimated from the inliers, so the threshold only needs to be above the noise.
+DEFAULT_THRESHOLD_PX = 3.0
 RANKING_SIZE = 10
 
 
@@ -176,12 +179,16 @@ def analyze(
     seed: int = 0,
     criterion: str | None = None,
     scorer: str = "msac",
+    threshold_px: float = DEFAULT_THRESHOLD_PX,
     cases: bool = True,
 ) -> Analysis:
     """Fit every form of the catalog to the matches ``x1 -> x2`` (pixels, shape (N, 2)) and
     select the best by an information criterion (``"gric"`` by default, or ``"g-aic"``).
 
-    With ``cases=True`` the selected form is backtracked to its cases and the best case's
+    ``scorer="lmeds"`` uses the papers' least median of squares for the general fits (no
+    threshold; up to 50 % outliers); ``"msac"`` (default) the truncated cost at
+    ``threshold_px``. With ``cases=True`` the selected form is backtracked to its cases and the
+    best case's
     parameters are estimated (``Analysis.parameters``). The same input and seed give the same
     output.
     """
@@ -200,9 +207,12 @@ def analyze(
     }
     reason = _degeneracy(x1, x2, coords.scale)
     a, b = coords.to_internal(x1), coords.to_internal(x2)
-    if reason and len(x1) < 8:
+    if reason:
         return Analysis("degenerate", reason, coords, 0.0, None, [], inp)
-    res = fit_forms(a, b, np.random.default_rng(seed), criterion=criterion, scorer=scorer)
+    res = fit_forms(
+        a, b, np.random.default_rng(seed), criterion=criterion, scorer=scorer,
+        threshold=threshold_px / coords.scale,
+    )  # fmt: skip
     ranking = _tie_break(res.candidates, len(x1))
     from .estimation.linear import bank
     from .estimation.pipeline import polish
@@ -211,7 +221,7 @@ def analyze(
                         res.sigma, criterion)  # fmt: skip
     best = ranking[0]
     if reason is None:
-        reason = _chance(a, b, best, res.sigma, seed)
+        reason = _chance(a, b, best, res.sigma, seed, threshold_px / coords.scale)
     status = "degenerate" if reason else "ok"
     out = Analysis(status, reason, coords, res.sigma, None if reason else best, ranking, inp)
     if cases and out.selected is not None:
@@ -246,30 +256,33 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     }
 
 
-#: The best model must explain the matches this much better (median squared residual) than the
-#: same estimator explains randomly re-paired matches.
-CHANCE_RATIO = 0.05
+#: The best model must have this many times more inliers than the same estimator finds in
+#: randomly re-paired matches (plus a margin of CHANCE_MARGIN matches).
+CHANCE_RATIO = 2.0
+CHANCE_MARGIN = 5
 
 
-def _chance(a: np.ndarray, b: np.ndarray, best: Candidate, sigma: float, seed: int) -> str | None:
-    """Is the selection better than chance? Compare with the matches shuffled (pairs broken)."""
+def _chance(
+    a: np.ndarray, b: np.ndarray, best: Candidate, sigma: float, seed: int, threshold: float
+) -> str | None:
+    """Is the selection better than chance? Compare with the matches shuffled (pairs broken):
+    the general model of the same kind, fitted the same way to re-paired matches, explains some
+    matches by chance; the selected model must explain clearly more."""
     from .estimation.robust import robust_general
 
-    frac = float(best.inliers(sigma).mean())
-    if frac < 0.2:
-        return f"no form explains more than {100 * frac:.0f}% of the matches"
+    real = int(best.inliers(sigma).sum())
     rng = np.random.default_rng(seed + 1)
-    sub = rng.permutation(len(a))[:300]
+    m = min(len(a), 300)
+    sub = rng.permutation(len(a))[:m]
     shuffled = robust_general(
-        best.kind, a[sub], b[rng.permutation(len(b))[:300]], rng,
+        best.kind, a[sub], b[rng.permutation(len(b))[:m]], rng, threshold=threshold,
         max_hypotheses=64, min_hypotheses=64, local_optimisations=1,
     )  # fmt: skip
-    real = float(np.median(best.residuals))
-    null = float(np.median(shuffled.residuals))
-    if real > CHANCE_RATIO * null:
+    null = int((shuffled.residuals < CAP * sigma**2).sum()) * len(a) / m
+    if real < CHANCE_RATIO * null + CHANCE_MARGIN:
         return (
-            f"no form explains the matches better than chance (median residual "
-            f"{real / max(null, 1e-300):.2f} of that of randomly re-paired matches)"
+            f"no form explains the matches better than chance ({best.form}: {real} inliers; "
+            f"randomly re-paired matches: {null:.0f})"
         )
     return None
 

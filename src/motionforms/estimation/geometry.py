@@ -75,7 +75,7 @@ def sampson_weights(kind: str, M: np.ndarray, x1: np.ndarray, x2: np.ndarray) ->
             v * M[2, 1] - M[1, 1],
         ]
         den = (sum(x**2 for x in j) + 2 * p[2] ** 2) / 2
-    return 1.0 / np.maximum(den, 1e-12 * np.max(den))
+    return 1.0 / np.maximum(den, 1e-12 * max(float(np.max(den)), 1e-300))
 
 
 def sampson(kind: str, M: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..selection.criteria import LAMBDA3, MANIFOLD_DIM, R_DATA, criterion_value
+from ..selection.criteria import CAP, criterion_value
 from .geometry import gram, sampson, sampson_weights
 from .linear import bank
 from .robust import RobustFit, refine_sigma, robust_general
@@ -37,7 +37,7 @@ class Candidate:
     refined: bool = False
 
     def inliers(self, sigma: float) -> np.ndarray:
-        return self.residuals < LAMBDA3 * (R_DATA - MANIFOLD_DIM[self.kind]) * sigma**2
+        return self.residuals < CAP * sigma**2
 
 
 @dataclass
@@ -70,7 +70,7 @@ def _refine(
     M = cand.M
     points = REFINE_POINTS if points is None and linear else points
     if gate is None:
-        gate = LAMBDA3 * (R_DATA - MANIFOLD_DIM[kind]) * sigma**2
+        gate = CAP * sigma**2
     for _ in range(2 if linear else 0):  # linear re-fit on own inliers (IRLS-like)
         inl = sampson(kind, M, x1, x2) < gate
         if inl.sum() < max(form.dof, 2):
@@ -169,14 +169,18 @@ def fit_forms(
     criterion: str = "gric",
     scorer: str = "msac",
     refine_top: int = 3,
-    shortlist: int = 24,
+    shortlist: int = 40,
     subsample: int = 300,
     kinds: tuple[str, ...] = ("H", "F"),
+    threshold: float | None = None,
 ) -> FitResult:
-    """Fit and score every form of the catalog (internal coordinates)."""
+    """Fit and score every form of the catalog (internal coordinates); ``threshold`` is the
+    MSAC threshold of the general fits (a Sampson distance, internal units)."""
     n = len(x1)
     general = {
-        k: robust_general(k, x1, x2, rng, scorer=scorer, min_hypotheses=MIN_HYPOTHESES[k])
+        k: robust_general(
+            k, x1, x2, rng, scorer=scorer, threshold=threshold, min_hypotheses=MIN_HYPOTHESES[k]
+        )
         for k in kinds
     }
     sigma = _noise_level(general)

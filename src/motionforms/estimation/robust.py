@@ -103,6 +103,8 @@ def _solve_minimal(kind: str, x1: np.ndarray, x2: np.ndarray, idx: np.ndarray) -
 
 def _refit(kind: str, x1, x2, w=None) -> np.ndarray:
     G = gram(kind, x1, x2, w)
+    if not np.isfinite(G).all():
+        G = gram(kind, x1, x2)
     _, V = np.linalg.eigh(G)
     M = V[:, 0].reshape(3, 3)
     if kind == "F":
@@ -111,18 +113,16 @@ def _refit(kind: str, x1, x2, w=None) -> np.ndarray:
     return M / np.linalg.norm(M)
 
 
-def _local_optimisation(kind, M, x1, x2, n, m, dof, iters: int = 3):
-    """Sampson-weighted refits on the inliers, re-estimating the scale, while the cost drops."""
+def _local_optimisation(kind, M, x1, x2, n, m, dof, t, iters: int = 3):
+    """Sampson-weighted refits on the inliers (within ``t``), while the truncated cost drops."""
     r = sampson(kind, M, x1, x2)
     best = (np.inf, M, r)
     for _ in range(iters):
-        sig = refine_sigma(kind, r, sigma_from_median(kind, float(np.median(r)), n, dof))
-        t2 = (2.5 * sig) ** 2
-        cost = float(np.minimum(r, t2).sum())
+        cost = float(np.minimum(r, t**2).sum())
         if cost >= best[0] * (1 - 1e-6):
             break
         best = (cost, M, r)
-        inl = r < t2
+        inl = r < t**2
         if inl.sum() < m:
             break
         M = _refit(kind, x1[inl], x2[inl], sampson_weights(kind, M, x1[inl], x2[inl]))
@@ -137,6 +137,7 @@ def robust_general(
     rng: np.random.Generator,
     *,
     scorer: str = "msac",
+    threshold: float | None = None,
     confidence: float = 0.99,
     max_hypotheses: int = 1000,
     min_hypotheses: int = 128,
@@ -144,56 +145,77 @@ def robust_general(
     local_optimisations: int = 2,
     preemptive: int = 256,
 ) -> RobustFit:
-    """General H (4-point DLT) or F (8-point) by LMedS; ``scorer="msac"`` then re-scores the
-    hypotheses with the truncated quadratic cost at 2.5 sigma of the LMedS scale.
+    """General H (4-point DLT) or F (8-point) from random minimal samples.
+
+    ``scorer="lmeds"``: least median of squares, as in the papers (breaks down beyond 50 %
+    outliers). ``scorer="msac"`` (default): the truncated quadratic cost at ``threshold`` (a
+    Sampson distance in the units of the points; default: 2.5 times the LMedS scale), which
+    works with more outliers when the threshold is given. Either way the noise level is then
+    re-estimated from the winner's inliers (:func:`refine_sigma`).
 
     Hypotheses are scored on a fixed random subset of ``preemptive`` matches (pre-emptive
     scoring); the best few are locally optimised on all matches (LO-RANSAC).
     """
+    if scorer not in ("msac", "lmeds"):
+        raise ValueError(f"scorer must be 'lmeds' or 'msac', not {scorer!r}")
     n = len(x1)
     m = MIN_SAMPLE[kind]
     dof = 8 if kind == "H" else 7
     sub = rng.permutation(n)[:preemptive] if n > preemptive else np.arange(n)
     s1, s2 = x1[sub], x2[sub]
     ns = len(sub)
-    best_med, best_j, drawn = np.inf, -1, 0
     all_M, all_r = [], []
-    needed = max_hypotheses
+    drawn, needed = 0, max_hypotheses
+    best_cost, best_j = np.inf, -1
     while drawn < min(max(needed, min_hypotheses), max_hypotheses):
         k = min(batch, max_hypotheses - drawn)
-        idx = _samples(rng, n, k, m)
-        M = _solve_minimal(kind, x1, x2, idx)
+        M = _solve_minimal(kind, x1, x2, _samples(rng, n, k, m))
         r = sampson(kind, M, s1, s2)
-        med = np.median(r, axis=1)
+        r[~np.any(M.reshape(k, 9) != 0, axis=1)] = np.inf  # degenerate samples
         all_M.append(M)
         all_r.append(r)
-        j = int(np.argmin(med))
-        if med[j] < best_med:
-            best_med, best_j = float(med[j]), drawn + j
+        if scorer == "msac" and threshold is not None:
+            cost = np.minimum(r, threshold**2).sum(axis=1)
+        else:
+            cost = np.median(r, axis=1)
+        j = int(np.argmin(cost))
+        if cost[j] < best_cost:
+            best_cost, best_j = float(cost[j]), drawn + j
         drawn += k
-        # adaptive stop: inlier ratio of the best hypothesis at 2.5 sigma
-        sig = sigma_from_median(kind, best_med, ns, dof)
+        # adaptive stop: inlier ratio of the best hypothesis
         rb = np.concatenate(all_r)[best_j]
-        ratio = float(np.mean(rb < (2.5 * sig) ** 2))
-        ratio = min(max(ratio, 1e-3), 1 - 1e-6)
+        t = (
+            threshold
+            if (scorer == "msac" and threshold is not None)
+            else 2.5 * sigma_from_median(kind, float(np.median(rb)), ns, dof)
+        )
+        ratio = min(max(float(np.mean(rb < t**2)), 1e-3), 1 - 1e-6)
         needed = int(np.ceil(np.log(1 - confidence) / np.log(1 - ratio**m)))
     R = np.concatenate(all_r)
     Ms = np.concatenate(all_M)
-    sig = sigma_from_median(kind, best_med, ns, dof)
     if scorer == "msac":
-        cost = np.minimum(R, (2.5 * sig) ** 2).sum(axis=1)
-    elif scorer == "lmeds":
-        cost = np.median(R, axis=1)
+        t = (
+            threshold
+            if threshold is not None
+            else 2.5 * sigma_from_median(kind, float(np.median(R[best_j])), ns, dof)
+        )
+        cost = np.minimum(R, t**2).sum(axis=1)
     else:
-        raise ValueError(f"scorer must be 'lmeds' or 'msac', not {scorer!r}")
+        t = 2.5 * sigma_from_median(kind, float(np.median(R[best_j])), ns, dof)
+        cost = np.median(R, axis=1)
     # local optimisation of the few best hypotheses (LO-RANSAC); keep the best outcome
     best = None
     for j in np.argsort(cost)[:local_optimisations]:
-        M, r = _local_optimisation(kind, Ms[j], x1, x2, n, m, dof)
-        c = float(np.minimum(r, (2.5 * sig) ** 2).sum())
+        M, r = _local_optimisation(kind, Ms[j], x1, x2, n, m, dof, t)
+        c = float(np.minimum(r, t**2).sum())
         if best is None or c < best[0]:
             best = (c, M, r)
     _, M, r = best
-    sig = refine_sigma(kind, r, sigma_from_median(kind, float(np.median(r)), n, dof))
+    inl0 = r < t**2
+    if inl0.sum() >= 5:  # the median of the winner's inliers within the threshold
+        sig0 = sigma_from_median(kind, float(np.median(r[inl0])), int(inl0.sum()), dof)
+    else:
+        sig0 = t / 2.5
+    sig = max(refine_sigma(kind, r, sig0), 0.5 * sig0)
     inl = r < (2.5 * sig) ** 2
     return RobustFit(kind, M, r, inl, sig, drawn)

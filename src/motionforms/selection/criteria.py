@@ -1,11 +1,12 @@
 """Information criteria for geometric model selection.
 
 Both treat every candidate's outliers the same way: a squared residual counts at most
-``lambda3 (r - d)`` (in units of sigma^2), so a match that no candidate explains costs every
-candidate the same.
+``CAP = lambda3 (r - 2) = 4`` (in units of sigma^2) for H and F alike, so a match that no
+candidate explains costs every candidate the same. (Torr caps at lambda3 (r - d); with d = 3
+for F an outlier would cost an F half what it costs an H.)
 
 * GRIC (Torr 1998): ``sum rho(e^2 / sigma^2) + lambda1 d n + lambda2 k`` with
-  ``rho(x) = min(x, lambda3 (r - d))``, r = 4 (two image points), lambda1 = ln r,
+  ``rho(x) = min(x, CAP)``, r = 4 (two image points), lambda1 = ln r,
   lambda2 = ln(r n), lambda3 = 2; d = 2 for H (a 2-D manifold in the 4-D joint space), 3 for F.
 * Geometric AIC (Kanatani 1998): ``J / sigma^2 + 2 (d n + k)`` with J the residual sum, i.e.
   Kanatani's ``J + 2 (dN + k) eps^2`` divided by eps^2, with the same capping of J.
@@ -25,8 +26,14 @@ LAMBDA3 = 2.0
 MANIFOLD_DIM = {"H": 2, "F": 3}
 
 
+#: The cap of a squared residual (sigma^2 units), the same for every candidate: Torr's
+#: lambda3 (r - d) with d = 2, the homography's. With the cap depending on d, an outlier would
+#: cost an F half what it costs an H, and a planar scene with many outliers would select F.
+CAP = LAMBDA3 * (R_DATA - 2)
+
+
 def _capped(e2: np.ndarray, sigma: float, d: int) -> np.ndarray:
-    return np.minimum(np.asarray(e2) / sigma**2, LAMBDA3 * (R_DATA - d))
+    return np.minimum(np.asarray(e2) / sigma**2, CAP)
 
 
 def gric(e2: np.ndarray, sigma: float, kind: str, k) -> np.ndarray:
