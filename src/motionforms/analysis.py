@@ -24,6 +24,11 @@ DEFAULT_CRITERION = "gric"
 #: MSAC threshold of the robust general fits (Sampson distance, pixels); the noise level is
 #: then estimated from the inliers, so the threshold only needs to be above the noise.
 DEFAULT_THRESHOLD_PX = 3.0
+#: Floor of the noise level (pixels): feature detectors do not localise keypoints better than a
+#: few tenths of a pixel, so differences between models below that are not evidence (a
+#: rectified pair whose SIFT matches agree to 0.07 px would otherwise be read as slightly
+#: rotated).
+DEFAULT_MIN_NOISE_PX = 0.25
 RANKING_SIZE = 10
 
 
@@ -180,6 +185,7 @@ def analyze(
     criterion: str | None = None,
     scorer: str = "msac",
     threshold_px: float = DEFAULT_THRESHOLD_PX,
+    min_noise_px: float = DEFAULT_MIN_NOISE_PX,
     cases: bool = True,
 ) -> Analysis:
     """Fit every form of the catalog to the matches ``x1 -> x2`` (pixels, shape (N, 2)) and
@@ -187,7 +193,7 @@ def analyze(
 
     ``scorer="lmeds"`` uses the papers' least median of squares for the general fits (no
     threshold; up to 50 % outliers); ``"msac"`` (default) the truncated cost at
-    ``threshold_px``. With ``cases=True`` the selected form is backtracked to its cases and the
+    ``threshold_px``; ``min_noise_px`` is a floor of the noise level. With ``cases=True`` the selected form is backtracked to its cases and the
     best case's
     parameters are estimated (``Analysis.parameters``). The same input and seed give the same
     output.
@@ -211,7 +217,7 @@ def analyze(
         return Analysis("degenerate", reason, coords, 0.0, None, [], inp)
     res = fit_forms(
         a, b, np.random.default_rng(seed), criterion=criterion, scorer=scorer,
-        threshold=threshold_px / coords.scale,
+        threshold=threshold_px / coords.scale, min_sigma=min_noise_px / coords.scale,
     )  # fmt: skip
     ranking = _tie_break(res.candidates, len(x1))
     from .estimation.linear import bank

@@ -157,13 +157,24 @@ def _cmd_build(args) -> int:
 
 def _cmd_analyze(args) -> int:
     from .analysis import analyze
-    from .io import read_matches
+    from .io import match_images, read_matches
 
-    if args.matches is None:
-        raise CLIError("give the matches with --matches FILE (.csv or .npy)")
-    if args.image_size is None:
-        raise CLIError("give the image size with --image-size W H")
-    x1, x2 = read_matches(args.matches)
+    if args.images and args.matches:
+        raise CLIError("give either two images or --matches FILE, not both")
+    if args.images:
+        if len(args.images) != 2:
+            raise CLIError(f"give two images (got {len(args.images)})")
+        x1, x2, size = match_images(*args.images, method=args.features)
+        if args.image_size is None:
+            args.image_size = size
+        if len(x1) < 4:
+            raise CLIError(f"only {len(x1)} features matched between the images; at least 4 needed")
+    else:
+        if args.matches is None:
+            raise CLIError("give two images, or the matches with --matches FILE (.csv or .npy)")
+        if args.image_size is None:
+            raise CLIError("give the image size with --image-size W H")
+        x1, x2 = read_matches(args.matches)
     a = analyze(
         x1,
         x2,
@@ -225,6 +236,8 @@ def _parser() -> argparse.ArgumentParser:
     s.set_defaults(func=_cmd_case)
 
     s = sub.add_parser("analyze", help="select the particular case of two views' matches")
+    s.add_argument("images", nargs="*", metavar="IMAGE", help="two images (features matched)")
+    s.add_argument("--features", choices=["sift", "orb"], default="sift")
     s.add_argument("--matches", metavar="FILE", help="CSV (x1,y1,x2,y2 header) or .npy (N, 4)")
     s.add_argument("--image-size", nargs=2, type=float, metavar=("W", "H"))
     s.add_argument("--focal", type=float, help="focal length in pixels, if known")

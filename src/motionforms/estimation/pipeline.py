@@ -173,9 +173,11 @@ def fit_forms(
     subsample: int = 300,
     kinds: tuple[str, ...] = ("H", "F"),
     threshold: float | None = None,
+    min_sigma: float = 0.0,
 ) -> FitResult:
     """Fit and score every form of the catalog (internal coordinates); ``threshold`` is the
-    MSAC threshold of the general fits (a Sampson distance, internal units)."""
+    MSAC threshold of the general fits (a Sampson distance, internal units), ``min_sigma`` a floor
+    of the noise level."""
     n = len(x1)
     general = {
         k: robust_general(
@@ -183,7 +185,7 @@ def fit_forms(
         )
         for k in kinds
     }
-    sigma = _noise_level(general)
+    sigma = max(_noise_level(general), min_sigma)
     sub = np.sort(rng.permutation(n)[:subsample]) if n > subsample else np.arange(n)
     cands: list[Candidate] = []
     for kind in kinds:
@@ -217,7 +219,7 @@ def fit_forms(
     # the best model's own noise level, if lower, re-scores every candidate alike
     best = cands[0]
     s_best = refine_sigma(best.kind, best.residuals, sigma)
-    if s_best < sigma:
+    if min_sigma <= s_best < sigma:
         sigma = s_best
         for c in cands:
             c.criterion = float(criterion_value(criterion, c.residuals, sigma, c.kind, c.dof))

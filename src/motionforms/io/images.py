@@ -1,0 +1,87 @@
+"""Images in: reading, feature detection and matching (OpenCV)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import MotionformsError
+
+__all__ = ["ImageError", "read_image", "match_features", "match_images"]
+
+
+class ImageError(MotionformsError):
+    """An image that cannot be read, or images that cannot be matched."""
+
+
+def _cv2():
+    try:
+        import cv2
+    except ImportError:  # pragma: no cover - opencv is a dependency
+        raise ImageError(
+            "OpenCV is needed for images: pip install opencv-python-headless"
+        ) from None
+    return cv2
+
+
+def read_image(path: str | Path) -> np.ndarray:
+    """A grey-level image (uint8), or :class:`ImageError` saying why it cannot be read."""
+    cv2 = _cv2()
+    path = Path(path)
+    if not path.exists():
+        raise ImageError(f"no such image: {path}")
+    if path.is_dir():
+        raise ImageError(f"{path} is a directory, not an image")
+    if path.stat().st_size == 0:
+        raise ImageError(f"{path} is empty")
+    img = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    if img is None:
+        raise ImageError(f"{path} is not an image OpenCV can decode (truncated or another format)")
+    return img
+
+
+def match_features(
+    img1: np.ndarray, img2: np.ndarray, *, method: str = "sift", ratio: float = 0.8,
+    mutual: bool = True, max_features: int = 8000,
+) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """Matched keypoints (x1, x2), each (N, 2) in pixels: SIFT (default) or ORB, Lowe's ratio
+    test, and (by default) the mutual-best check."""
+    cv2 = _cv2()
+    if method == "sift":
+        det = cv2.SIFT_create(nfeatures=max_features)
+        norm = cv2.NORM_L2
+    elif method == "orb":
+        det = cv2.ORB_create(nfeatures=max_features)
+        norm = cv2.NORM_HAMMING
+    else:
+        raise ImageError(f"unknown feature method {method!r}; choose 'sift' or 'orb'")
+    k1, d1 = det.detectAndCompute(img1, None)
+    k2, d2 = det.detectAndCompute(img2, None)
+    if d1 is None or d2 is None or len(k1) < 2 or len(k2) < 2:
+        return np.zeros((0, 2)), np.zeros((0, 2))
+    bf = cv2.BFMatcher(norm)
+    fwd = bf.knnMatch(d1, d2, k=2)
+    good = {}
+    for pair in fwd:
+        if len(pair) == 2 and pair[0].distance < ratio * pair[1].distance:
+            good[pair[0].queryIdx] = pair[0].trainIdx
+    if mutual:
+        back = {m.queryIdx: m.trainIdx for m in bf.match(d2, d1)}
+        good = {q: t for q, t in good.items() if back.get(t) == q}
+    idx = sorted(good.items())
+    x1 = np.array([k1[q].pt for q, _ in idx], dtype=float).reshape(-1, 2)
+    x2 = np.array([k2[t].pt for _, t in idx], dtype=float).reshape(-1, 2)
+    return x1, x2
+
+
+def match_images(path1, path2, **kw) -> tuple[np.ndarray, np.ndarray, tuple[int, int]]:
+    """Read two images and match them; returns (x1, x2, (width, height))."""
+    a, b = read_image(path1), read_image(path2)
+    if a.shape != b.shape:
+        raise ImageError(
+            f"the images differ in size ({a.shape[1]}x{a.shape[0]} and {b.shape[1]}x{b.shape[0]}); "
+            "motionforms compares two views of the same camera"
+        )
+    x1, x2 = match_features(a, b, **kw)
+    return x1, x2, (a.shape[1], a.shape[0])
