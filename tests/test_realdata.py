@@ -1,0 +1,122 @@
+"""Real images (../shared/realdata, see its README): the selected forms and parameters."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from motionforms import catalog
+from motionforms.analysis import analyze
+from motionforms.io import ImageError, match_features, match_images, read_image
+
+DATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
+OCV = DATA / "opencv_samples"
+pytestmark = pytest.mark.skipif(not OCV.exists(), reason="shared/realdata is not beside the repo")
+
+
+def _rot(axis, deg):
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    t = np.radians(deg)
+    return np.eye(3) + np.sin(t) * k + (1 - np.cos(t)) * k @ k
+
+
+@pytest.fixture(scope="module")
+def photo():
+    return read_image(DATA / "cmp_kusvod2_F" / "bookshA.png")
+
+
+def _warped(photo, H):
+    import cv2
+
+    h, w = photo.shape
+    x1, x2 = match_features(photo, cv2.warpPerspective(photo, H, (w, h)))
+    return x1, x2, (w, h)
+
+
+def test_static_camera_first_and_last_frames_select_the_identity():
+    import cv2
+
+    cap = cv2.VideoCapture(str(OCV / "vtest_static_camera" / "vtest.avi"))
+    _, f0 = cap.read()
+    cap.set(cv2.CAP_PROP_POS_FRAMES, 794)
+    _, f1 = cap.read()
+    g = [cv2.cvtColor(f, cv2.COLOR_BGR2GRAY) for f in (f0, f1)]
+    x1, x2 = match_features(*g)
+    a = analyze(x1, x2, image_size=(768, 576), cases=False)
+    assert a.status == "ok" and a.form.pattern == ("x1", "0", "0", "0", "x1", "0", "0", "0", "x1")
+
+
+def test_rectified_stereo_selects_an_x_translation():
+    x1, x2, size = match_images(OCV / "aloe_rectified_stereo" / "aloeL.jpg",
+                                OCV / "aloe_rectified_stereo" / "aloeR.jpg")  # fmt: skip
+    a = analyze(x1, x2, image_size=size, cases=False)
+    f = a.form
+    # an F whose first row vanishes: the epipole at infinity on the x-axis
+    assert a.status == "ok" and f.kind == "F" and f.pattern[:3] == ("0", "0", "0")
+    # (F28 rather than F1: the SIFT matches agree to 0.07 px and show a 0.1 px vertical offset
+    # and a 0.2 px tilt across the image, which the criterion does not ignore; see the note)
+
+
+def test_rotation_about_the_optical_axis(photo):
+    h, w = photo.shape
+    K = np.array([[700.0, 0, (w - 1) / 2], [0, 700.0, (h - 1) / 2], [0, 0, 1]])
+    x1, x2, size = _warped(photo, K @ _rot((0, 0, 1), 10) @ np.linalg.inv(K))
+    a = analyze(x1, x2, image_size=size)
+    p = a.to_dict()["parameters"]
+    assert (
+        a.form.pattern[6:8] == ("0", "0") and a.form.pattern[3] == "-x2"
+    )  # [a b .; -b a .; 0 0 .]
+    assert abs(abs(p["rotation_angle_deg"]["value"]) - 10) < 0.05
+
+
+def test_zoom(photo):
+    h, w = photo.shape
+    c = np.array([(w - 1) / 2, (h - 1) / 2])
+    H = np.array([[1.2, 0, -0.2 * c[0]], [0, 1.2, -0.2 * c[1]], [0, 0, 1]])
+    a = analyze(*_warped(photo, H)[:2], image_size=(w, h))
+    assert a.form.pattern == ("x1", "0", "0", "0", "x1", "0", "0", "0", "x9")
+    assert abs(a.to_dict()["parameters"]["focal_ratio"]["value"] - 1.2) < 1e-3
+
+
+def test_pan_with_and_without_the_focal(photo):
+    h, w = photo.shape
+    K = np.array([[700.0, 0, (w - 1) / 2], [0, 700.0, (h - 1) / 2], [0, 0, 1]])
+    x1, x2, size = _warped(photo, K @ _rot((0, 1, 0), 8) @ np.linalg.inv(K))
+    known = analyze(x1, x2, image_size=size, focal=700.0)
+    assert known.form.pattern == ("x1", "0", "x3", "0", "x5", "0", "-x3", "0", "x1")
+    assert abs(known.to_dict()["parameters"]["rotation_angle_deg"]["value"] - 8) < 0.05
+    free = analyze(x1, x2, image_size=size)
+    p = free.to_dict()["parameters"]
+    assert free.form.pattern == ("x1", "0", "x3", "0", "x5", "0", "x7", "0", "x1")
+    assert abs(p["focal_px"]["value"] - 700) < 5 * p["focal_px"]["std"] + 2
+
+
+def test_bad_images(tmp_path):
+    (tmp_path / "empty.png").write_bytes(b"")
+    (tmp_path / "text.png").write_text("not an image")
+    good = OCV / "graffiti_H13" / "graf1.png"
+    (tmp_path / "trunc.png").write_bytes(good.read_bytes()[:2000])
+    with pytest.raises(ImageError, match="no such image"):
+        read_image(tmp_path / "missing.png")
+    with pytest.raises(ImageError, match="empty"):
+        read_image(tmp_path / "empty.png")
+    for name in ("text.png", "trunc.png"):
+        with pytest.raises(ImageError, match="cannot decode|not an image"):
+            read_image(tmp_path / name)
+    with pytest.raises(ImageError, match="differ in size"):
+        match_images(good, OCV / "aloe_rectified_stereo" / "aloeL.jpg")
+
+
+def test_images_without_features_are_reported(tmp_path, capsys):
+    import cv2
+
+    from motionforms.cli import main
+
+    blank = np.full((200, 300), 128, np.uint8)
+    for n in ("a.png", "b.png"):
+        cv2.imwrite(str(tmp_path / n), blank)
+    code = main(["analyze", str(tmp_path / "a.png"), str(tmp_path / "b.png")])
+    err = capsys.readouterr().err
+    assert code == 2 and "features matched" in err and err.count("\n") == 1
+    assert catalog.form("H1")  # the catalog is still usable after an error
