@@ -193,10 +193,9 @@ def analyze(
 
     ``scorer="lmeds"`` uses the papers' least median of squares for the general fits (no
     threshold; up to 50 % outliers); ``"msac"`` (default) the truncated cost at
-    ``threshold_px``; ``min_noise_px`` is a floor of the noise level. With ``cases=True`` the selected form is backtracked to its cases and the
-    best case's
-    parameters are estimated (``Analysis.parameters``). The same input and seed give the same
-    output.
+    ``threshold_px``; ``min_noise_px`` is a floor of the noise level. With ``cases=True`` the
+    selected form is backtracked to its cases and the best case's parameters are estimated
+    (``Analysis.parameters``). The same input and seed give the same output.
     """
     criterion = criterion or DEFAULT_CRITERION
     if criterion not in CRITERIA:

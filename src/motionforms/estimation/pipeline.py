@@ -24,6 +24,9 @@ __all__ = ["Candidate", "FitResult", "fit_forms"]
 REFINE_POINTS = 400
 #: The 4-point H is well conditioned; the 8-point F needs more draws to avoid a poor basin.
 MIN_HYPOTHESES = {"H": 32, "F": 128}
+#: A homography that explains few matches stops mattering early: the forms' H fits compete only
+#: when H explains the data, and then its inlier ratio is high and sampling stops early anyway.
+MAX_HYPOTHESES = {"H": 256, "F": 1000}
 
 
 @dataclass
@@ -181,7 +184,14 @@ def fit_forms(
     n = len(x1)
     general = {
         k: robust_general(
-            k, x1, x2, rng, scorer=scorer, threshold=threshold, min_hypotheses=MIN_HYPOTHESES[k]
+            k,
+            x1,
+            x2,
+            rng,
+            scorer=scorer,
+            threshold=threshold,
+            min_hypotheses=MIN_HYPOTHESES[k],
+            max_hypotheses=MAX_HYPOTHESES[k],
         )
         for k in kinds
     }
