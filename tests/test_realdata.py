@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from motionforms import catalog
-from motionforms.analysis import analyze
+from motionforms.analysis import analyze, analyze_images
 from motionforms.io import ImageError, match_features, match_images, read_image
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
@@ -47,15 +47,27 @@ def test_static_camera_first_and_last_frames_select_the_identity():
     assert a.status == "ok" and a.form.pattern == ("x1", "0", "0", "0", "x1", "0", "0", "0", "x1")
 
 
-def test_rectified_stereo_selects_an_x_translation():
-    x1, x2, size = match_images(OCV / "aloe_rectified_stereo" / "aloeL.jpg",
-                                OCV / "aloe_rectified_stereo" / "aloeR.jpg")  # fmt: skip
-    a = analyze(x1, x2, image_size=size, cases=False)
-    f = a.form
-    # an F whose first row vanishes: the epipole at infinity on the x-axis
-    assert a.status == "ok" and f.kind == "F" and f.pattern[:3] == ("0", "0", "0")
-    # (F28 rather than F1: the SIFT matches agree to 0.07 px and show a 0.1 px vertical offset
-    # and a 0.2 px tilt across the image, which the criterion does not ignore; see the note)
+def test_rectified_stereo_selects_f1():
+    a = analyze_images(OCV / "aloe_rectified_stereo" / "aloeL.jpg",
+                       OCV / "aloe_rectified_stereo" / "aloeR.jpg", cases=False)  # fmt: skip
+    assert a.status == "ok" and a.selected.form == "F1"
+    # with the floor of user-given matches (0.25 px) the 0.1 px vertical offset and 0.2 px tilt
+    # of the rectification are evidence: still an x-translation (first row of F null)
+    aloe = OCV / "aloe_rectified_stereo"
+    b = analyze_images(aloe / "aloeL.jpg", aloe / "aloeR.jpg", cases=False, min_noise_px=0.25)
+    assert b.form.kind == "F" and b.form.pattern[:3] == ("0", "0", "0")
+
+
+def test_planar_graffiti_selects_a_general_homography():
+    a = analyze_images(OCV / "graffiti_H13" / "graf1.png", OCV / "graffiti_H13" / "graf3.png",
+                       cases=False)  # fmt: skip
+    assert a.status == "ok" and a.form.kind == "H" and a.form.dof == 8
+
+
+def test_general_motion_selects_a_general_f():
+    a = analyze_images(OCV / "leuven_calibrated_pair" / "leuvenA.jpg",
+                       OCV / "leuven_calibrated_pair" / "leuvenB.jpg", cases=False)  # fmt: skip
+    assert a.status == "ok" and a.form.kind == "F" and a.form.dof >= 6
 
 
 def test_rotation_about_the_optical_axis(photo):

@@ -14,7 +14,7 @@ from .estimation.coordinates import Coordinates
 from .estimation.pipeline import Candidate, fit_forms
 from .selection.criteria import CAP, CRITERIA
 
-__all__ = ["Analysis", "analyze", "MIN_MATCHES", "DEFAULT_CRITERION"]
+__all__ = ["Analysis", "analyze", "analyze_images", "MIN_MATCHES", "DEFAULT_CRITERION"]
 
 #: No form can be estimated robustly from fewer matches (the general H needs 4).
 MIN_MATCHES = 4
@@ -29,6 +29,11 @@ DEFAULT_THRESHOLD_PX = 3.0
 #: rectified pair whose SIFT matches agree to 0.07 px would otherwise be read as slightly
 #: rotated).
 DEFAULT_MIN_NOISE_PX = 0.25
+#: The floor for matches found by the image front end: SIFT / ORB keypoints localise to about a
+#: pixel under viewpoint changes (and lens distortion is not modelled), so model differences
+#: below 0.75 px are not evidence. With it the rectified Aloe pair selects F1 and the planar
+#: graffiti pair a general H (with 0.25 px: F28 and F249, see docs/benchmarks.md).
+FEATURE_MIN_NOISE_PX = 0.75
 RANKING_SIZE = 10
 
 
@@ -231,6 +236,24 @@ def analyze(
     out = Analysis(status, reason, coords, res.sigma, None if reason else best, ranking, inp)
     if cases and out.selected is not None:
         out.parameters = _parameters(out, a, b, seed)
+    return out
+
+
+def analyze_images(
+    image1, image2, *, features: str = "sift", min_noise_px: float = FEATURE_MIN_NOISE_PX, **kw
+) -> Analysis:
+    """Match features between two images (paths) and :func:`analyze` the matches; the image
+    size comes from the images, ``Analysis.input["matches"]`` counts the matches."""
+    from .io import match_images
+
+    x1, x2, size = match_images(image1, image2, method=features)
+    if len(x1) < MIN_MATCHES:
+        raise TooFewMatchesError(
+            f"only {len(x1)} features matched between the images; at least {MIN_MATCHES} needed"
+        )
+    out = analyze(x1, x2, image_size=size, min_noise_px=min_noise_px, **kw)
+    out.input["images"] = [str(image1), str(image2)]
+    out.input["features"] = features
     return out
 
 

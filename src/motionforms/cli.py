@@ -156,34 +156,28 @@ def _cmd_build(args) -> int:
 
 
 def _cmd_analyze(args) -> int:
-    from .analysis import analyze
-    from .io import match_images, read_matches
+    from .analysis import DEFAULT_MIN_NOISE_PX, FEATURE_MIN_NOISE_PX, analyze, analyze_images
+    from .io import read_matches
 
     if args.images and args.matches:
         raise CLIError("give either two images or --matches FILE, not both")
+    kw = dict(
+        focal=args.focal, principal_point=args.principal_point, seed=args.seed,
+        criterion=args.criterion,
+    )  # fmt: skip
     if args.images:
         if len(args.images) != 2:
             raise CLIError(f"give two images (got {len(args.images)})")
-        x1, x2, size = match_images(*args.images, method=args.features)
-        if args.image_size is None:
-            args.image_size = size
-        if len(x1) < 4:
-            raise CLIError(f"only {len(x1)} features matched between the images; at least 4 needed")
+        floor = FEATURE_MIN_NOISE_PX if args.min_noise is None else args.min_noise
+        a = analyze_images(*args.images, features=args.features, min_noise_px=floor, **kw)
     else:
         if args.matches is None:
             raise CLIError("give two images, or the matches with --matches FILE (.csv or .npy)")
         if args.image_size is None:
             raise CLIError("give the image size with --image-size W H")
         x1, x2 = read_matches(args.matches)
-    a = analyze(
-        x1,
-        x2,
-        image_size=args.image_size,
-        focal=args.focal,
-        principal_point=args.principal_point,
-        seed=args.seed,
-        criterion=args.criterion,
-    )
+        floor = DEFAULT_MIN_NOISE_PX if args.min_noise is None else args.min_noise
+        a = analyze(x1, x2, image_size=args.image_size, min_noise_px=floor, **kw)
     d = a.to_dict()
     if args.json:
         _print_json(d)
@@ -244,6 +238,10 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--principal-point", nargs=2, type=float, metavar=("CX", "CY"))
     s.add_argument("--seed", type=int, default=0)
     s.add_argument("--criterion", choices=["gric", "g-aic"], default=None)
+    s.add_argument(
+        "--min-noise", type=float, metavar="PX",
+        help="floor of the noise level (default 0.75 px for images, 0.25 for matches)",
+    )  # fmt: skip
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=_cmd_analyze)
 
