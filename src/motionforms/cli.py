@@ -197,6 +197,33 @@ def _cmd_analyze(args) -> int:
     return 0
 
 
+def _cmd_video(args) -> int:
+    from .video import analyze_video
+
+    v = analyze_video(
+        args.file, pairs=args.pairs, step=args.step, max_frames=args.max_frames,
+        focal=args.focal, principal_point=args.principal_point, features=args.features,
+        seed=args.seed, cases=not args.no_cases,
+    )  # fmt: skip
+    if args.json:
+        _print_json(v.to_dict())
+        return 0
+    t = v.timing
+    fps, bare = t["frames_per_s"], t["frames_per_s_without_features"]
+    print(f"{v.path}: {v.frames_read} frames read, {len(v.pairs)} pairs, {fps} frames/s "
+          f"({bare} without feature extraction)")  # fmt: skip
+    if v.bad_frames:
+        print(f"  frames that did not decode: {v.bad_frames[:10]}")
+    for s in v.segments:
+        print(f"  frames {s['frames'][0]}-{s['frames'][1]}: {s['form'] or '-'}  {s['description']}")
+    for p in v.pairs:
+        if p["kind_of_pair"] == "first-last":
+            sel = p["selected"]
+            print(f"  first-last {p['frames']}: {sel['form'] if sel else p['status']}"
+                  + (f"  {sel['description']}" if sel else f"  {p['reason']}"))  # fmt: skip
+    return 0
+
+
 # ----------------------------------------------------------------------------------- main
 
 
@@ -244,6 +271,19 @@ def _parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=_cmd_analyze)
+
+    s = sub.add_parser("video", help="the case of every frame pair, and the motion phases")
+    s.add_argument("file", metavar="FILE")
+    s.add_argument("--pairs", choices=["consecutive", "first-last", "both"], default="consecutive")
+    s.add_argument("--step", type=int, default=1, help="keep every K-th frame")
+    s.add_argument("--max-frames", type=int, default=None, metavar="N")
+    s.add_argument("--focal", type=float)
+    s.add_argument("--principal-point", nargs=2, type=float, metavar=("CX", "CY"))
+    s.add_argument("--features", choices=["sift", "orb"], default="sift")
+    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--no-cases", action="store_true", help="skip the backtracking to cases")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=_cmd_video)
 
     s = csub.add_parser("build", help="derive the whole catalog (or --check the shipped one)")
     s.add_argument("--check", action="store_true", help="re-derive and compare, write nothing")

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..errors import MotionformsError
 
-__all__ = ["ImageError", "read_image", "match_features", "match_images"]
+__all__ = ["ImageError", "read_image", "match_features", "match_descriptors", "match_images"]
 
 
 class ImageError(MotionformsError):
@@ -50,28 +50,35 @@ def match_features(
     cv2 = _cv2()
     if method == "sift":
         det = cv2.SIFT_create(nfeatures=max_features)
-        norm = cv2.NORM_L2
     elif method == "orb":
         det = cv2.ORB_create(nfeatures=max_features)
-        norm = cv2.NORM_HAMMING
     else:
         raise ImageError(f"unknown feature method {method!r}; choose 'sift' or 'orb'")
     k1, d1 = det.detectAndCompute(img1, None)
     k2, d2 = det.detectAndCompute(img2, None)
-    if d1 is None or d2 is None or len(k1) < 2 or len(k2) < 2:
+    return match_descriptors(
+        [k.pt for k in k1], d1, [k.pt for k in k2], d2, method, ratio=ratio, mutual=mutual
+    )
+
+
+def match_descriptors(pts1, d1, pts2, d2, method: str = "sift", *, ratio: float = 0.8,
+                      mutual: bool = True) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """Match two sets of keypoints (positions and descriptors) by Lowe's ratio test and the
+    mutual-best check."""
+    cv2 = _cv2()
+    if d1 is None or d2 is None or len(pts1) < 2 or len(pts2) < 2:
         return np.zeros((0, 2)), np.zeros((0, 2))
-    bf = cv2.BFMatcher(norm)
-    fwd = bf.knnMatch(d1, d2, k=2)
+    bf = cv2.BFMatcher(cv2.NORM_L2 if method == "sift" else cv2.NORM_HAMMING)
     good = {}
-    for pair in fwd:
+    for pair in bf.knnMatch(d1, d2, k=2):
         if len(pair) == 2 and pair[0].distance < ratio * pair[1].distance:
             good[pair[0].queryIdx] = pair[0].trainIdx
     if mutual:
         back = {m.queryIdx: m.trainIdx for m in bf.match(d2, d1)}
         good = {q: t for q, t in good.items() if back.get(t) == q}
     idx = sorted(good.items())
-    x1 = np.array([k1[q].pt for q, _ in idx], dtype=float).reshape(-1, 2)
-    x2 = np.array([k2[t].pt for _, t in idx], dtype=float).reshape(-1, 2)
+    x1 = np.array([pts1[q] for q, _ in idx], dtype=float).reshape(-1, 2)
+    x2 = np.array([pts2[t] for _, t in idx], dtype=float).reshape(-1, 2)
     return x1, x2
 
 

@@ -1,0 +1,70 @@
+"""motionforms video: pairs, segments (motion phases), bad input."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from motionforms.cli import main
+from motionforms.video import VideoError, analyze_video
+
+DATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
+PHOTO = DATA / "cmp_kusvod2_F" / "bookshA.png"
+
+
+def _rot(deg):
+    t = np.radians(deg)
+    return np.array([[np.cos(t), -np.sin(t), 0], [np.sin(t), np.cos(t), 0], [0, 0, 1.0]])
+
+
+@pytest.fixture(scope="module")
+def phases_video(tmp_path_factory):
+    """8 frames turning about the image centre, then 8 frames zooming in."""
+    cv2 = pytest.importorskip("cv2")
+    if not PHOTO.exists():
+        pytest.skip("shared/realdata is not beside the repo")
+    img = cv2.imread(str(PHOTO))
+    h, w = img.shape[:2]
+    C = np.array([[1, 0, (w - 1) / 2], [0, 1, (h - 1) / 2], [0, 0, 1.0]])
+    H = np.eye(3)
+    frames = []
+    for k in range(16):
+        step = _rot(2.0) if k < 8 else np.diag([1.03, 1.03, 1.0])
+        if k:
+            H = C @ step @ np.linalg.inv(C) @ H
+        frames.append(cv2.warpPerspective(img, H, (w, h)))
+    path = tmp_path_factory.mktemp("video") / "phases.avi"
+    out = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (w, h))
+    for f in frames:
+        out.write(f)
+    out.release()
+    return path
+
+
+def test_segments_follow_the_motion_phases(phases_video):
+    v = analyze_video(phases_video, pairs="both", cases=True, progress=False)
+    d = v.to_dict()
+    assert d["video"]["frames_read"] == 16 and len(d["pairs"]) == 16  # 15 consecutive + first-last
+    segs = v.segments
+    assert len(segs) >= 2
+    first, last = segs[0], segs[-1]
+    assert first["frames"][0] == 0 and last["frames"][1] == 15
+    assert "optical axis" in first["description"] or "rotation" in first["description"]
+    rot = [p for p in d["pairs"] if p["frames"] == [0, 1]][0]
+    assert abs(abs(rot["parameters"]["rotation_angle_deg"]["value"]) - 2.0) < 0.1
+    zoom = [p for p in d["pairs"] if p["frames"] == [10, 11]][0]
+    assert zoom["selected"]["pattern"] == ["x1", "0", "0", "0", "x1", "0", "0", "0", "x9"]
+    assert abs(zoom["parameters"]["focal_ratio"]["value"] - 1.03) < 0.005
+    assert d["timing"]["frames_per_s"] > 0
+
+
+def test_video_errors(tmp_path, capsys):
+    with pytest.raises(VideoError, match="no such video"):
+        analyze_video(tmp_path / "none.avi")
+    bad = tmp_path / "bad.avi"
+    bad.write_text("not a video at all")
+    with pytest.raises(VideoError, match="cannot be opened|no frame"):
+        analyze_video(bad)
+    assert main(["video", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
