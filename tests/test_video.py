@@ -46,10 +46,9 @@ def test_segments_follow_the_motion_phases(phases_video):
     d = v.to_dict()
     assert d["video"]["frames_read"] == 16 and len(d["pairs"]) == 16  # 15 consecutive + first-last
     segs = v.segments
-    assert len(segs) >= 2
-    first, last = segs[0], segs[-1]
-    assert first["frames"][0] == 0 and last["frames"][1] == 15
-    assert "optical axis" in first["description"] or "rotation" in first["description"]
+    assert [s["frames"] for s in segs] == [[0, 7], [7, 15]]
+    assert "rotation about the optical axis" in segs[0]["description"]
+    assert "free focal" in segs[1]["description"] and "no rotation" in segs[1]["description"]
     rot = [p for p in d["pairs"] if p["frames"] == [0, 1]][0]
     assert abs(abs(rot["parameters"]["rotation_angle_deg"]["value"]) - 2.0) < 0.1
     zoom = [p for p in d["pairs"] if p["frames"] == [10, 11]][0]

@@ -39,13 +39,17 @@ class VideoAnalysis:
 
     @property
     def segments(self) -> list[dict]:
-        """Runs of consecutive pairs with the same selected form (first-last pairs excluded)."""
+        """Runs of consecutive pairs that the same form explains (first-last pairs excluded).
+
+        A pair continues the current segment when it selects the segment's form, or a form of
+        the same motion that differs only in the order of the rotation model.
+        """
         out: list[dict] = []
         for p in self.pairs:
             if p.get("kind_of_pair") != "consecutive":
                 continue
             form = p["selected"]["form"] if p["selected"] else None
-            if out and out[-1]["form"] == form and out[-1]["frames"][1] == p["frames"][0]:
+            if out and out[-1]["frames"][1] == p["frames"][0] and _explains(out[-1]["form"], p):
                 out[-1]["frames"][1] = p["frames"][1]
                 out[-1]["pairs"] += 1
                 continue
@@ -69,6 +73,24 @@ class VideoAnalysis:
             "segments": self.segments,
             "timing": self.timing,
         }  # fmt: skip
+
+
+def _motion(form: str | None) -> str | None:
+    """A form's description without the order of the rotation model: a 2-degree turn selects
+    the exact or the first-order rotation about the same axis by a hair, the motion is one."""
+    if form is None:
+        return None
+    d = catalog.form(form).description
+    for w in ("first-order ", "second-order "):
+        d = d.replace(w, "")
+    return d
+
+
+def _explains(form: str | None, pair: dict) -> bool:
+    sel = pair["selected"]
+    if form is None or sel is None:
+        return form is None and sel is None
+    return sel["form"] == form or _motion(sel["form"]) == _motion(form)
 
 
 def _progress(done: int, total: int, t0: float) -> None:
@@ -162,7 +184,8 @@ def analyze_video(
                         seed=seed, cases=cases, min_noise_px=FEATURE_MIN_NOISE_PX)  # fmt: skip
             d = a.to_dict()
             entry.update(status=d["status"], reason=d["reason"], selected=d["selected"],
-                         parameters=d["parameters"], noise_px=d["noise_px"])  # fmt: skip
+                         parameters=d["parameters"], noise_px=d["noise_px"],
+                         ranking=d["ranking"])  # fmt: skip
         t_an += time.perf_counter() - t2
         result.pairs.append(entry)
         if progress:
