@@ -266,19 +266,29 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     if not fits:
         return {}
     best = fits[0]
+    tried = [
+        {
+            "case": f.label,
+            "parameters": len(f.symbols),
+            "criterion": round(f.criterion, 4),
+            "rms_px": round(f.rms * an.coordinates.scale, 4),
+            "cases": f.count,
+        }
+        for f in fits
+    ]
+    # a case explains the data only if it does about as well as its form (within one
+    # parameter's penalty): otherwise the form's simplest cases do not fit (a general form)
+    if best.criterion > c.criterion + np.log(4 * len(a)):
+        return {
+            "case": None,
+            "reason": f"none of the {len(fits)} simplest parameterisations of {c.form}'s cases "
+            "explains the matches as well as the form; parameters not recovered",
+            "cases_tried": tried,
+        }
     return {
         "case": best.label,
         "case_description": describe(parse_case(best.label)),
-        "cases_tried": [
-            {
-                "case": f.label,
-                "parameters": len(f.symbols),
-                "criterion": round(f.criterion, 4),
-                "rms_px": round(f.rms * an.coordinates.scale, 4),
-                "cases": f.count,
-            }
-            for f in fits
-        ],  # fmt: skip
+        "cases_tried": tried,
         "raw": raw_parameters(best),
         **physical_parameters(best, an.coordinates),
     }

@@ -170,6 +170,13 @@ def _cmd_analyze(args) -> int:
             raise CLIError(f"give two images (got {len(args.images)})")
         floor = FEATURE_MIN_NOISE_PX if args.min_noise is None else args.min_noise
         a = analyze_images(*args.images, features=args.features, min_noise_px=floor, **kw)
+        if args.report:
+            from .io import match_images, read_image
+            from .report import pair_report
+
+            x1, x2, _ = match_images(*args.images, method=args.features)
+            out = pair_report(args.report, a, *(read_image(p) for p in args.images), x1, x2)
+            print(f"report: {out}", file=sys.stderr)
     else:
         if args.matches is None:
             raise CLIError("give two images, or the matches with --matches FILE (.csv or .npy)")
@@ -205,6 +212,10 @@ def _cmd_video(args) -> int:
         focal=args.focal, principal_point=args.principal_point, features=args.features,
         seed=args.seed, cases=not args.no_cases,
     )  # fmt: skip
+    if args.report:
+        from .report import video_report
+
+        print(f"report: {video_report(args.report, v)}", file=sys.stderr)
     if args.json:
         _print_json(v.to_dict())
         return 0
@@ -259,6 +270,7 @@ def _parser() -> argparse.ArgumentParser:
     s = sub.add_parser("analyze", help="select the particular case of two views' matches")
     s.add_argument("images", nargs="*", metavar="IMAGE", help="two images (features matched)")
     s.add_argument("--features", choices=["sift", "orb"], default="sift")
+    s.add_argument("--report", metavar="DIR", help="write an HTML report (images only)")
     s.add_argument("--matches", metavar="FILE", help="CSV (x1,y1,x2,y2 header) or .npy (N, 4)")
     s.add_argument("--image-size", nargs=2, type=float, metavar=("W", "H"))
     s.add_argument("--focal", type=float, help="focal length in pixels, if known")
@@ -282,6 +294,7 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--features", choices=["sift", "orb"], default="sift")
     s.add_argument("--seed", type=int, default=0)
     s.add_argument("--no-cases", action="store_true", help="skip the backtracking to cases")
+    s.add_argument("--report", metavar="DIR", help="write an HTML report")
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=_cmd_video)
 
