@@ -161,3 +161,10 @@ def test_analyze_missing_file_and_arguments(capsys, tmp_path):
     np.save(bad, np.zeros((5, 3)))
     code, _, err = run(capsys, "analyze", "--matches", str(bad), "--image-size", "8", "6")
     assert code == 2 and "(N, 4)" in err
+
+
+def test_bundled_example_runs_the_pipeline(capsys, tmp_path):
+    code, out, err = run(capsys, "analyze", "--example", "--report", str(tmp_path / "r"), "--json")
+    d = json.loads(out)
+    assert code == 0 and d["selected"]["form"] == "F1" and d["input"]["matches"] > 1000
+    assert (tmp_path / "r" / "index.html").exists() and "report:" in err

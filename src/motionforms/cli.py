@@ -159,6 +159,11 @@ def _cmd_analyze(args) -> int:
     from .analysis import DEFAULT_MIN_NOISE_PX, FEATURE_MIN_NOISE_PX, analyze, analyze_images
     from .io import read_matches
 
+    if args.example:
+        from importlib import resources
+
+        ex = resources.files("motionforms.examples")
+        args.images = [str(ex / "aloeL.jpg"), str(ex / "aloeR.jpg")]
     if args.images and args.matches:
         raise CLIError("give either two images or --matches FILE, not both")
     kw = dict(
@@ -271,6 +276,8 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("images", nargs="*", metavar="IMAGE", help="two images (features matched)")
     s.add_argument("--features", choices=["sift", "orb"], default="sift")
     s.add_argument("--report", metavar="DIR", help="write an HTML report (images only)")
+    s.add_argument("--example", action="store_true",
+                   help="analyse the bundled example pair (a rectified stereo pair)")  # fmt: skip
     s.add_argument("--matches", metavar="FILE", help="CSV (x1,y1,x2,y2 header) or .npy (N, 4)")
     s.add_argument("--image-size", nargs=2, type=float, metavar=("W", "H"))
     s.add_argument("--focal", type=float, help="focal length in pixels, if known")
