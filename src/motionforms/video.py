@@ -19,6 +19,7 @@ import numpy as np
 from . import catalog
 from .analysis import FEATURE_MIN_NOISE_PX, MIN_MATCHES, analyze
 from .errors import MotionformsError
+from .io.files import existing_file
 
 __all__ = ["VideoError", "VideoAnalysis", "analyze_video"]
 
@@ -126,9 +127,7 @@ def analyze_video(
         raise VideoError(f"pairs must be consecutive, first-last or both, not {pairs!r}")
     if step < 1:
         raise VideoError(f"step must be at least 1, got {step}")
-    path = Path(path)
-    if not path.exists():
-        raise VideoError(f"no such video: {path}")
+    path = existing_file(path, "video", VideoError)
     cap = cv2.VideoCapture(str(path))
     if not cap.isOpened():
         raise VideoError(f"{path} cannot be opened as a video (not a video, or no decoder)")

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import MotionformsError
+from .files import existing_file
 
 __all__ = ["ImageError", "read_image", "match_features", "match_descriptors", "match_images"]
 
@@ -28,13 +29,7 @@ def _cv2():
 def read_image(path: str | Path) -> np.ndarray:
     """A grey-level image (uint8), or :class:`ImageError` saying why it cannot be read."""
     cv2 = _cv2()
-    path = Path(path)
-    if not path.exists():
-        raise ImageError(f"no such image: {path}")
-    if path.is_dir():
-        raise ImageError(f"{path} is a directory, not an image")
-    if path.stat().st_size == 0:
-        raise ImageError(f"{path} is empty")
+    path = existing_file(path, "image", ImageError)
     img = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
     if img is None:
         raise ImageError(f"{path} is not an image OpenCV can decode (truncated or another format)")

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import MatchesFileError
+from .files import existing_file
 
 __all__ = ["read_matches"]
 
@@ -16,13 +17,7 @@ COLUMNS = ("x1", "y1", "x2", "y2")
 
 def read_matches(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """(x1, x2), each (N, 2) in pixels; raises :class:`MatchesFileError` with the reason."""
-    path = Path(path)
-    if not path.exists():
-        raise MatchesFileError(f"no such matches file: {path}")
-    if path.is_dir():
-        raise MatchesFileError(f"{path} is a directory, not a matches file")
-    if path.stat().st_size == 0:
-        raise MatchesFileError(f"{path} is empty")
+    path = existing_file(path, "matches file", MatchesFileError)
     if path.suffix.lower() == ".npy":
         try:
             a = np.load(path, allow_pickle=False)
