@@ -39,14 +39,18 @@ SPECIAL = {  # the situations peers get wrong
 
 
 def perspective_cases(form) -> list[Case]:
-    con = catalog._con()
-    cols = ", ".join(catalog.store.FAMILY_COLUMNS.values())
-    rows = con.execute(
-        f"SELECT {cols} FROM case_forms WHERE kind = ? AND projection = 3 AND form = ? "
-        "AND form_b IS NULL",
-        (form.kind, form.number),
-    ).fetchall()
-    return [Case(tuple(r)) for r in rows]
+    return catalog.cases_of(form.id, projection=3)
+
+
+def pick(cases: list[Case], k: int, rng) -> list[Case]:
+    """Up to k random cases whose constraint variety is irreducible (one form each)."""
+    out = []
+    for i in rng.permutation(len(cases)):
+        if len(catalog.case(cases[i].label).forms) == 1:
+            out.append(cases[i])
+            if len(out) == k:
+                break
+    return out
 
 
 def tell_apart_rms(form_id: str, kind: str, clean, coords: Coordinates) -> float:
@@ -91,8 +95,8 @@ def main() -> None:
         cs = perspective_cases(f)
         if not cs:
             continue
-        for c in rng.choice(len(cs), size=min(args.per_form, len(cs)), replace=False):
-            jobs.append((f.id, cs[c].label))
+        for c in pick(cs, args.per_form, rng):
+            jobs.append((f.id, c.label))
     t0 = time.perf_counter()
     outcome = collections.Counter()
     confusions = collections.Counter()

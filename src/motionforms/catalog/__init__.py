@@ -37,6 +37,7 @@ __all__ = [
     "forms",
     "form",
     "case",
+    "cases_of",
     "stats",
     "use",
 ]
@@ -303,6 +304,20 @@ def _incompatibility(c: Case, kind: str, reading: str) -> str:
     except Incompatible as exc:
         return str(exc)
     return "incompatible"
+
+
+def cases_of(form_id: str, *, paper: bool = False, projection: int | None = None) -> list[Case]:
+    """The cases whose matrix has this form (under the printed or the papers' reading),
+    optionally of one projection (1 orthographic, 2 para-perspective, 3 perspective)."""
+    f = form(form_id)
+    a, b = ("paper_form", "paper_form_b") if paper else ("form", "form_b")
+    cols = ", ".join(store.FAMILY_COLUMNS.values())
+    q = f"SELECT {cols} FROM case_forms WHERE kind = ? AND ({a} = ? OR {b} = ?)"
+    args: tuple = (f.kind, f.number, f.number)
+    if projection is not None:
+        q += " AND projection = ?"
+        args += (projection,)
+    return [Case(tuple(r)) for r in _con().execute(q, args)]
 
 
 def stats() -> dict:

@@ -48,16 +48,6 @@ class CaseFit:
     labels: list[str] = field(default_factory=list)
 
 
-def _cases_of(form: catalog.Form) -> list[Case]:
-    con = catalog._con()
-    cols = ", ".join(catalog.store.FAMILY_COLUMNS.values())
-    rows = con.execute(
-        f"SELECT {cols} FROM case_forms WHERE kind = ? AND (form = ? OR form_b = ?)",
-        (form.kind, form.number, form.number),
-    ).fetchall()
-    return [Case(tuple(r)) for r in rows]
-
-
 def _symbols(sem: Semantics) -> list:
     """The free symbols of the case matrix, from its (cached) factors: no expansion needed."""
     from ..derivation.engine import _sym_factors
@@ -174,7 +164,7 @@ def interpret(
     seed: int = 0,
 ) -> list[CaseFit]:
     """Fit the simplest parameterisations among the form's cases; best first."""
-    cases = _cases_of(form)
+    cases = catalog.cases_of(form.id)
     # only the simplest cases are candidates: those of the lowest parameter counts (all the
     # cases of one semantics have the same count, so groups stay whole)
     counts = np.array([parameter_count(c) for c in cases])
