@@ -67,3 +67,18 @@ def test_video_errors(tmp_path, capsys):
     assert main(["video", str(bad)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_truncated_video_keeps_the_frames_that_decode(phases_video, tmp_path):
+    data = phases_video.read_bytes()
+    cut = tmp_path / "cut.avi"
+    cut.write_bytes(data[: len(data) // 2])
+    v = analyze_video(cut, pairs="consecutive", cases=False, progress=False)
+    d = v.to_dict()
+    assert 2 <= d["video"]["frames_read"] < 16
+    assert len(d["pairs"]) == len(v.pairs) >= 1 and all("status" in p for p in d["pairs"])
+
+
+def test_video_step_and_max_frames(phases_video):
+    v = analyze_video(phases_video, step=2, max_frames=4, cases=False, progress=False)
+    assert [p["frames"] for p in v.pairs] == [[0, 2], [2, 4], [4, 6]]
