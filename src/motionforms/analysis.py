@@ -7,11 +7,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import catalog
-from .cases.describe import describe, describe_common
-from .cases.labels import parse_case, parse_set
+from .cases.describe import describe
+from .cases.labels import parse_case
 from .errors import InvalidInputError, TooFewMatchesError
 from .estimation.coordinates import Coordinates
-from .estimation.pipeline import Candidate, fit_forms
+from .estimation.linear import bank
+from .estimation.pipeline import Candidate, fit_forms, polish
 from .selection.criteria import CAP, CRITERIA
 
 __all__ = ["Analysis", "analyze", "analyze_images", "MIN_MATCHES", "DEFAULT_CRITERION"]
@@ -82,7 +83,7 @@ class Analysis:
                 "matrix": (c.M / _sign_norm(c.M)).round(12).tolist(),
                 "matrix_px": (self.matrix_px() / _sign_norm(self.matrix_px())).round(12).tolist(),
                 "cases": _cases(f),
-                "description": _common_description(f),
+                "description": f.description,
             }
             sel["criterion_name"] = self.input["criterion"]
         return _finite(
@@ -122,15 +123,6 @@ def _sign_norm(M: np.ndarray) -> float:
 def _cases(f: catalog.Form) -> list[str]:
     text = f.cases or f.paper_cases
     return [t.strip() for t in text.split("⊕")] if text else []
-
-
-def _common_description(f: catalog.Form) -> str:
-    """What every generating case of the form agrees on, in words."""
-    if f.cases:
-        return describe_common(parse_set(f.cases), "printed", f.kind)
-    if f.paper_cases:
-        return describe_common(parse_set(f.paper_cases), "paper", f.kind)
-    return ""
 
 
 def _validate(x1, x2, image_size, focal, principal_point):
@@ -224,14 +216,10 @@ def analyze(
         threshold=threshold_px / coords.scale, min_sigma=min_noise_px / coords.scale,
     )  # fmt: skip
     ranking = _tie_break(res.candidates, len(x1))
-    from .estimation.linear import bank
-    from .estimation.pipeline import polish
-
     ranking[0] = polish(ranking[0], bank(ranking[0].kind).forms[ranking[0].form], a, b,
                         res.sigma, criterion)  # fmt: skip
     best = ranking[0]
-    if reason is None:
-        reason = _chance(a, b, best, res.sigma, seed, threshold_px / coords.scale)
+    reason = _chance(a, b, best, res.sigma, seed, threshold_px / coords.scale)
     status = "degenerate" if reason else "ok"
     out = Analysis(status, reason, coords, res.sigma, None if reason else best, ranking, inp)
     if cases and out.selected is not None:
