@@ -10,7 +10,8 @@ noisy matches. Error against the noise-free truth, in pixels:
 
 A trial where our selection is of the other kind (H for F data or the reverse) counts as a
 failure of ours (error = inf). Prints one JSON object: per scenario, the median errors and
-their ratio (OpenCV / ours; the goal is >= 1.5).
+their ratio (OpenCV / ours; the goal is >= 1.5), for the selected form's matrix and for the
+matrix of the best case it backtracks to (its few physical parameters).
 """
 
 from __future__ import annotations
@@ -64,12 +65,12 @@ def main() -> None:
     cv2.setRNGSeed(0)
     report = {}
     for name, label in SCENARIOS.items():
-        ours, cvs, forms = [], [], []
+        ours, cvs, forms, case_err = [], [], [], []
         for k in range(args.trials):
             sc = scene(label, np.random.default_rng(k), n=args.n, noise=args.noise,
                        outliers=args.outliers)  # fmt: skip
             clean = scene(label, np.random.default_rng(k), n=300, noise=0.0)
-            a = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=k, cases=False)
+            a = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=k, cases=True)
             x1 = sc.x1.astype(np.float64)
             x2 = sc.x2.astype(np.float64)
             if sc.kind == "H":
@@ -87,12 +88,21 @@ def main() -> None:
                 ours.append(h_error(a.matrix_px(), sc.M_px, sc.image_size))
             else:
                 ours.append(f_error(a.matrix_px(), clean.x1, clean.x2))
+            Mc = a.parameters.get("matrix_px") if sel is not None and sel.kind == sc.kind else None
+            if Mc is not None:
+                Mc = np.array(Mc)
+                case_err.append(h_error(Mc, sc.M_px, sc.image_size) if sc.kind == "H"
+                                else f_error(Mc, clean.x1, clean.x2))  # fmt: skip
         mo, mc = float(np.median(ours)), float(np.median(cvs))
         report[name] = {
             "label": label,
             "ours_px": round(mo, 4),
             "opencv_magsac_px": round(mc, 4),
             "ratio": round(mc / mo, 2) if mo > 0 else None,
+            "ours_case_px": round(float(np.median(case_err)), 4) if case_err else None,
+            "ratio_case": round(mc / float(np.median(case_err)), 2)
+            if case_err and np.median(case_err) > 0
+            else None,
             "selected": max(set(forms), key=forms.count),
         }
     print(json.dumps({"settings": vars(args), "scenarios": report}, indent=1))

@@ -114,6 +114,16 @@ def _finite(obj):
     return obj
 
 
+def _case_matrix_px(an: Analysis, M: np.ndarray) -> list:
+    """The best case's own matrix (its few physical parameters), in pixels."""
+    Mp = (
+        an.coordinates.homography_to_pixels(M)
+        if an.selected.kind == "H"
+        else (an.coordinates.fundamental_to_pixels(M))
+    )
+    return (Mp / _sign_norm(Mp)).round(12).tolist()
+
+
 def _sign_norm(M: np.ndarray) -> float:
     """Norm with the sign of the largest entry, for a stable printed sign."""
     i = np.unravel_index(np.argmax(np.abs(M)), M.shape)
@@ -278,6 +288,7 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
         "case_description": describe(parse_case(best.label)),
         "cases_tried": tried,
         "raw": raw_parameters(best),
+        "matrix_px": _case_matrix_px(an, best.M),
         **physical_parameters(best, an.coordinates),
     }
 
