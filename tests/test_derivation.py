@@ -108,16 +108,22 @@ NUMERIC_F = [
 ]
 
 
+def assert_numeric_model_has_the_form(label, kind, draw, seed):
+    """Two random draws of the numeric model give one pattern, the derived form's."""
+    rng = np.random.default_rng(seed)
+    pats = {tuple(numeric_pattern(draw(rng))) for _ in range(2)}
+    assert len(pats) == 1
+    assert derived_pattern(label, kind) == " ".join(pattern_tokens(pats.pop()))
+
+
 @pytest.mark.parametrize("label, intr, order, axis, t", NUMERIC_F)
 def test_f_forms_against_numeric_model(label, intr, order, axis, t):
-    rng = np.random.default_rng(7)
-    pats = set()
-    for _ in range(2):
+    def draw(rng):
         A1, A2 = camera(rng, *intr)
         R = rotation(order, axis if axis else (0, 1, 0), rng.uniform(0.1, 0.5))
-        pats.add(tuple(numeric_pattern(fundamental(A1, A2, R, np.array(t, float)))))
-    assert len(pats) == 1
-    assert derived_pattern(label, "F") == " ".join(pattern_tokens(pats.pop()))
+        return fundamental(A1, A2, R, np.array(t, float))
+
+    assert_numeric_model_has_the_form(label, "F", draw, 7)
 
 
 NUMERIC_H = [
@@ -131,11 +137,8 @@ NUMERIC_H = [
 
 @pytest.mark.parametrize("label, intr, order, axis, quarter", NUMERIC_H)
 def test_h_forms_against_numeric_model(label, intr, order, axis, quarter):
-    rng = np.random.default_rng(11)
-    pats = set()
-    for _ in range(2):
+    def draw(rng):
         A1, A2 = camera(rng, *intr)
-        R = rotation(order, axis, rng.uniform(0.1, 0.5), quarter=quarter)
-        pats.add(tuple(numeric_pattern(homography(A1, A2, R))))
-    assert len(pats) == 1
-    assert derived_pattern(label, "H") == " ".join(pattern_tokens(pats.pop()))
+        return homography(A1, A2, rotation(order, axis, rng.uniform(0.1, 0.5), quarter=quarter))
+
+    assert_numeric_model_has_the_form(label, "H", draw, 11)
