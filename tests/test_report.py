@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from motionforms.analysis import analyze_images
-from motionforms.io import match_images, read_image
+from motionforms.io import read_image
 from motionforms.report import pair_report, video_report
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "realdata" / "opencv_samples"
@@ -32,8 +32,7 @@ def _render(page: Path, png: Path) -> None:
 def test_pair_report(tmp_path):
     a_path, b_path = DATA / "graffiti_H13" / "graf1.png", DATA / "graffiti_H13" / "graf3.png"
     a = analyze_images(a_path, b_path)
-    x1, x2, _ = match_images(a_path, b_path)
-    page = pair_report(tmp_path / "pair", a, read_image(a_path), read_image(b_path), x1, x2)
+    page = pair_report(tmp_path / "pair", a, read_image(a_path), read_image(b_path))
     text = page.read_text()
     assert text.count("data:image/png;base64,") == 3  # matches, evidence, model
     assert a.selected.form in text and "http" not in text.split("<pre>")[0]  # self-contained

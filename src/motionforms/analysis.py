@@ -48,6 +48,8 @@ class Analysis:
     ranking: list[Candidate]
     input: dict
     parameters: dict = field(default_factory=dict)
+    x1: np.ndarray | None = None  # the matches, pixels
+    x2: np.ndarray | None = None
 
     @property
     def form(self) -> catalog.Form | None:
@@ -220,7 +222,7 @@ def analyze(
     reason = _degeneracy(x1, x2, coords.scale)
     a, b = coords.to_internal(x1), coords.to_internal(x2)
     if reason:
-        return Analysis("degenerate", reason, coords, 0.0, None, [], inp)
+        return Analysis("degenerate", reason, coords, 0.0, None, [], inp, x1=x1, x2=x2)
     res = fit_forms(
         a, b, np.random.default_rng(seed), criterion=criterion, scorer=scorer,
         threshold=threshold_px / coords.scale, min_sigma=min_noise_px / coords.scale,
@@ -231,7 +233,9 @@ def analyze(
     best = ranking[0]
     reason = _chance(a, b, best, res.sigma, seed, threshold_px / coords.scale)
     status = "degenerate" if reason else "ok"
-    out = Analysis(status, reason, coords, res.sigma, None if reason else best, ranking, inp)
+    out = Analysis(
+        status, reason, coords, res.sigma, None if reason else best, ranking, inp, x1=x1, x2=x2
+    )
     if cases and out.selected is not None:
         out.parameters = _parameters(out, a, b, seed)
     return out

@@ -176,11 +176,10 @@ def _cmd_analyze(args) -> int:
         floor = FEATURE_MIN_NOISE_PX if args.min_noise is None else args.min_noise
         a = analyze_images(*args.images, features=args.features, min_noise_px=floor, **kw)
         if args.report:
-            from .io import match_images, read_image
+            from .io import read_image
             from .report import pair_report
 
-            x1, x2, _ = match_images(*args.images, method=args.features)
-            out = pair_report(args.report, a, *(read_image(p) for p in args.images), x1, x2)
+            out = pair_report(args.report, a, *(read_image(p) for p in args.images))
             print(f"report: {out}", file=sys.stderr)
     else:
         if args.matches is None:

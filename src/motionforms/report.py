@@ -142,9 +142,10 @@ def _parameters_table(params: dict) -> str:
     )
 
 
-def pair_report(directory: str | Path, analysis, img1, img2, x1, x2) -> Path:
+def pair_report(directory: str | Path, analysis, img1, img2) -> Path:
     """Write ``index.html`` for one pair: matches, evidence, the selected model, parameters."""
     d = analysis.to_dict()
+    x1, x2 = analysis.x1, analysis.x2
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     s = d["selected"]

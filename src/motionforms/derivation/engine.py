@@ -27,7 +27,7 @@ from .matrices import (
 )
 from .semantics import Semantics
 
-__all__ = ["Derived", "derive", "symbolic_entries", "polynomial_entries"]
+__all__ = ["Derived", "derive", "symbolic_entries", "symbolic_factors", "polynomial_entries"]
 
 K_POINTS = 4
 
@@ -92,7 +92,8 @@ def _modular(sems: Sequence[Semantics]) -> list[Derived]:
 _SYM_CACHE: dict = {}
 
 
-def _sym_factors(sem: Semantics, branch: int):
+def symbolic_factors(sem: Semantics, branch: int = 0):
+    """(P, E, Q) of ``M = P E Q`` as symengine matrices, cached per intrinsics / displacement."""
     field = SymbolicField()
     ikey = ("I", sem.kind, sem.intrinsics)
     if ikey not in _SYM_CACHE:
@@ -109,7 +110,7 @@ def polynomial_entries(sem: Semantics, branch: int = 0) -> list:
     """The 9 entries of the case matrix as expanded symengine polynomials (up to a factor)."""
     import symengine as se
 
-    P, E, Q = _sym_factors(sem, branch)
+    P, E, Q = symbolic_factors(sem, branch)
     return list((se.DenseMatrix(P) * se.DenseMatrix(E) * se.DenseMatrix(Q)).expand())
 
 

@@ -50,9 +50,9 @@ class CaseFit:
 
 def _symbols(sem: Semantics) -> list:
     """The free symbols of the case matrix, from its (cached) factors: no expansion needed."""
-    from ..derivation.engine import _sym_factors
+    from ..derivation.engine import symbolic_factors
 
-    P, E, Q = _sym_factors(sem, 0)
+    P, E, Q = symbolic_factors(sem, 0)
     syms = {s for m in (P, E, Q) for row in m for e in row for s in e.free_symbols}
     return sorted(syms, key=lambda s: str(s))
 
