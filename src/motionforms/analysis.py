@@ -312,6 +312,9 @@ def _chance(
     from .estimation.robust import robust_general
 
     real = int(best.inliers(sigma).sum())
+    if real >= 0.5 * len(a):
+        # re-paired matches never reach a quarter of inliers (the test needs twice as many)
+        return None
     rng = np.random.default_rng(seed + 1)
     m = min(len(a), 300)
     sub = rng.permutation(len(a))[:m]
