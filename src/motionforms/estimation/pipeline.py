@@ -2,10 +2,11 @@
 
 1. the general H and F are estimated robustly (:mod:`.robust`): inlier sets and noise level;
 2. one Gram matrix per kind on those inliers fits every form linearly (:mod:`.linear`);
-3. every form is scored on all matches by the criterion (outliers capped alike);
+3. every form is scored by the criterion on a subsample, the best of each kind on all matches
+   (outliers capped alike);
 4. the best candidates are re-fitted on their own inliers and refined on the Sampson
-   distance in their own parameters (det F = 0 enforced where the form does not make it
-   identical), then re-scored.
+   distance in their own parameters (det F = 0 penalised where the form does not make it
+   identical), then re-scored; :func:`polish` gives the selected one its final estimate.
 """
 
 from __future__ import annotations
@@ -37,7 +38,6 @@ class Candidate:
     M: np.ndarray  # 3x3 internal coordinates, unit norm
     residuals: np.ndarray  # squared Sampson distance of every match (internal units)
     criterion: float
-    refined: bool = False
 
     def inliers(self, sigma: float) -> np.ndarray:
         return self.residuals < CAP * sigma**2
@@ -53,6 +53,18 @@ class FitResult:
 def _score(kind, forms, e2, sigma, criterion) -> np.ndarray:
     dof = np.array([f.dof for f in forms])
     return criterion_value(criterion, e2, sigma, kind, dof)
+
+
+def _refit_in_form(
+    kind: str, form, M: np.ndarray, x1, x2, gate: float, min_count: int
+) -> np.ndarray | None:
+    """Sampson-weighted least squares in the form's subspace on the matches within ``gate`` of
+    M (None when fewer than ``min_count`` are left)."""
+    inl = sampson(kind, M, x1, x2) < gate
+    if inl.sum() < min_count:
+        return None
+    a, b = x1[inl], x2[inl]
+    return bank(kind).fit(gram(kind, a, b, sampson_weights(kind, M, a, b)), {form.id})[form.id][0]
 
 
 def _refine(
@@ -75,12 +87,10 @@ def _refine(
     if gate is None:
         gate = CAP * sigma**2
     for _ in range(2 if linear else 0):  # linear re-fit on own inliers (IRLS-like)
-        inl = sampson(kind, M, x1, x2) < gate
-        if inl.sum() < max(form.dof, 2):
+        M_new = _refit_in_form(kind, form, M, x1, x2, gate, max(form.dof, 2))
+        if M_new is None:
             break
-        a, b = x1[inl], x2[inl]
-        fit = bank(kind).fit(gram(kind, a, b, sampson_weights(kind, M, a, b)), {form.id})
-        M = fit[form.id][0]
+        M = M_new
     inl = sampson(kind, M, x1, x2) < gate
     if form.dof > 0 and inl.sum() > form.dof:
         a, b = x1[inl], x2[inl]
@@ -122,7 +132,7 @@ def _refine(
         M = M / np.linalg.norm(M)
     e2 = sampson(kind, M, x1, x2)
     crit = float(criterion_value(criterion, e2, sigma, kind, form.dof))
-    return Candidate(form.id, kind, form.dof, M, e2, crit, refined=True)
+    return Candidate(form.id, kind, form.dof, M, e2, crit)
 
 
 #: chi-square 99 % quantiles of the Sampson distance (codimension 2 for H, 1 for F).
@@ -136,17 +146,13 @@ def polish(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: i
     M = cand.M
     gate = CHI2_99[kind] * sigma**2
     for _ in range(iters):
-        inl = sampson(kind, M, x1, x2) < gate
-        if inl.sum() <= form.dof:
+        M_new = _refit_in_form(kind, form, M, x1, x2, gate, form.dof + 1)
+        if M_new is None:
             break
-        a, b = x1[inl], x2[inl]
-        M_new = bank(kind).fit(gram(kind, a, b, sampson_weights(kind, M, a, b)), {form.id})[
-            form.id
-        ][0]
-        if np.linalg.norm(M_new - np.sign(np.vdot(M_new, M)) * M) < 1e-12:
-            M = M_new
-            break
+        converged = np.linalg.norm(M_new - np.sign(np.vdot(M_new, M)) * M) < 1e-12
         M = M_new
+        if converged:
+            break
     tmp = Candidate(cand.form, kind, cand.dof, M, sampson(kind, M, x1, x2), cand.criterion)
     return _refine(tmp, form, x1, x2, sigma, criterion, points=None, gate=gate, linear=False)
 

@@ -113,7 +113,7 @@ def _refit(kind: str, x1, x2, w=None) -> np.ndarray:
     return M / np.linalg.norm(M)
 
 
-def _local_optimisation(kind, M, x1, x2, n, m, dof, t, iters: int = 3):
+def _local_optimisation(kind, M, x1, x2, m, t, iters: int = 3):
     """Sampson-weighted refits on the inliers (within ``t``), while the truncated cost drops."""
     r = sampson(kind, M, x1, x2)
     best = (np.inf, M, r)
@@ -164,9 +164,17 @@ def robust_general(
     sub = rng.permutation(n)[:preemptive] if n > preemptive else np.arange(n)
     s1, s2 = x1[sub], x2[sub]
     ns = len(sub)
+    fixed = scorer == "msac" and threshold is not None
+
+    def gate(rb: np.ndarray) -> float:
+        """The inlier threshold: the given one, else 2.5 times the LMedS scale of ``rb``."""
+        if fixed:
+            return threshold
+        return 2.5 * sigma_from_median(kind, float(np.median(rb)), ns, dof)
+
     all_M, all_r = [], []
     drawn, needed = 0, max_hypotheses
-    best_cost, best_j = np.inf, -1
+    best_cost, best_r = np.inf, None
     while drawn < min(max(needed, min_hypotheses), max_hypotheses):
         k = min(batch, max_hypotheses - drawn)
         M = _solve_minimal(kind, x1, x2, _samples(rng, n, k, m))
@@ -174,39 +182,22 @@ def robust_general(
         r[~np.any(M.reshape(k, 9) != 0, axis=1)] = np.inf  # degenerate samples
         all_M.append(M)
         all_r.append(r)
-        if scorer == "msac" and threshold is not None:
-            cost = np.minimum(r, threshold**2).sum(axis=1)
-        else:
-            cost = np.median(r, axis=1)
+        cost = np.minimum(r, threshold**2).sum(axis=1) if fixed else np.median(r, axis=1)
         j = int(np.argmin(cost))
         if cost[j] < best_cost:
-            best_cost, best_j = float(cost[j]), drawn + j
+            best_cost, best_r = float(cost[j]), r[j]
         drawn += k
         # adaptive stop: inlier ratio of the best hypothesis
-        rb = np.concatenate(all_r)[best_j]
-        t = (
-            threshold
-            if (scorer == "msac" and threshold is not None)
-            else 2.5 * sigma_from_median(kind, float(np.median(rb)), ns, dof)
-        )
-        ratio = min(max(float(np.mean(rb < t**2)), 1e-3), 1 - 1e-6)
+        ratio = min(max(float(np.mean(best_r < gate(best_r) ** 2)), 1e-3), 1 - 1e-6)
         needed = int(np.ceil(np.log(1 - confidence) / np.log(1 - ratio**m)))
     R = np.concatenate(all_r)
     Ms = np.concatenate(all_M)
-    if scorer == "msac":
-        t = (
-            threshold
-            if threshold is not None
-            else 2.5 * sigma_from_median(kind, float(np.median(R[best_j])), ns, dof)
-        )
-        cost = np.minimum(R, t**2).sum(axis=1)
-    else:
-        t = 2.5 * sigma_from_median(kind, float(np.median(R[best_j])), ns, dof)
-        cost = np.median(R, axis=1)
+    t = gate(best_r)
+    cost = np.minimum(R, t**2).sum(axis=1) if scorer == "msac" else np.median(R, axis=1)
     # local optimisation of the few best hypotheses (LO-RANSAC); keep the best outcome
     best = None
     for j in np.argsort(cost)[:local_optimisations]:
-        M, r = _local_optimisation(kind, Ms[j], x1, x2, n, m, dof, t)
+        M, r = _local_optimisation(kind, Ms[j], x1, x2, m, t)
         c = float(np.minimum(r, t**2).sum())
         if best is None or c < best[0]:
             best = (c, M, r)
