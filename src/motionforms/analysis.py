@@ -13,7 +13,7 @@ from .errors import InvalidInputError, TooFewMatchesError
 from .estimation.coordinates import Coordinates
 from .estimation.linear import bank
 from .estimation.pipeline import Candidate, fit_forms, polish
-from .selection.criteria import CAP, CRITERIA
+from .selection.criteria import CAP, CRITERIA, prefer_simpler
 
 __all__ = ["Analysis", "analyze", "analyze_images", "MIN_MATCHES", "DEFAULT_CRITERION"]
 
@@ -227,7 +227,8 @@ def analyze(
         a, b, np.random.default_rng(seed), criterion=criterion, scorer=scorer,
         threshold=threshold_px / coords.scale, min_sigma=min_noise_px / coords.scale,
     )  # fmt: skip
-    ranking = _tie_break(res.candidates, len(x1))
+    # candidates within noise of the best go to the one with fewer dof
+    ranking = prefer_simpler(res.candidates, lambda c: c.criterion, lambda c: (c.dof, c.criterion))
     ranking[0] = polish(ranking[0], bank(ranking[0].kind).forms[ranking[0].form], a, b,
                         res.sigma, criterion)  # fmt: skip
     best = ranking[0]
@@ -329,22 +330,3 @@ def _chance(
             f"randomly re-paired matches: {null:.0f})"
         )
     return None
-
-
-TIE = 1.0
-
-
-def _tie_break(cands: list[Candidate], n: int) -> list[Candidate]:
-    """Best first; candidates within noise of the best go to the one with fewer dof.
-
-    "Within noise": a criterion difference below TIE (1.0): the criteria already charge each
-    parameter (ln 4n for GRIC), and the residual sum of a model nested in another differs from
-    it by a chi-square of one degree of freedom per parameter, whose spread is about 1.4.
-    """
-    if not cands:
-        return cands
-    best = cands[0].criterion
-    tol = TIE
-    close = [c for c in cands if c.criterion - best < tol]
-    first = min(close, key=lambda c: (c.dof, c.criterion))
-    return [first] + [c for c in cands if c is not first]

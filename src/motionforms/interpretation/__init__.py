@@ -24,7 +24,7 @@ from ..derivation.engine import polynomial_entries
 from ..derivation.semantics import Semantics, semantics
 from ..estimation.coordinates import Coordinates
 from ..estimation.geometry import sampson
-from ..selection.criteria import criterion_value
+from ..selection.criteria import criterion_value, prefer_simpler
 
 __all__ = ["CaseFit", "interpret", "physical_parameters"]
 
@@ -229,22 +229,10 @@ def interpret(
                 labels=[c.label for c in cs[:5]],
             )
         )
-    # ties within noise (half a parameter's penalty) keep the simpler, then the listed order
-    fits_in_order = list(fits)
-    best = min(f.criterion for f in fits) if fits else 0.0
-    tol = 1.0  # as the form selection (motionforms.analysis.TIE)
-    close = [f for f in fits_in_order if f.criterion - best < tol]
-    first = min(close, key=lambda f: (len(f.symbols), fits_in_order.index(f))) if close else None
-    fits.sort(key=lambda f: (f.criterion, len(f.symbols)))
-    if first is not None:
-        fits.remove(first)
-        fits.insert(0, first)
-    return fits
-
-
-def sigma2(fit: CaseFit) -> float:
-    """The covariances are in units of sigma^2 of the normalised residuals: factor 1."""
-    return 1.0
+    # ties within noise keep the simpler, then the order tried (simplest first)
+    tried = {id(f): i for i, f in enumerate(fits)}
+    ranked = sorted(fits, key=lambda f: (f.criterion, len(f.symbols)))
+    return prefer_simpler(ranked, lambda f: f.criterion, lambda f: (len(f.symbols), tried[id(f)]))
 
 
 def raw_parameters(fit: CaseFit) -> dict:
@@ -266,7 +254,7 @@ def physical_parameters(fit: CaseFit, coords: Coordinates) -> dict:
     Standard errors are propagated from the parameter covariance by finite differences.
     """
     sym = list(fit.symbols)
-    x, cov = fit.values, fit.cov * sigma2(fit)
+    x, cov = fit.values, fit.cov  # in units of the normalised residuals' variance
     idx = {s: i for i, s in enumerate(sym)}
     d = fit.semantics.displacement
     s = coords.scale

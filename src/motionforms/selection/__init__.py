@@ -1,5 +1,5 @@
 """Model selection: information criteria comparable across H and F forms."""
 
-from .criteria import CRITERIA, criterion_value, g_aic, gric
+from .criteria import CRITERIA, TIE, criterion_value, g_aic, gric, prefer_simpler
 
-__all__ = ["CRITERIA", "criterion_value", "g_aic", "gric"]
+__all__ = ["CRITERIA", "TIE", "criterion_value", "g_aic", "gric", "prefer_simpler"]

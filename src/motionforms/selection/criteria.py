@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["CRITERIA", "gric", "g_aic", "criterion_value", "MANIFOLD_DIM"]
+__all__ = ["CRITERIA", "TIE", "gric", "g_aic", "criterion_value", "prefer_simpler", "MANIFOLD_DIM"]
 
 R_DATA = 4
 LAMBDA3 = 2.0
@@ -59,3 +59,19 @@ def criterion_value(name: str, e2, sigma: float, kind: str, k: int):
     except KeyError:
         raise ValueError(f"unknown criterion {name!r}; choose from {sorted(CRITERIA)}") from None
     return fn(e2, sigma, kind, k)
+
+
+#: "Within noise": a criterion difference below TIE. The criteria already charge each parameter
+#: (ln 4n for GRIC), and the residual sum of a model nested in another differs from it by a
+#: chi-square of one degree of freedom per parameter, whose spread is about 1.4.
+TIE = 1.0
+
+
+def prefer_simpler(ranked: list, score, size, tol: float = TIE) -> list:
+    """``ranked`` best first: of the models whose ``score`` is within ``tol`` of the best, the
+    one of smallest ``size`` goes first; the others keep their order."""
+    if not ranked:
+        return ranked
+    best = score(ranked[0])
+    first = min((m for m in ranked if score(m) - best < tol), key=size)
+    return [first] + [m for m in ranked if m is not first]
