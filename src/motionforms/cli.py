@@ -137,8 +137,9 @@ def _cmd_case(args) -> int:
 
 def _cmd_build(args) -> int:
     from .catalog import build as b
+    from .progress import progress_bar
 
-    bar = b.progress_bar("confirming")
+    bar = progress_bar("confirming")
     if args.check:
         data, problems = b.check(args.output, workers=args.workers, progress=bar)
         status = "differs" if problems else "matches"

@@ -9,7 +9,6 @@ recorded with its reason; the sequence goes on.
 
 from __future__ import annotations
 
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,6 +19,7 @@ from . import catalog
 from .analysis import FEATURE_MIN_NOISE_PX, MIN_MATCHES, analyze
 from .errors import MotionformsError
 from .io.files import existing_file
+from .progress import progress_bar
 
 __all__ = ["VideoError", "VideoAnalysis", "analyze_video"]
 
@@ -94,17 +94,6 @@ def _explains(form: str | None, pair: dict) -> bool:
     return sel["form"] == form or _motion(sel["form"]) == _motion(form)
 
 
-def _progress(done: int, total: int, t0: float) -> None:
-    if not sys.stderr.isatty():
-        return
-    frac = done / max(total, 1)
-    sys.stderr.write(f"\rvideo [{'#' * int(30 * frac):<30}] {done}/{total} pairs "
-                     f"{time.perf_counter() - t0:5.1f}s")  # fmt: skip
-    if done >= total:
-        sys.stderr.write("\n")
-    sys.stderr.flush()
-
-
 def analyze_video(
     path: str | Path,
     *,
@@ -134,6 +123,7 @@ def analyze_video(
     fps = float(cap.get(cv2.CAP_PROP_FPS) or 0.0)
     det = cv2.SIFT_create(nfeatures=4000) if features == "sift" else cv2.ORB_create(4000)
     t0 = time.perf_counter()
+    bar = progress_bar("video pairs") if progress else None
     kept: list[tuple[int, tuple, np.ndarray | None]] = []  # (index, keypoints, descriptors)
     bad, size, index, t_feat, read = [], None, -1, 0.0, 0
     while max_frames is None or len(kept) < max_frames:
@@ -187,8 +177,8 @@ def analyze_video(
                          ranking=d["ranking"])  # fmt: skip
         t_an += time.perf_counter() - t2
         result.pairs.append(entry)
-        if progress:
-            _progress(n + 1, len(todo), t0)
+        if bar:
+            bar(n + 1, len(todo))
     wall = time.perf_counter() - t0
     result.timing = {
         "wall_s": round(wall, 3),

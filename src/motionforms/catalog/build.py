@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sqlite3
-import sys
 import time
 from collections import defaultdict
 from collections.abc import Callable, Sequence
@@ -20,7 +19,7 @@ from ..derivation.semantics import READINGS, Semantics, semantics
 from . import store
 from .paper import paper_forms
 
-__all__ = ["CatalogData", "derive_catalog", "build", "check", "progress_bar"]
+__all__ = ["CatalogData", "derive_catalog", "build", "check"]
 
 
 @dataclass
@@ -30,25 +29,6 @@ class CatalogData:
     cases: list[tuple]
     seconds: float = 0.0
     failed: list[str] = field(default_factory=list)
-
-
-def progress_bar(label: str) -> Callable[[int, int], None]:
-    """A one-line progress bar on stderr (only drawn on a terminal)."""
-    start = time.perf_counter()
-    tty = sys.stderr.isatty()
-
-    def update(done: int, total: int) -> None:
-        if not tty:
-            return
-        frac = done / total if total else 1.0
-        bar = "#" * int(30 * frac)
-        el = time.perf_counter() - start
-        sys.stderr.write(f"\r{label} [{bar:<30}] {done}/{total} {el:5.1f}s")
-        if done >= total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
-
-    return update
 
 
 def _case_sets() -> dict[str, list[Case]]:
