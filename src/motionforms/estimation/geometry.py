@@ -1,18 +1,29 @@
-"""Residuals and linear systems of H and F, vectorised over points and over hypotheses."""
+"""Residuals and linear systems of H and F, vectorised over points and over hypotheses.
+
+:func:`sampson` and :func:`gram` run the compiled kernels of :mod:`.kernels`; the numpy
+versions (:func:`sampson_h`, :func:`sampson_f`, :func:`design_h`, :func:`design_f`) are the
+reference they are tested against.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
+from . import kernels
+
 __all__ = [
+    "packed",
     "homogeneous",
     "sampson_h",
     "sampson_f",
     "sampson",
+    "capped_sums",
     "design_h",
     "design_f",
     "sampson_weights",
     "gram",
+    "weighted_gram",
+    "gram_numpy",
 ]
 
 
@@ -78,8 +89,27 @@ def sampson_weights(kind: str, M: np.ndarray, x1: np.ndarray, x2: np.ndarray) ->
     return 1.0 / np.maximum(den, 1e-12 * max(float(np.max(den)), 1e-300))
 
 
+def packed(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """The matches as the kernels take them: (4, N), rows x1, y1, x2, y2."""
+    P = np.empty((4, len(x1)))
+    P[:2] = np.asarray(x1, dtype=np.float64).T
+    P[2:] = np.asarray(x2, dtype=np.float64).T
+    return P
+
+
+def _flat(M: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(np.asarray(M, dtype=np.float64).reshape(-1, 9))
+
+
 def sampson(kind: str, M: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
-    return sampson_h(M, x1, x2) if kind == "H" else sampson_f(M, x1, x2)
+    """Squared Sampson distances to H or F: M (3, 3) -> (N,), (S, 3, 3) -> (S, N)."""
+    e2 = kernels.sampson_many(kernels.KIND[kind], _flat(M), packed(x1, x2))
+    return e2[0] if np.ndim(M) == 2 else e2
+
+
+def capped_sums(kind: str, M: np.ndarray, x1: np.ndarray, x2: np.ndarray, cap: float):
+    """(S, 3, 3) models -> (S,) sums of min(squared Sampson distance, cap) over the matches."""
+    return kernels.capped_sums(kernels.KIND[kind], _flat(M), packed(x1, x2), float(cap))
 
 
 def design_h(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
@@ -102,6 +132,19 @@ def design_f(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
 
 def gram(kind: str, x1: np.ndarray, x2: np.ndarray, w: np.ndarray | None = None) -> np.ndarray:
     """The 9x9 Gram matrix A' W A of the linear system (one per pair and weighting)."""
+    w = np.empty(0) if w is None else np.ascontiguousarray(w, dtype=np.float64)
+    return kernels.gram9(kernels.KIND[kind], packed(x1, x2), w)
+
+
+def weighted_gram(kind: str, M: np.ndarray, x1, x2, gate: float = np.inf):
+    """Sampson-weighted Gram matrix (:func:`sampson_weights`) of the matches within ``gate``
+    (a squared Sampson distance) of M, and how many they are."""
+    G, count = kernels.weighted_gram(kernels.KIND[kind], _flat(M)[0], packed(x1, x2), gate)
+    return G, int(count)
+
+
+def gram_numpy(kind: str, x1: np.ndarray, x2: np.ndarray, w: np.ndarray | None = None):
+    """:func:`gram` from the design matrices (the reference)."""
     A = design_h(x1, x2) if kind == "H" else design_f(x1, x2)
     if w is not None:
         A = A * (np.repeat(w, 2) if kind == "H" else w)[:, None] ** 0.5

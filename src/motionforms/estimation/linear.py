@@ -2,67 +2,83 @@
 
 A form is the linear subspace vec(M) = B x of its basis B (9 x p, 0 / +-1). Minimising the
 algebraic cost x' B' G B x subject to |vec(M)| = 1 is the smallest eigenvector of
-D^-1/2 B' G B D^-1/2 with D = B'B (diagonal: how many entries share each parameter); forms
-with the same p are solved as one batched eigenproblem.
+D^-1/2 B' G B D^-1/2 with D = B'B (diagonal: how many entries share each parameter). Every
+entry of a form belongs to at most one parameter, so a bank of forms is stored as index
+arrays (entry -> parameter, sign, scale) and fitted in one compiled loop
+(:func:`.kernels.fit_subspaces`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
 from .. import catalog
+from . import kernels
 
 __all__ = ["FormBank", "bank"]
 
-
-@dataclass
-class _Group:
-    ids: list[str]
-    B: np.ndarray  # (n, 9, p)
-    dinv: np.ndarray  # (n, p): 1 / sqrt(diag(B'B))
+#: With ``exact=False``, a form is solved exactly unless its algebraic cost is provably above
+#: this factor times the general model's: its Sampson residuals on the general model's
+#: inliers are then about ten times theirs, far more than any parameter penalty saves.
+EXACT_FACTOR = 10.0
 
 
 class FormBank:
-    """Every form of one kind (H or F) of the catalog, grouped by number of parameters."""
+    """Every form of one kind (H or F) of the catalog, as arrays for the batched fit."""
 
     def __init__(self, kind: str) -> None:
         self.kind = kind
         self.forms = {f.id: f for f in catalog.forms(kind)}
-        groups: dict[int, list] = {}
-        for f in self.forms.values():
-            groups.setdefault(f.parameters, []).append(f)
-        self.groups = []
-        for _, fs in sorted(groups.items()):
-            B = np.stack([f.basis.astype(float) for f in fs])
-            d = np.einsum("nip,nip->np", B, B)
-            self.groups.append(_Group([f.id for f in fs], B, 1.0 / np.sqrt(d)))
+        self.ids = list(self.forms)
+        self._row = {i: k for k, i in enumerate(self.ids)}
+        S = len(self.ids)
+        self.param = np.full((S, 9), -1, dtype=np.int64)
+        self.sign = np.zeros((S, 9))
+        self.dinv = np.zeros((S, 9))
+        self.nparams = np.zeros(S, dtype=np.int64)
+        for k, f in enumerate(self.forms.values()):
+            B = f.basis.astype(float)
+            if np.any((B != 0).sum(axis=1) > 1):
+                raise ValueError(f"form {f.id}: an entry depends on several parameters")
+            count = (B != 0).sum(axis=0)
+            for i in np.flatnonzero(np.any(B != 0, axis=1)):
+                j = int(np.flatnonzero(B[i])[0])
+                self.param[k, i] = j
+                self.sign[k, i] = B[i, j]
+                self.dinv[k, i] = 1.0 / np.sqrt(count[j])
+            self.nparams[k] = B.shape[1]
 
-    def fit(
-        self, G: np.ndarray, ids: set[str] | None = None
-    ) -> dict[str, tuple[np.ndarray, float]]:
+    def _fit(self, rows, G: np.ndarray, start: np.ndarray | None, exact: bool = True):
+        """``exact=False``: forms whose algebraic cost is provably above EXACT_FACTOR times the
+        general model's may keep an approximate minimiser (:func:`.kernels.fit_subspaces`)."""
+        G = np.ascontiguousarray(G, dtype=np.float64)
+        start = np.ones(9) if start is None else np.ascontiguousarray(start, float).reshape(9)
+        below = np.inf if exact else EXACT_FACTOR * max(float(np.linalg.eigvalsh(G)[0]), 0.0)
+        return kernels.fit_subspaces(
+            G, self.param[rows], self.sign[rows], self.dinv[rows], self.nparams[rows], start,
+            below,
+        )  # fmt: skip
+
+    def fit_all(self, G: np.ndarray, start: np.ndarray | None = None, exact: bool = True):
+        """Every form's linear fit: (ids, (n, 3, 3) unit-norm matrices, algebraic costs), in
+        the bank's order; ``start``, a 3x3 model close to the data (the general fit), speeds
+        up the inverse iteration; ``exact=False`` lets forms that provably fit far worse than
+        the general model keep an approximate minimiser."""
+        M, cost = self._fit(slice(None), G, start, exact)
+        return self.ids, M.reshape(-1, 3, 3), cost
+
+    def fit_one(self, form_id: str, G: np.ndarray, start: np.ndarray | None = None):
+        """The 3x3 unit-norm linear fit of one form (see :meth:`fit_all`)."""
+        M, _ = self._fit([self._row[form_id]], G, start)
+        return M[0].reshape(3, 3)
+
+    def fit(self, G: np.ndarray, ids=None) -> dict[str, tuple[np.ndarray, float]]:
         """form id -> (3x3 unit-norm matrix, algebraic cost) for all forms (or ``ids``)."""
-        out = {}
-        for g in self.groups:
-            sel = (
-                np.arange(len(g.ids))
-                if ids is None
-                else [i for i, f in enumerate(g.ids) if f in ids]
-            )
-            if len(sel) == 0:
-                continue
-            B = g.B[sel]
-            dinv = g.dinv[sel]
-            Bn = B * dinv[:, None, :]  # columns scaled to unit norm
-            C = np.einsum("nip,ij,njq->npq", Bn, G, Bn)
-            w, V = np.linalg.eigh(C)
-            y = V[:, :, 0]
-            m = np.einsum("nip,np->ni", Bn, y)
-            for k, i in enumerate(sel):
-                out[g.ids[i]] = (m[k].reshape(3, 3), float(max(w[k, 0], 0.0)))
-        return out
+        rows = list(range(len(self.ids))) if ids is None else [self._row[i] for i in ids]
+        M, cost = self._fit(rows, G, None)
+        return {self.ids[r]: (M[k].reshape(3, 3), float(cost[k])) for k, r in enumerate(rows)}
 
 
 @lru_cache(maxsize=2)

@@ -15,8 +15,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..selection.criteria import CAP, criterion_value
-from .geometry import gram, sampson, sampson_weights
+from ..selection.criteria import CAP, criterion_from_sum, criterion_value
+from . import kernels
+from .geometry import capped_sums, packed, sampson, weighted_gram
 from .linear import bank
 from .robust import RobustFit, refine_sigma, robust_general
 
@@ -50,21 +51,15 @@ class FitResult:
     general: dict[str, RobustFit] = field(default_factory=dict)
 
 
-def _score(kind, forms, e2, sigma, criterion) -> np.ndarray:
-    dof = np.array([f.dof for f in forms])
-    return criterion_value(criterion, e2, sigma, kind, dof)
-
-
 def _refit_in_form(
     kind: str, form, M: np.ndarray, x1, x2, gate: float, min_count: int
 ) -> np.ndarray | None:
     """Sampson-weighted least squares in the form's subspace on the matches within ``gate`` of
     M (None when fewer than ``min_count`` are left)."""
-    inl = sampson(kind, M, x1, x2) < gate
-    if inl.sum() < min_count:
+    G, count = weighted_gram(kind, M, x1, x2, gate)
+    if count < min_count:
         return None
-    a, b = x1[inl], x2[inl]
-    return bank(kind).fit(gram(kind, a, b, sampson_weights(kind, M, a, b)), {form.id})[form.id][0]
+    return bank(kind).fit_one(form.id, G, M)
 
 
 def _refine(
@@ -98,36 +93,10 @@ def _refine(
             keep = np.linspace(0, len(a) - 1, points).astype(int)
             a, b = a[keep], b[keep]
         x = np.linalg.lstsq(B, M.ravel(), rcond=None)[0]
-        penalise_det = kind == "F" and not form.det_zero
-        w_det = 10.0 * np.sqrt(len(a))
-
-        def residuals(X):  # X: (S, p) -> (S, m)
-            Ms = (X @ B.T).reshape(-1, 3, 3)
-            Ms = Ms / np.linalg.norm(Ms, axis=(1, 2), keepdims=True)
-            r = np.sqrt(sampson(kind, Ms, a, b)) / sigma
-            if penalise_det:
-                r = np.concatenate([r, w_det * np.linalg.det(Ms)[:, None]], axis=1)
-            return r
-
-        lam = 1e-3
-        r0 = residuals(x[None])[0]
-        cost = r0 @ r0
-        for _ in range(iters):
-            h = 1e-6 * max(np.linalg.norm(x), 1e-12)
-            X = np.vstack([x, x + h * np.eye(len(x))])
-            R = residuals(X)
-            J = (R[1:] - R[0]).T / h  # (m, p)
-            g = J.T @ R[0]
-            A = J.T @ J
-            step = np.linalg.solve(A + lam * np.diag(np.diag(A) + 1e-12), -g)
-            xn = x + step
-            rn = residuals(xn[None])[0]
-            if rn @ rn < cost:
-                x, cost, lam = xn / np.linalg.norm(xn), rn @ rn, lam * 0.3
-            else:
-                lam *= 10
-            if np.linalg.norm(step) < 1e-10 * np.linalg.norm(x):
-                break
+        w_det = 10.0 * np.sqrt(len(a)) if kind == "F" and not form.det_zero else 0.0
+        x, _ = kernels.lm_refine(
+            kernels.KIND[kind], np.ascontiguousarray(B), x, packed(a, b), sigma, w_det, iters
+        )
         M = (B @ x).reshape(3, 3)
         M = M / np.linalg.norm(M)
     e2 = sampson(kind, M, x1, x2)
@@ -210,17 +179,15 @@ def fit_forms(
         inl = g.inliers
         if inl.sum() < 2:
             continue
-        w = sampson_weights(kind, g.M, x1[inl], x2[inl])
-        fits = fb.fit(gram(kind, x1[inl], x2[inl], w))
-        ids = list(fits)
-        M = np.stack([fits[i][0] for i in ids])
+        ids, M, _ = fb.fit_all(weighted_gram(kind, g.M, x1[inl], x2[inl])[0], g.M, exact=False)
         forms = [fb.forms[i] for i in ids]
+        dof = np.array([f.dof for f in forms])
         # every form scored on a subsample; the shortlist on all matches
-        e2s = sampson(kind, M, x1[sub], x2[sub])
-        quick = _score(kind, forms, e2s, sigma, criterion)
-        keep = np.argsort(quick)[:shortlist]
+        sums = capped_sums(kind, M, x1[sub], x2[sub], CAP * sigma**2) / sigma**2
+        quick = criterion_from_sum(criterion, sums, len(sub), kind, dof)
+        keep = np.argsort(quick, kind="stable")[:shortlist]
         e2 = sampson(kind, M[keep], x1, x2)
-        crit = _score(kind, [forms[j] for j in keep], e2, sigma, criterion)
+        crit = criterion_value(criterion, e2, sigma, kind, dof[keep])
         cands += [
             Candidate(ids[j], kind, forms[j].dof, M[j], e2[i], float(crit[i]))
             for i, j in enumerate(keep)

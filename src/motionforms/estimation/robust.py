@@ -11,14 +11,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import design_f, design_h, gram, sampson, sampson_weights
+from . import kernels
+from .geometry import capped_sums, packed, sampson, weighted_gram
 
 __all__ = ["RobustFit", "robust_general", "CHI2_MEDIAN", "sigma_from_median"]
 
 #: Median of chi-square with 1 and 2 degrees of freedom: Sampson distances to F (codimension 1)
 #: and to H (codimension 2) of Gaussian noise are sigma^2 chi2_1 and sigma^2 chi2_2.
 CHI2_MEDIAN = {"F": 0.454936, "H": 1.386294}
-MIN_SAMPLE = {"H": 4, "F": 8}
+#: The 4-point homography and the 7-point fundamental matrix (up to 3 solutions a sample).
+MIN_SAMPLE = {"H": 4, "F": 7}
 
 
 @dataclass
@@ -75,36 +77,7 @@ def _samples(rng: np.random.Generator, n: int, k: int, m: int) -> np.ndarray:
     return idx
 
 
-def _solve_minimal(kind: str, x1: np.ndarray, x2: np.ndarray, idx: np.ndarray) -> np.ndarray:
-    """Minimal-sample solutions (S, 3, 3). H: the 8 x 9 system with h33 = 1, one batched solve
-    (a sample whose system is singular gets a zero matrix); F: null vector by SVD (F33 is 0 in
-    many particular cases, so it cannot be fixed to 1), projected to rank 2."""
-    a, b = x1[idx], x2[idx]  # (S, m, 2)
-    S, m = idx.shape
-    if kind == "H":
-        A = design_h(a.reshape(-1, 2), b.reshape(-1, 2)).reshape(S, 2 * m, 9)
-        lhs, rhs = A[:, :, :8], -A[:, :, 8]
-        scale = np.abs(lhs).max(axis=(1, 2))
-        ok = np.abs(np.linalg.det(lhs / scale[:, None, None])) > 1e-12
-        h = np.zeros((S, 9))
-        if ok.any():
-            h[ok, :8] = np.linalg.solve(lhs[ok], rhs[ok][..., None])[..., 0]
-            h[ok, 8] = 1.0
-        M = h.reshape(S, 3, 3)
-    else:
-        A = design_f(a.reshape(-1, 2), b.reshape(-1, 2)).reshape(S, m, 9)
-        M = np.linalg.svd(A)[2][:, -1].reshape(S, 3, 3)
-        u, sv, vt = np.linalg.svd(M)  # rank 2: the hypotheses score much better so
-        sv[:, 2] = 0
-        M = np.einsum("sij,sj,sjk->sik", u, sv, vt)
-    n = np.linalg.norm(M, axis=(1, 2), keepdims=True)
-    return M / np.where(n > 0, n, 1.0)
-
-
-def _refit(kind: str, x1, x2, w=None) -> np.ndarray:
-    G = gram(kind, x1, x2, w)
-    if not np.isfinite(G).all():
-        G = gram(kind, x1, x2)
+def _refit(kind: str, G: np.ndarray) -> np.ndarray:
     _, V = np.linalg.eigh(G)
     M = V[:, 0].reshape(3, 3)
     if kind == "F":
@@ -122,10 +95,10 @@ def _local_optimisation(kind, M, x1, x2, m, t, iters: int = 3):
         if cost >= best[0] * (1 - 1e-6):
             break
         best = (cost, M, r)
-        inl = r < t**2
-        if inl.sum() < m:
+        G, count = weighted_gram(kind, M, x1, x2, t**2)
+        if count < m or not np.isfinite(G).all():
             break
-        M = _refit(kind, x1[inl], x2[inl], sampson_weights(kind, M, x1[inl], x2[inl]))
+        M = _refit(kind, G)
         r = sampson(kind, M, x1, x2)
     return best[1], best[2]
 
@@ -141,11 +114,11 @@ def robust_general(
     confidence: float = 0.99,
     max_hypotheses: int = 1000,
     min_hypotheses: int = 128,
-    batch: int = 128,
     local_optimisations: int = 2,
     preemptive: int = 256,
+    keep: int = 16,
 ) -> RobustFit:
-    """General H (4-point DLT) or F (8-point) from random minimal samples.
+    """General H (4-point) or F (7-point) from random minimal samples.
 
     ``scorer="lmeds"``: least median of squares, as in the papers (breaks down beyond 50 %
     outliers). ``scorer="msac"`` (default): the truncated quadratic cost at ``threshold`` (a
@@ -153,8 +126,12 @@ def robust_general(
     works with more outliers when the threshold is given. Either way the noise level is then
     re-estimated from the winner's inliers (:func:`refine_sigma`).
 
-    Hypotheses are scored on a fixed random subset of ``preemptive`` matches (pre-emptive
-    scoring); the best few are locally optimised on all matches (LO-RANSAC).
+    Samples are drawn from ``rng`` up front (``max_hypotheses`` of them); the compiled loop
+    (:func:`.kernels.sample_loop`) scores each model on a fixed random subset of ``preemptive``
+    matches (pre-emptive scoring) and stops adaptively at ``confidence``. Of the ``keep`` best,
+    the first ``local_optimisations`` are locally optimised on all matches (LO-RANSAC); with a
+    fixed MSAC threshold only those are kept, and a model is dropped as soon as its partial cost
+    exceeds theirs (the cost only grows), which gives the same result sooner.
     """
     if scorer not in ("msac", "lmeds"):
         raise ValueError(f"scorer must be 'lmeds' or 'msac', not {scorer!r}")
@@ -165,38 +142,28 @@ def robust_general(
     s1, s2 = x1[sub], x2[sub]
     ns = len(sub)
     fixed = scorer == "msac" and threshold is not None
-
-    def gate(rb: np.ndarray) -> float:
-        """The inlier threshold: the given one, else 2.5 times the LMedS scale of ``rb``."""
-        if fixed:
-            return threshold
-        return 2.5 * sigma_from_median(kind, float(np.median(rb)), ns, dof)
-
-    all_M, all_r = [], []
-    drawn, needed = 0, max_hypotheses
-    best_cost, best_r = np.inf, None
-    while drawn < min(max(needed, min_hypotheses), max_hypotheses):
-        k = min(batch, max_hypotheses - drawn)
-        M = _solve_minimal(kind, x1, x2, _samples(rng, n, k, m))
-        r = sampson(kind, M, s1, s2)
-        r[~np.any(M.reshape(k, 9) != 0, axis=1)] = np.inf  # degenerate samples
-        all_M.append(M)
-        all_r.append(r)
-        cost = np.minimum(r, threshold**2).sum(axis=1) if fixed else np.median(r, axis=1)
-        j = int(np.argmin(cost))
-        if cost[j] < best_cost:
-            best_cost, best_r = float(cost[j]), r[j]
-        drawn += k
-        # adaptive stop: inlier ratio of the best hypothesis
-        ratio = min(max(float(np.mean(best_r < gate(best_r) ** 2)), 1e-3), 1 - 1e-6)
-        needed = int(np.ceil(np.log(1 - confidence) / np.log(1 - ratio**m)))
-    R = np.concatenate(all_r)
-    Ms = np.concatenate(all_M)
-    t = gate(best_r)
-    cost = np.minimum(R, t**2).sum(axis=1) if scorer == "msac" else np.median(R, axis=1)
+    samples = _samples(rng, n, max_hypotheses, m)
+    Ms, _, drawn = kernels.sample_loop(
+        kernels.KIND[kind], packed(x1, x2), samples, packed(s1, s2), threshold**2 if fixed else 0.0,
+        not fixed, float(np.log(1 - confidence)), 2.5, CHI2_MEDIAN[kind], dof,
+        min_hypotheses, max_hypotheses, max(local_optimisations, 1) if fixed else keep,
+    )  # fmt: skip
+    if len(Ms) == 0:  # every sample degenerate
+        r = np.full(n, np.inf)
+        return RobustFit(kind, np.zeros((3, 3)), r, np.zeros(n, bool), np.inf, int(drawn))
+    Ms = Ms.reshape(-1, 3, 3)
+    best_r = sampson(kind, Ms[0], s1, s2)
+    if fixed:
+        t = threshold
+    else:
+        t = 2.5 * sigma_from_median(kind, float(np.median(best_r)), ns, dof)
+    if scorer == "msac":
+        cost = capped_sums(kind, Ms, s1, s2, t**2)
+    else:
+        cost = np.median(sampson(kind, Ms, s1, s2), axis=1)
     # local optimisation of the few best hypotheses (LO-RANSAC); keep the best outcome
     best = None
-    for j in np.argsort(cost)[:local_optimisations]:
+    for j in np.argsort(cost, kind="stable")[:local_optimisations]:
         M, r = _local_optimisation(kind, Ms[j], x1, x2, m, t)
         c = float(np.minimum(r, t**2).sum())
         if best is None or c < best[0]:
@@ -208,5 +175,5 @@ def robust_general(
     else:
         sig0 = t / 2.5
     sig = max(refine_sigma(kind, r, sig0), 0.5 * sig0)
-    inl = r < (2.5 * sig) ** 2
-    return RobustFit(kind, M, r, inl, sig, drawn)
+    inl = r <= (2.5 * sig) ** 2  # <=: noise-free data has sigma 0
+    return RobustFit(kind, M, r, inl, sig, int(drawn))

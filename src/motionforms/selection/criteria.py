@@ -19,7 +19,16 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["CRITERIA", "TIE", "gric", "g_aic", "criterion_value", "prefer_simpler", "MANIFOLD_DIM"]
+__all__ = [
+    "CRITERIA",
+    "TIE",
+    "gric",
+    "g_aic",
+    "criterion_value",
+    "criterion_from_sum",
+    "prefer_simpler",
+    "MANIFOLD_DIM",
+]
 
 R_DATA = 4
 LAMBDA3 = 2.0
@@ -32,33 +41,48 @@ MANIFOLD_DIM = {"H": 2, "F": 3}
 CAP = LAMBDA3 * (R_DATA - 2)
 
 
-def _capped(e2: np.ndarray, sigma: float, d: int) -> np.ndarray:
+def _capped(e2: np.ndarray, sigma: float) -> np.ndarray:
     return np.minimum(np.asarray(e2) / sigma**2, CAP)
 
 
 def gric(e2: np.ndarray, sigma: float, kind: str, k) -> np.ndarray:
     """GRIC of residuals ``e2`` (..., n) squared, in the same units as sigma."""
-    d = MANIFOLD_DIM[kind]
-    n = np.shape(e2)[-1]
-    return _capped(e2, sigma, d).sum(axis=-1) + np.log(R_DATA) * d * n + np.log(R_DATA * n) * k
+    return gric_from_sum(_capped(e2, sigma).sum(axis=-1), np.shape(e2)[-1], kind, k)
 
 
 def g_aic(e2: np.ndarray, sigma: float, kind: str, k) -> np.ndarray:
     """Kanatani's geometric AIC (normalised by sigma^2), residuals capped as in GRIC."""
-    d = MANIFOLD_DIM[kind]
-    n = np.shape(e2)[-1]
-    return _capped(e2, sigma, d).sum(axis=-1) + 2.0 * (d * n + k)
+    return g_aic_from_sum(_capped(e2, sigma).sum(axis=-1), np.shape(e2)[-1], kind, k)
+
+
+def gric_from_sum(capped_sum, n: int, kind: str, k):
+    """GRIC from the sum of the capped residuals (sigma^2 units) of n matches."""
+    return capped_sum + np.log(R_DATA) * MANIFOLD_DIM[kind] * n + np.log(R_DATA * n) * k
+
+
+def g_aic_from_sum(capped_sum, n: int, kind: str, k):
+    """Geometric AIC from the sum of the capped residuals (sigma^2 units) of n matches."""
+    return capped_sum + 2.0 * (MANIFOLD_DIM[kind] * n + k)
 
 
 CRITERIA = {"gric": gric, "g-aic": g_aic}
+_FROM_SUM = {"gric": gric_from_sum, "g-aic": g_aic_from_sum}
+
+
+def _check(name: str) -> None:
+    if name not in CRITERIA:
+        raise ValueError(f"unknown criterion {name!r}; choose from {sorted(CRITERIA)}")
 
 
 def criterion_value(name: str, e2, sigma: float, kind: str, k: int):
-    try:
-        fn = CRITERIA[name]
-    except KeyError:
-        raise ValueError(f"unknown criterion {name!r}; choose from {sorted(CRITERIA)}") from None
-    return fn(e2, sigma, kind, k)
+    _check(name)
+    return CRITERIA[name](e2, sigma, kind, k)
+
+
+def criterion_from_sum(name: str, capped_sum, n: int, kind: str, k):
+    """The criterion from the sum of capped residuals (sigma^2 units, at most CAP each)."""
+    _check(name)
+    return _FROM_SUM[name](capped_sum, n, kind, k)
 
 
 #: "Within noise": a criterion difference below TIE. The criteria already charge each parameter

@@ -1,0 +1,148 @@
+"""The compiled kernels against independent numpy computations."""
+
+import numpy as np
+import pytest
+
+from motionforms import catalog
+from motionforms.estimation import kernels as K
+from motionforms.estimation.geometry import (
+    capped_sums,
+    gram,
+    gram_numpy,
+    packed,
+    sampson,
+    sampson_f,
+    sampson_h,
+    sampson_weights,
+    weighted_gram,
+)
+from motionforms.estimation.linear import EXACT_FACTOR, bank
+from motionforms.synthetic import scene
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(7)
+
+
+@pytest.mark.parametrize("kind", ["H", "F"])
+def test_sampson_and_gram_match_numpy(kind, rng):
+    x1, x2 = rng.normal(size=(300, 2)), rng.normal(size=(300, 2))
+    M = rng.normal(size=(6, 3, 3))
+    ref = sampson_h(M, x1, x2) if kind == "H" else sampson_f(M, x1, x2)
+    np.testing.assert_allclose(sampson(kind, M, x1, x2), ref, rtol=1e-10)
+    np.testing.assert_allclose(capped_sums(kind, M, x1, x2, 0.5), np.minimum(ref, 0.5).sum(1))
+    w = rng.random(300)
+    np.testing.assert_allclose(gram(kind, x1, x2, w), gram_numpy(kind, x1, x2, w), rtol=1e-12)
+    gate = np.median(ref[0])
+    inl = ref[0] < gate
+    G, count = weighted_gram(kind, M[0], x1, x2, gate)
+    a, b = x1[inl], x2[inl]
+    assert count == inl.sum()
+    np.testing.assert_allclose(G, gram_numpy(kind, a, b, sampson_weights(kind, M[0], a, b)))
+
+
+@pytest.mark.parametrize("kind", ["H", "F"])
+def test_every_form_fit_is_the_smallest_eigenvector(kind, rng):
+    """The inverse-iteration fit of each form equals the eigen-solution of B'GB; with
+    exact=False only forms that provably cannot compete may differ."""
+    fb = bank(kind)
+    for trial in range(4):
+        A = rng.normal(size=(40, 9))
+        if trial % 2:  # a nearly exact model
+            v = rng.normal(size=9)
+            A -= np.outer(A @ v, v) / (v @ v) * (1 - 1e-4)
+        G = A.T @ A
+        ids, M, cost = fb.fit_all(G, rng.normal(size=9))
+        _, _, loose = fb.fit_all(G, rng.normal(size=9), exact=False)
+        general = np.linalg.eigvalsh(G)[0]
+        for k, i in enumerate(ids):
+            B = catalog.form(i).basis.astype(float)
+            Bn = B / np.sqrt((B * B).sum(0))
+            w = np.linalg.eigvalsh(Bn.T @ G @ Bn)[0]
+            m = M[k].ravel()
+            assert abs(np.linalg.norm(m) - 1) < 1e-12
+            assert np.isclose(m @ G @ m, cost[k], rtol=1e-9, atol=1e-12 * np.trace(G))
+            assert cost[k] <= w * (1 + 1e-8) + 1e-12 * np.trace(G)
+            if loose[k] > w * (1 + 1e-8) + 1e-12 * np.trace(G):
+                assert w >= EXACT_FACTOR * general
+
+
+def test_seven_point_solutions_contain_the_true_f(rng):
+    sc = scene("g1f2s1c2t4R4u12Z3a2", rng, n=40, noise=0.0, outliers=0.0, exact_model=True)
+    s = sum(sc.image_size) / 2
+    a, b = sc.x1 / s, sc.x2 / s
+    out = np.empty((3, 9))
+    k = K._minimal(1, packed(a, b), np.arange(7), out)
+    assert 1 <= k <= 3
+    for j in range(k):
+        assert abs(np.linalg.det(out[j].reshape(3, 3))) < 1e-10
+        assert abs(np.linalg.norm(out[j]) - 1) < 1e-12
+    # the true F explains all 40 matches; exactly that solution does
+    worst = [sampson("F", out[j].reshape(3, 3), a, b).max() for j in range(k)]
+    assert min(worst) < 1e-20
+
+
+def test_four_point_homography_and_degenerate_sample(rng):
+    H = np.array([[1.1, 0.05, 0.2], [-0.03, 0.95, -0.1], [0.02, 0.01, 1.0]])
+    a = rng.uniform(-1, 1, size=(10, 2))
+    p = np.c_[a, np.ones(10)] @ H.T
+    b = p[:, :2] / p[:, 2:]
+    out = np.empty((3, 9))
+    assert K._minimal(0, packed(a, b), np.arange(4), out) == 1
+    est = out[0] * np.sign(out[0][8])
+    np.testing.assert_allclose(est, H.ravel() / np.linalg.norm(H), atol=1e-12)
+    line = np.c_[np.linspace(-1, 1, 4), np.linspace(-1, 1, 4) * 0.5]  # collinear
+    assert K._minimal(0, packed(line, line), np.arange(4), out) == 0
+
+
+@pytest.mark.parametrize("coef", [(1, -6, 11, -6), (2, 0, -2, 0), (0, 1, -3, 2), (1, 0, 0, 1)])
+def test_cubic_roots(coef):
+    got = np.sort(K._real_cubic_roots(*map(float, coef)))
+    want = np.sort([r.real for r in np.roots(coef) if abs(r.imag) < 1e-9])
+    np.testing.assert_allclose(got, want, atol=1e-10)
+
+
+@pytest.mark.parametrize("kind", ["H", "F"])
+def test_sampling_loop_bailout_keeps_the_exhaustive_best(kind, rng):
+    """Dropping a model once its partial cost passes the best kept one must not change the
+    winner: compare with every sample's models scored in full."""
+    sc = scene("g1f2s1c2t4R4u12Z3a2", rng, n=300, noise=1.0, outliers=0.3)
+    s = sum(sc.image_size) / 2
+    P = packed(sc.x1 / s, sc.x2 / s)
+    m = 4 if kind == "H" else 7
+    samples = rng.integers(0, 300, size=(60, m))
+    samples = samples[[len(set(r)) == m for r in samples]]
+    n = len(samples)
+    t2 = (2.0 / s) ** 2
+    k = K.KIND[kind]
+    best, costs, drawn = K.sample_loop(k, P, samples, P, t2, False, np.log(0.01), 2.5, 1.0,
+                                       8, n, n, 1)  # fmt: skip
+    assert drawn == n
+    out = np.empty((3, 9))
+    allM = []
+    for row in samples:
+        c = K._minimal(k, P, row, out)
+        allM += [out[j].copy() for j in range(c)]
+    full = K.capped_sums(k, np.array(allM), P, t2)
+    assert np.isclose(costs[0], full.min(), rtol=1e-12)
+
+
+def test_f_jacobian_is_the_derivative(rng):
+    sc = scene("g1f2s1c2t4R4u12Z3a2", rng, n=50, noise=1.0, outliers=0.0)
+    s = sum(sc.image_size) / 2
+    P = packed(sc.x1 / s, sc.x2 / s)
+    M = rng.normal(size=9)
+    r0, r1 = np.empty(51), np.empty(51)
+    J = np.zeros((51, 9))
+    K._lm_residuals(1, M, P, 0.01, 3.0, r0, J)
+    num = np.empty((51, 9))
+    for j in range(9):
+        h = 1e-7
+        Mp = M.copy()
+        Mp[j] += h
+        K._lm_residuals(1, Mp, P, 0.01, 3.0, r1, np.zeros((0, 9)))
+        num[:, j] = (r1 - r0) / h
+    np.testing.assert_allclose(J, num, rtol=1e-4, atol=1e-4 * np.abs(num).max())
+    dist = np.sqrt(sampson("F", M.reshape(3, 3), sc.x1 / s, sc.x2 / s))
+    np.testing.assert_allclose(np.abs(r0[:50]) * 0.01, dist)
