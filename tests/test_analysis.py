@@ -75,6 +75,39 @@ def test_pan_with_focal_given():
     assert abs(abs(p["rotation_angle_deg"]["value"]) - abs(sc.truth["angle_deg"])) < 0.2
 
 
+def _rotation_vector(angle_deg, axis):
+    return np.radians(angle_deg) * np.asarray(axis, float)
+
+
+@pytest.mark.parametrize(
+    "label",
+    [
+        "p3g1f2b1B1c1T1t13R4u4Z3a2",  # general rotation, unknown constant focal: the general H
+        "p3g1f2b1B1c2T1t13R4u4Z3a2",  # ... and unknown principal point
+        "g1f2s1c1t4R4u12Z3a2",  # general motion, unknown constant focal: the general F
+    ],
+)
+def test_general_forms_backtrack_to_the_camera_model(label):
+    """A general form's simplest cases (quarter turns, axis-aligned motions) do not fit; the
+    common camera models are tried and the true one recovers the rotation (signed, with
+    its axis), the translation direction and the focal."""
+    sc = scene(label, np.random.default_rng(2), n=500, noise=0.5, outliers=0.1)
+    d = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=2).to_dict()
+    p = d["parameters"]
+    assert p["case"] is not None, p.get("reason")
+    got = _rotation_vector(p["rotation_angle_deg"]["value"], p["rotation_axis"]["value"])
+    want = _rotation_vector(sc.truth["angle_deg"], sc.truth["axis"])
+    assert np.degrees(np.linalg.norm(got - want)) < 0.3
+    f = p["focal_px"]
+    assert abs(f["value"] - sc.K1[1, 1]) < 5 * f["std"] + 1.0
+    if "principal_point_px" in label or "c2" in label:
+        pp = np.array(p["principal_point_px"]["value"])
+        assert np.linalg.norm(pp - sc.K1[:2, 2]) < 10
+    if sc.kind == "F":
+        t = np.array(p["translation_direction"]["value"])
+        assert min(np.linalg.norm(t - sc.t), np.linalg.norm(t + sc.t)) < 0.02
+
+
 def test_parameters_have_standard_errors():
     sc = scene("p3g1f2b1B1c1T1t13R4u1Z3a2", np.random.default_rng(2), n=400, noise=0.5)
     d = analyze(sc.x1, sc.x2, image_size=sc.image_size).to_dict()

@@ -12,8 +12,8 @@ from .cases.labels import parse_case
 from .errors import InvalidInputError, TooFewMatchesError
 from .estimation.coordinates import Coordinates
 from .estimation.linear import bank
-from .estimation.pipeline import Candidate, fit_forms, polish
-from .selection.criteria import CAP, CRITERIA, prefer_simpler
+from .estimation.pipeline import CHI2_99, Candidate, fit_forms, polish
+from .selection.criteria import CAP, CRITERIA, criterion_penalty, prefer_simpler
 
 __all__ = ["Analysis", "analyze", "analyze_images", "MIN_MATCHES", "DEFAULT_CRITERION"]
 
@@ -265,10 +265,18 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     from .interpretation import interpret, physical_parameters, raw_parameters
 
     c = an.selected
-    fits = interpret(an.form, c.M, a, b, c.inliers(an.sigma), an.sigma, an.input["criterion"], seed)
+    # the inliers as the final estimate of the form sees them (99 % gate): a tighter gate
+    # truncates the noise distribution and costs the few-parameter fits their accuracy
+    inliers = c.residuals < CHI2_99[c.kind] * an.sigma**2
+    # a case explains the data only if its residuals are about those of its form (within one
+    # parameter's penalty): otherwise the cases tried do not fit (e.g. a general form's
+    # simplest cases). Residual terms, not criteria: a case's symbols can include directions
+    # the data do not determine (the common scale of two focal lengths of a zoom)
+    n = len(a)
+    good = c.criterion - criterion_penalty(an.input["criterion"], n, c.kind, c.dof) + np.log(4 * n)
+    fits = interpret(an.form, c.M, a, b, inliers, an.sigma, an.input["criterion"], seed, good)
     if not fits:
         return {}
-    best = fits[0]
     tried = [
         {
             "case": f.label,
@@ -279,15 +287,16 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
         }
         for f in fits
     ]
-    # a case explains the data only if it does about as well as its form (within one
-    # parameter's penalty): otherwise the form's simplest cases do not fit (a general form)
-    if best.criterion > c.criterion + np.log(4 * len(a)):
+    fitting = [f for f in fits if f.residual <= good]  # best first, as ranked
+    if not fitting:
         return {
             "case": None,
-            "reason": f"none of the {len(fits)} simplest parameterisations of {c.form}'s cases "
-            "explains the matches as well as the form; parameters not recovered",
+            "reason": f"none of the {len(fits)} parameterisations tried of {c.form}'s cases "
+            "(the simplest, and the common camera models) explains the matches as well as the "
+            "form; parameters not recovered",
             "cases_tried": tried,
         }
+    best = fitting[0]
     return {
         "case": best.label,
         "case_description": describe(parse_case(best.label)),

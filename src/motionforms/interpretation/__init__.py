@@ -24,13 +24,16 @@ from ..derivation.engine import polynomial_entries
 from ..derivation.semantics import Semantics, semantics
 from ..estimation.coordinates import Coordinates
 from ..estimation.geometry import sampson
-from ..selection.criteria import criterion_value, prefer_simpler
+from ..selection.criteria import criterion_penalty, criterion_value, prefer_simpler
 
 __all__ = ["CaseFit", "interpret", "physical_parameters"]
 
 MAX_PARAMETERISATIONS = 8
 MAX_CANDIDATE_CASES = 2000
 STARTS = 6
+#: When none of the simplest parameterisations fits, this many of the form's common physical
+#: models are fitted (see :func:`_common`).
+MAX_COMMON = 6
 
 
 @dataclass
@@ -42,6 +45,7 @@ class CaseFit:
     cov: np.ndarray  # pseudo-inverse of J'J (sigma^2 units)
     null: np.ndarray  # directions of parameter space the data do not determine
     criterion: float
+    residual: float  # the criterion's residual term (capped, sigma^2 units)
     rms: float  # internal units
     M: np.ndarray
     semantics: Semantics
@@ -120,8 +124,11 @@ def _variance(g: np.ndarray, cov: np.ndarray, null: np.ndarray) -> float:
 
 
 def _unit(M):
-    n = np.linalg.norm(M)
-    return M / n if n > 0 else M
+    m = np.abs(M).max()  # scaled first: the squares of a diverging trial would overflow
+    if not np.isfinite(m) or m == 0:
+        return M
+    M = M / m
+    return M / np.linalg.norm(M)
 
 
 def _fit_case(sym, Mf, M_hat, kind, a, b, sigma, rng):
@@ -153,6 +160,88 @@ def _fit_case(sym, Mf, M_hat, kind, a, b, sigma, rng):
     return r.x, _unit(Mf(r.x))
 
 
+def _fit_group(sem, cs, form, M_hat, x1, x2, a, b, sigma, criterion, rng) -> CaseFit:
+    """One parameterisation fitted to the inliers (a, b) and scored on all matches."""
+    sym, Mf = _compile(sem)
+    k = len(sym)
+    th, M = _fit_case(sym, Mf, M_hat, form.kind, a, b, sigma, rng)
+    e2 = sampson(form.kind, M, a, b)
+    # covariance from the Jacobian of the normalised residuals at the optimum
+    cov, null = np.zeros((k, k)), np.zeros((k, 0))
+    if k:
+        h = 1e-6
+        r0 = np.sqrt(e2) / sigma
+        J = np.stack(
+            [
+                (np.sqrt(sampson(form.kind, _unit(Mf(th + h * np.eye(k)[j])), a, b)) / sigma - r0)
+                / h
+                for j in range(k)
+            ],
+            axis=1,
+        )
+        cov, null = _covariance(J)
+    e2_all = sampson(form.kind, M, x1, x2)
+    crit = float(criterion_value(criterion, e2_all, sigma, form.kind, k))
+    return CaseFit(
+        label=cs[0].label,
+        count=len(cs),
+        symbols=sym,
+        values=th,
+        cov=cov,
+        null=null,
+        criterion=crit,
+        residual=crit - float(criterion_penalty(criterion, len(x1), form.kind, k)),
+        rms=float(np.sqrt(np.mean(e2))),
+        M=M,
+        semantics=sem,
+        labels=[c.label for c in cs[:5]],
+    )
+
+
+def _preferred_components(kind: str, M: np.ndarray) -> tuple[int, int]:
+    """Which component of the rotation axis and of the translation to normalise to 1 (the
+    largest, for conditioning), estimated from the form's matrix in internal coordinates
+    (focal about 1, principal point about 0): the axis of H ~ K R K^-1 is its real
+    eigenvector; the translation of F is the epipole of the second image."""
+    axis = 1
+    trans = 2
+    if kind == "H":
+        w, V = np.linalg.eig(M)
+        j = int(np.argmin(np.abs(w.imag)))
+        if np.abs(w.imag).max() > 1e-9:  # a rotation: one real eigenvalue
+            axis = int(np.argmax(np.abs(V[:, j].real)))
+    else:
+        e2 = np.linalg.svd(M)[0][:, -1]
+        trans = int(np.argmax(np.abs(e2)))
+    return axis, trans
+
+
+def _common(case: Case, axis: int, trans: int) -> bool:
+    """A common physical model: perspective, zero skew, unit aspect, known or constant
+    principal point, known / constant / varying focal, no rotation or a general one (free
+    axis, normalised on component ``axis``), no translation or a free one (normalised on
+    ``trans``). A general form's simplest cases are quarter turns and axis-aligned motions;
+    these are what a user expects it to be explained by."""
+    from ..cases.families import axis_spec, translation_spec
+
+    g = case.as_dict()
+    if g.get("p") != 3 or g.get("g") != 1 or g.get("s") != 1 or g.get("c") not in (1, 2):
+        return False
+    if g.get("b", 1) != 1 or g.get("B", 1) != 1:
+        return False
+    if g["R"] not in (1, 4):
+        return False
+    if g["R"] == 4:
+        k, sign, zeros = axis_spec(g["u"])
+        if g.get("a") == 1 or zeros or k != axis or sign != 1:
+            return False
+    if g["T"] == 2:
+        k, zeros = translation_spec(g["t"])
+        if zeros or k != trans or (g["R"] != 1 and g.get("Z") != 3):
+            return False
+    return True
+
+
 def interpret(
     form: catalog.Form,
     M_hat: np.ndarray,
@@ -162,9 +251,12 @@ def interpret(
     sigma: float,
     criterion: str,
     seed: int = 0,
+    good_enough: float | None = None,
 ) -> list[CaseFit]:
-    """Fit the simplest parameterisations among the form's cases; best first."""
-    cases = catalog.cases_of(form.id)
+    """Fit the simplest parameterisations among the form's cases; best first. If none has a
+    residual term (:attr:`CaseFit.residual`) below ``good_enough``, the form's common physical
+    models (:func:`_common`) are fitted too."""
+    all_cases = cases = catalog.cases_of(form.id)
     # only the simplest cases are candidates: those of the lowest parameter counts (all the
     # cases of one semantics have the same count, so groups stay whole)
     counts = np.array([parameter_count(c) for c in cases])
@@ -189,46 +281,22 @@ def interpret(
     )
     a, b = x1[inliers], x2[inliers]
     rng = np.random.default_rng(seed)
-    fits = []
-    for sem, cs in order[:MAX_PARAMETERISATIONS]:
-        sym, Mf = _compile(sem)
-        k = len(sym)
-        th, M = _fit_case(sym, Mf, M_hat, form.kind, a, b, sigma, rng)
-        e2_all = sampson(form.kind, M, x1, x2)
-        crit = float(criterion_value(criterion, e2_all, sigma, form.kind, k))
-        e2 = sampson(form.kind, M, a, b)
-        # covariance from the Jacobian of the normalised residuals at the optimum
-        cov, null = np.zeros((k, k)), np.zeros((k, 0))
-        if k:
-            h = 1e-6
-            r0 = np.sqrt(e2) / sigma
-            J = np.stack(
-                [
-                    (
-                        np.sqrt(sampson(form.kind, _unit(Mf(th + h * np.eye(k)[j])), a, b)) / sigma
-                        - r0
-                    )
-                    / h
-                    for j in range(k)
-                ],
-                axis=1,
-            )
-            cov, null = _covariance(J)
-        fits.append(
-            CaseFit(
-                label=cs[0].label,
-                count=len(cs),
-                symbols=sym,
-                values=th,
-                cov=cov,
-                null=null,
-                criterion=crit,
-                rms=float(np.sqrt(np.mean(e2))),
-                M=M,
-                semantics=sem,
-                labels=[c.label for c in cs[:5]],
-            )
-        )
+    todo = order[:MAX_PARAMETERISATIONS]
+    fits: list[CaseFit] = []
+    for sem, cs in todo:
+        fits.append(_fit_group(sem, cs, form, M_hat, x1, x2, a, b, sigma, criterion, rng))
+    if good_enough is not None and min(f.residual for f in fits) > good_enough:
+        axis, trans = _preferred_components(form.kind, M_hat)
+        done = {sem for sem, _ in todo}
+        common: dict[Semantics, list[Case]] = {}
+        for c in all_cases:
+            if _common(c, axis, trans):
+                sem = semantics(c, form.kind, "printed")
+                if sem not in done:
+                    common.setdefault(sem, []).append(c)
+        extra = sorted(common.items(), key=lambda kv: (parameter_count(kv[1][0]), kv[1][0].values))
+        for sem, cs in extra[:MAX_COMMON]:
+            fits.append(_fit_group(sem, cs, form, M_hat, x1, x2, a, b, sigma, criterion, rng))
     # ties within noise keep the simpler, then the order tried (simplest first)
     tried = {id(f): i for i, f in enumerate(fits)}
     ranked = sorted(fits, key=lambda f: (f.criterion, len(f.symbols)))
@@ -244,6 +312,24 @@ def raw_parameters(fit: CaseFit) -> dict:
         var = _variance(e, fit.cov, fit.null)
         out[name] = {"value": float(fit.values[i]), "std": float(np.sqrt(var))}
     return out
+
+
+def _rodrigues(u: np.ndarray, deg: float) -> np.ndarray:
+    k = np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
+    t = np.radians(deg)
+    return np.eye(3) + np.sin(t) * k + (1 - np.cos(t)) * k @ k
+
+
+def _angle_axis(R: np.ndarray) -> tuple[float, np.ndarray]:
+    """Angle in [0, 180] degrees and unit axis of a rotation matrix."""
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    c = np.clip((np.trace(R) - 1) / 2, -1.0, 1.0)
+    ang = np.arctan2(np.linalg.norm(w) / 2, c)
+    if np.linalg.norm(w) > 1e-6:
+        return float(np.degrees(ang)), w / np.linalg.norm(w)
+    # near 0 or 180 degrees: the axis is the eigenvector of eigenvalue 1
+    vals, vecs = np.linalg.eigh((R + R.T) / 2)
+    return float(np.degrees(ang)), vecs[:, np.argmax(vals)]
 
 
 def physical_parameters(fit: CaseFit, coords: Coordinates) -> dict:
@@ -288,9 +374,23 @@ def physical_parameters(fit: CaseFit, coords: Coordinates) -> dict:
         if "u0" + pre in idx or "v0" + pre in idx:
             put(label, lambda th, p=pre: np.array(coords.origin)
                 + s * np.array([val("u0" + p, 0.0, th), val("v0" + p, 0.0, th)]))  # fmt: skip
+
+    # K and K S, S = diag(-1, -1, 1), give the same matrices up to S acting on the
+    # displacement (K S R S K^-1 = K R(S u) K^-1): a negative focal is reported as the
+    # positive one with the skew, the rotation and the translation transformed by S
+    def flip(th, frame):
+        name = "f" if "f" in idx else f"f_{frame}"
+        return np.sign(th[idx[name]]) if name in idx and th[idx[name]] != 0 else 1.0
+
+    S = np.diag([-1.0, -1.0, 1.0])
+
+    def S_of(th, frame):
+        return S if flip(th, frame) < 0 else np.eye(3)
+
     for name in ("g", "g_1", "g_2"):
         if name in idx:
-            put("skew" + name[1:] + "_px", lambda th, n=name: s * th[idx[n]])
+            frame = 2 if name == "g_2" else 1
+            put("skew" + name[1:] + "_px", lambda th, n=name, k=frame: s * th[idx[n]] * flip(th, k))
     from ..derivation.matrices import displacement_branches
 
     u_expr, t_expr, t_den = displacement_branches(d.R, d.u, d.t, d.Z)[0]
@@ -302,7 +402,12 @@ def physical_parameters(fit: CaseFit, coords: Coordinates) -> dict:
         return np.array([float(sp.sympify(e).subs(env)) for e in exprs])
 
     if d.t and d.a != "quarter":
-        put("translation_direction", lambda th: vec(t_expr, th) / np.linalg.norm(vec(t_expr, th)))
+
+        def direction(th):
+            t = S_of(th, 2) @ vec(t_expr, th)
+            return t / np.linalg.norm(t)
+
+        put("translation_direction", direction)
     if d.R != 1:
 
         def axis(th):
@@ -314,11 +419,19 @@ def physical_parameters(fit: CaseFit, coords: Coordinates) -> dict:
                 r = th[idx["th"]] * np.linalg.norm(axis(th))
                 return np.degrees(r if d.R in (2, 3) else 2 * np.arctan(r / 2))
 
-            put("rotation_angle_deg", angle)
-            put(
-                "rotation_axis",
-                lambda th: np.sign(th[idx["th"]]) * axis(th) / np.linalg.norm(axis(th)),
-            )
+            def unit_axis(th):
+                return np.sign(th[idx["th"]]) * axis(th) / np.linalg.norm(axis(th))
+
+            if d.R == 4:  # exact rotations: R = S2 R' S1 (a half turn about z if they differ)
+
+                def rotation(th):
+                    return S_of(th, 2) @ _rodrigues(unit_axis(th), abs(angle(th))) @ S_of(th, 1)
+
+                put("rotation_angle_deg", lambda th: _angle_axis(rotation(th))[0])
+                put("rotation_axis", lambda th: _angle_axis(rotation(th))[1])
+            else:
+                put("rotation_angle_deg", lambda th: np.sign(th[idx["th"]]) * abs(angle(th)))
+                put("rotation_axis", lambda th: S_of(th, 2) @ unit_axis(th))
         elif d.a == "quarter":
             out["rotation_angle_deg"] = {"value": 90.0, "std": 0.0}
     return out

@@ -26,6 +26,7 @@ __all__ = [
     "g_aic",
     "criterion_value",
     "criterion_from_sum",
+    "criterion_penalty",
     "prefer_simpler",
     "MANIFOLD_DIM",
 ]
@@ -77,6 +78,11 @@ def _check(name: str) -> None:
 def criterion_value(name: str, e2, sigma: float, kind: str, k: int):
     _check(name)
     return CRITERIA[name](e2, sigma, kind, k)
+
+
+def criterion_penalty(name: str, n: int, kind: str, k):
+    """The criterion's terms other than the residual sum (n matches, k parameters)."""
+    return criterion_from_sum(name, 0.0, n, kind, k)
 
 
 def criterion_from_sum(name: str, capped_sum, n: int, kind: str, k):
