@@ -12,6 +12,11 @@ A trial where our selection is of the other kind (H for F data or the reverse) c
 failure of ours (error = inf). Prints one JSON object: per scenario, the median errors and
 their ratio (OpenCV / ours; the goal is >= 1.5), for the selected form's matrix and for the
 matrix of the best case it backtracks to (its few physical parameters).
+
+``bound``: what any estimator of the scenario's own case could reach: the case's
+parameterisation fitted by maximum likelihood (Sampson) to the true inliers, starting from
+the truth. ``bound_ratio`` = OpenCV / bound is the largest gain the particular case allows
+over a general model on these data (about sqrt(general dof / case dof) by least squares).
 """
 
 from __future__ import annotations
@@ -23,6 +28,10 @@ import cv2
 import numpy as np
 
 from motionforms.analysis import analyze
+from motionforms.cases.labels import complete, parse_case
+from motionforms.derivation.semantics import semantics
+from motionforms.estimation.coordinates import Coordinates
+from motionforms.interpretation import _compile, _fit_case
 from motionforms.synthetic import scene
 
 SCENARIOS = {
@@ -55,6 +64,20 @@ def f_error(F, x1, x2):
     return float(np.sqrt(np.mean((d1**2 + d2**2) / 2)))
 
 
+def oracle(label, sc, noise, rng):
+    """The scenario's case fitted to its true inliers from the truth (internal coordinates)."""
+    c = Coordinates.for_image(sc.image_size, None, None)
+    sym, Mf = _compile(semantics(complete(parse_case(label)), sc.kind, "printed"))
+    a, b = c.to_internal(sc.x1), c.to_internal(sc.x2)
+    inl = ~sc.outlier
+    T = c.T
+    Mt = np.linalg.inv(T).T @ sc.M_px @ np.linalg.inv(T) if sc.kind == "F" else (
+        T @ sc.M_px @ np.linalg.inv(T))  # fmt: skip
+    _, M = _fit_case(sym, Mf, Mt / np.linalg.norm(Mt), sc.kind, a[inl], b[inl],
+                     noise / c.scale, rng)  # fmt: skip
+    return c.homography_to_pixels(M) if sc.kind == "H" else c.fundamental_to_pixels(M)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--trials", type=int, default=10)
@@ -65,7 +88,7 @@ def main() -> None:
     cv2.setRNGSeed(0)
     report = {}
     for name, label in SCENARIOS.items():
-        ours, cvs, forms, case_err = [], [], [], []
+        ours, cvs, forms, case_err, bound = [], [], [], [], []
         for k in range(args.trials):
             sc = scene(label, np.random.default_rng(k), n=args.n, noise=args.noise,
                        outliers=args.outliers)  # fmt: skip
@@ -80,6 +103,9 @@ def main() -> None:
             else:
                 M, _ = cv2.findFundamentalMat(x1, x2, cv2.USAC_MAGSAC, 2.0, 0.999, 10000)
                 cvs.append(f_error(M[:3], clean.x1, clean.x2))
+            Mb = oracle(label, sc, args.noise, np.random.default_rng(k))
+            bound.append(h_error(Mb, sc.M_px, sc.image_size) if sc.kind == "H"
+                         else f_error(Mb, clean.x1, clean.x2))  # fmt: skip
             sel = a.selected
             forms.append(sel.form if sel else None)
             if sel is None or sel.kind != sc.kind:
@@ -103,6 +129,8 @@ def main() -> None:
             "ratio_case": round(mc / float(np.median(case_err)), 2)
             if case_err and np.median(case_err) > 0
             else None,
+            "bound_px": round(float(np.median(bound)), 4),
+            "bound_ratio": round(mc / float(np.median(bound)), 2) if np.median(bound) > 0 else None,
             "selected": max(set(forms), key=forms.count),
         }
     print(json.dumps({"settings": vars(args), "scenarios": report}, indent=1))

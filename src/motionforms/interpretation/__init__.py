@@ -256,7 +256,12 @@ def interpret(
     """Fit the simplest parameterisations among the form's cases; best first. If none has a
     residual term (:attr:`CaseFit.residual`) below ``good_enough``, the form's common physical
     models (:func:`_common`) are fitted too."""
-    all_cases = cases = catalog.cases_of(form.id)
+    reading = "printed"
+    all_cases = catalog.cases_of(form.id)
+    if not all_cases:  # a form that only the papers' reading of Tables 1-2 generates
+        reading = "paper"
+        all_cases = catalog.cases_of(form.id, paper=True)
+    cases = all_cases
     # only the simplest cases are candidates: those of the lowest parameter counts (all the
     # cases of one semantics have the same count, so groups stay whole)
     counts = np.array([parameter_count(c) for c in cases])
@@ -267,7 +272,7 @@ def interpret(
         ]
     groups: dict[Semantics, list[Case]] = {}
     for c in cases:
-        groups.setdefault(semantics(c, form.kind, "printed"), []).append(c)
+        groups.setdefault(semantics(c, form.kind, reading), []).append(c)
     # simplest first: fewest parameters, then perspective before the affine approximations,
     # exact rotations before expansions
     order = sorted(
@@ -285,13 +290,13 @@ def interpret(
     fits: list[CaseFit] = []
     for sem, cs in todo:
         fits.append(_fit_group(sem, cs, form, M_hat, x1, x2, a, b, sigma, criterion, rng))
-    if good_enough is not None and min(f.residual for f in fits) > good_enough:
+    if good_enough is not None and fits and min(f.residual for f in fits) > good_enough:
         axis, trans = _preferred_components(form.kind, M_hat)
         done = {sem for sem, _ in todo}
         common: dict[Semantics, list[Case]] = {}
         for c in all_cases:
             if _common(c, axis, trans):
-                sem = semantics(c, form.kind, "printed")
+                sem = semantics(c, form.kind, reading)
                 if sem not in done:
                     common.setdefault(sem, []).append(c)
         extra = sorted(common.items(), key=lambda kv: (parameter_count(kv[1][0]), kv[1][0].values))
