@@ -34,6 +34,8 @@ STARTS = 6
 #: When none of the simplest parameterisations fits, this many of the form's common physical
 #: models are fitted (see :func:`_common`).
 MAX_COMMON = 6
+#: At most this many parameterisations are fitted for one form.
+MAX_FITS = 40
 
 
 @dataclass
@@ -286,13 +288,32 @@ def interpret(
     )
     a, b = x1[inliers], x2[inliers]
     rng = np.random.default_rng(seed)
-    todo = order[:MAX_PARAMETERISATIONS]
     fits: list[CaseFit] = []
-    for sem, cs in todo:
+
+    def fit(sem, cs) -> bool:
         fits.append(_fit_group(sem, cs, form, M_hat, x1, x2, a, b, sigma, criterion, rng))
-    if good_enough is not None and fits and min(f.residual for f in fits) > good_enough:
+        return good_enough is not None and fits[-1].residual <= good_enough
+
+    def simplest(start: int, stop: int) -> int:
+        """Fit order[start:stop], to the end of the parameter level of the first that fits;
+        returns where it stopped (len(order) once a fit is found)."""
+        level = None
+        for i in range(start, min(stop, len(order))):
+            sem, cs = order[i]
+            k = parameter_count(cs[0])
+            if level is not None and k > level:
+                return len(order)
+            if fit(sem, cs) and level is None:
+                level = k
+        return len(order) if level is not None else min(stop, len(order))
+
+    # 1. the simplest parameterisations
+    pos = simplest(0, MAX_PARAMETERISATIONS)
+    if good_enough is not None and pos < len(order):
+        # 2. none fits: the common camera models (a general form's simplest cases are quarter
+        # turns and axis-aligned motions)
         axis, trans = _preferred_components(form.kind, M_hat)
-        done = {sem for sem, _ in todo}
+        done = {sem for sem, _ in order[:pos]}
         common: dict[Semantics, list[Case]] = {}
         for c in all_cases:
             if _common(c, axis, trans):
@@ -300,8 +321,13 @@ def interpret(
                 if sem not in done:
                     common.setdefault(sem, []).append(c)
         extra = sorted(common.items(), key=lambda kv: (parameter_count(kv[1][0]), kv[1][0].values))
-        for sem, cs in extra[:MAX_COMMON]:
-            fits.append(_fit_group(sem, cs, form, M_hat, x1, x2, a, b, sigma, criterion, rng))
+        found = [fit(sem, cs) for sem, cs in extra[:MAX_COMMON]]
+        if not any(found):
+            # 3. still none: further up the simplest-first order, within the budget
+            seen = {f.semantics for f in fits}
+            rest = [(sem, cs) for sem, cs in order[pos:] if sem not in seen]
+            order = order[:pos] + rest
+            simplest(pos, MAX_FITS - len(fits) + pos)
     # ties within noise keep the simpler, then the order tried (simplest first)
     tried = {id(f): i for i, f in enumerate(fits)}
     ranked = sorted(fits, key=lambda f: (f.criterion, len(f.symbols)))
