@@ -314,9 +314,19 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def _note_compilation(args) -> None:
+    if args.func in (_cmd_analyze, _cmd_video):
+        from .estimation.kernels import compiled
+
+        if not compiled():
+            print("motionforms: compiling the numerical kernels (first run only, about 15 s)",
+                  file=sys.stderr)  # fmt: skip
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
+        _note_compilation(args)
         return args.func(args)
     except CLIError as exc:
         print(f"motionforms: error: {exc}", file=sys.stderr)

@@ -15,6 +15,7 @@ from numba import njit
 
 __all__ = [
     "KIND",
+    "compiled",
     "sampson_many",
     "capped_sums",
     "gram9",
@@ -426,22 +427,37 @@ def _minimal(kind, P, idx, out):
     if N.shape[0] == 0:
         return 0
     if kind == 0:
-        nrm = np.sqrt((N[0] ** 2).sum())
-        out[0] = N[0] / nrm
+        nrm = 0.0
+        for i in range(9):
+            nrm += N[0, i] * N[0, i]
+        nrm = np.sqrt(nrm)
+        for i in range(9):
+            out[0, i] = N[0, i] / nrm
         return 1
-    F1, F2 = N[0], N[1]
-    D = F1 - F2
-    # det(F2 + t D) = c0 + c1 t + c2 t^2 + c3 t^3
+    # det(F2 + t D) = c0 + c1 t + c2 t^2 + c3 t^3 with D = F1 - F2
+    F2 = N[1]
+    D = np.empty(9)
+    Fp = np.empty(9)
+    Fm = np.empty(9)
+    for i in range(9):
+        D[i] = N[0, i] - N[1, i]
+        Fp[i] = F2[i] + D[i]
+        Fm[i] = F2[i] - D[i]
     c0 = _det3(F2)
     c3 = _det3(D)
-    dp = _det3(F2 + D)
-    dm = _det3(F2 - D)
+    dp = _det3(Fp)
+    dm = _det3(Fm)
     c2 = 0.5 * (dp + dm) - c0
     c1 = 0.5 * (dp - dm) - c3
     ts = _real_cubic_roots(c3, c2, c1, c0)
     for k in range(ts.shape[0]):
-        F = F2 + ts[k] * D
-        out[k] = F / np.sqrt((F**2).sum())
+        nrm = 0.0
+        for i in range(9):
+            out[k, i] = F2[i] + ts[k] * D[i]
+            nrm += out[k, i] * out[k, i]
+        nrm = np.sqrt(nrm)
+        for i in range(9):
+            out[k, i] /= nrm
     return ts.shape[0]
 
 
@@ -472,6 +488,45 @@ def _residuals(kind, m, Q, r):
 
 
 @njit(error_model="numpy", cache=True)
+def _select(a, k):
+    """The k-th smallest of a (reordered in place; quickselect)."""
+    lo, hi = 0, a.shape[0] - 1
+    while lo < hi:
+        pivot = a[(lo + hi) // 2]
+        i, j = lo, hi
+        while i <= j:
+            while a[i] < pivot:
+                i += 1
+            while a[j] > pivot:
+                j -= 1
+            if i <= j:
+                a[i], a[j] = a[j], a[i]
+                i += 1
+                j -= 1
+        if k <= j:
+            hi = j
+        elif k >= i:
+            lo = i
+        else:
+            return a[k]
+    return a[k]
+
+
+@njit(error_model="numpy", cache=True)
+def _median(r, work):
+    """np.median of r (work: scratch of the same size)."""
+    n = r.shape[0]
+    work[:] = r
+    hi = _select(work, n // 2)
+    if n % 2:
+        return hi
+    lo = work[0]
+    for i in range(1, n // 2):  # the largest of the lower half
+        lo = max(lo, work[i])
+    return 0.5 * (lo + hi)
+
+
+@njit(error_model="numpy", cache=True)
 def sample_loop(kind, P, samples, Q, t2, use_median, log_fail, gate_k, chi2_med, dof, min_h,
                 max_h, keep):  # fmt: skip
     """The robust sampling loop over minimal samples (rows of ``samples``, indices into the
@@ -487,6 +542,7 @@ def sample_loop(kind, P, samples, Q, t2, use_median, log_fail, gate_k, chi2_med,
     best_c = np.full(keep, np.inf)
     models = np.empty((3, 9))
     r = np.empty(ns)
+    work = np.empty(ns)
     needed = max_h
     drawn = 0
     ratio = 1e-3
@@ -499,7 +555,7 @@ def sample_loop(kind, P, samples, Q, t2, use_median, log_fail, gate_k, chi2_med,
             bound = best_c[keep - 1]
             if use_median:
                 _residuals(kind, mj, Q, r)
-                cost = np.median(r)
+                cost = _median(r, work)
             else:
                 cost = _msac_cost(kind, mj, Q, r, t2, bound)
             if cost >= bound:
@@ -593,6 +649,42 @@ def _lm_residuals(kind, M, P, sigma, w_det, out, J):
 
 
 @njit(error_model="numpy", cache=True)
+def _matvec(B, x):
+    out = np.zeros(B.shape[0])
+    for i in range(B.shape[0]):
+        for j in range(B.shape[1]):
+            out[i] += B[i, j] * x[j]
+    return out
+
+
+@njit(error_model="numpy", cache=True)
+def _spd_solve(A, b):
+    """Solve A x = b for a symmetric positive definite A (Cholesky; A is overwritten)."""
+    p = b.shape[0]
+    for j in range(p):
+        d = A[j, j]
+        for k in range(j):
+            d -= A[j, k] * A[j, k]
+        d = np.sqrt(max(d, 1e-300))
+        A[j, j] = d
+        for i in range(j + 1, p):
+            acc = A[i, j]
+            for k in range(j):
+                acc -= A[i, k] * A[j, k]
+            A[i, j] = acc / d
+    x = b.copy()
+    for i in range(p):
+        for k in range(i):
+            x[i] -= A[i, k] * x[k]
+        x[i] /= A[i, i]
+    for i in range(p - 1, -1, -1):
+        for k in range(i + 1, p):
+            x[i] -= A[k, i] * x[k]
+        x[i] /= A[i, i]
+    return x
+
+
+@njit(error_model="numpy", cache=True)
 def lm_refine(kind, B, x, P, sigma, w_det, iters):
     """Levenberg-Marquardt on the Sampson distances (in units of sigma) of the model
     ``B @ x``, over the form's parameters x (kept at unit norm); ``w_det > 0`` adds the
@@ -608,30 +700,46 @@ def lm_refine(kind, B, x, P, sigma, w_det, iters):
     J = np.zeros((m, p))
     JM = np.zeros((m if kind == 1 else 0, 9))
     none = np.zeros((0, 9))
-    _lm_residuals(kind, B @ x, P, sigma, w_det, r0, JM)
+    _lm_residuals(kind, _matvec(B, x), P, sigma, w_det, r0, JM)
     cost = (r0**2).sum()
     lam = 1e-3
+    A = np.empty((p, p))
+    g = np.empty(p)
     for _ in range(iters):
         if kind == 1:
-            J[:] = JM @ B
+            for i in range(m):
+                for j in range(p):
+                    acc = 0.0
+                    for q in range(9):
+                        acc += JM[i, q] * B[q, j]
+                    J[i, j] = acc
         else:
             h = 1e-6 * max(np.sqrt((x**2).sum()), 1e-12)
             for j in range(p):
                 xj = x.copy()
                 xj[j] += h
-                _lm_residuals(kind, B @ xj, P, sigma, w_det, rn, none)
+                _lm_residuals(kind, _matvec(B, xj), P, sigma, w_det, rn, none)
                 J[:, j] = (rn - r0) / h
-        g = J.T @ r0
-        A = J.T @ J
+        for a in range(p):
+            acc = 0.0
+            for i in range(m):
+                acc += J[i, a] * r0[i]
+            g[a] = -acc
+            for b in range(a + 1):
+                acc = 0.0
+                for i in range(m):
+                    acc += J[i, a] * J[i, b]
+                A[a, b] = acc
+                A[b, a] = acc
         for j in range(p):
             A[j, j] += lam * (A[j, j] + 1e-12)
-        step = np.linalg.solve(A, -g)
+        step = _spd_solve(A, g)
         xn = x + step
-        _lm_residuals(kind, B @ xn, P, sigma, w_det, rn, none)
+        _lm_residuals(kind, _matvec(B, xn), P, sigma, w_det, rn, none)
         cn = (rn**2).sum()
         if cn < cost:
             x = xn / np.sqrt((xn**2).sum())
-            _lm_residuals(kind, B @ x, P, sigma, w_det, r0, JM)
+            _lm_residuals(kind, _matvec(B, x), P, sigma, w_det, r0, JM)
             cost = cn
             lam *= 0.3
         else:
@@ -639,3 +747,24 @@ def lm_refine(kind, B, x, P, sigma, w_det, iters):
         if np.sqrt((step**2).sum()) < 1e-10 * np.sqrt((x**2).sum()):
             break
     return x, cost
+
+
+def compiled() -> bool:
+    """Whether the kernels are in numba's on-disk cache (else the first call compiles them,
+    once, in about 15 s). Reads numba's cache index files; True when it cannot tell."""
+    import os
+
+    try:
+        return all(
+            os.path.exists(fn._cache._cache_file._index_path)
+            for fn in (
+                sampson_many,
+                capped_sums,
+                weighted_gram,
+                fit_subspaces,
+                sample_loop,
+                lm_refine,
+            )  # fmt: skip
+        )
+    except AttributeError:  # another numba version
+        return True
