@@ -14,6 +14,7 @@ This is the papers' "future work (i)": given a form, find which of its cases the
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -31,11 +32,14 @@ __all__ = ["CaseFit", "interpret", "physical_parameters"]
 MAX_PARAMETERISATIONS = 8
 MAX_CANDIDATE_CASES = 2000
 STARTS = 6
+#: Half the squared distance between unit-norm matrices below which a start has reached the
+#: form's estimate (whose own noise is about 1e-4 per entry).
+ALGEBRAIC_TOL = 1e-6
 #: When none of the simplest parameterisations fits, this many of the form's common physical
 #: models are fitted (see :func:`_common`).
 MAX_COMMON = 6
 #: At most this many parameterisations are fitted for one form.
-MAX_FITS = 40
+MAX_FITS = 24
 
 
 @dataclass
@@ -92,6 +96,7 @@ def parameter_count(case: Case) -> int:
     return n + 1 + nu + nt
 
 
+@lru_cache(maxsize=256)
 def _compile(sem: Semantics):
     import symengine as se
 
@@ -148,11 +153,13 @@ def _fit_case(sym, Mf, M_hat, kind, a, b, sigma, rng):
     for i in range(STARTS):
         th0 = rng.normal(0, 1, k) * (0.3 if i else 0.05)
         try:
-            r = least_squares(algebraic, th0, method="lm", max_nfev=200 * (k + 1))
+            r = least_squares(algebraic, th0, method="lm", max_nfev=50 * (k + 1))
         except ValueError:
             continue
         if best is None or r.cost < best.cost:
             best = r
+        if best.cost < ALGEBRAIC_TOL:  # the form's matrix reached: no other start needed
+            break
     th = best.x
 
     def geometric(t):
@@ -244,6 +251,27 @@ def _common(case: Case, axis: int, trans: int) -> bool:
     return True
 
 
+@lru_cache(maxsize=32)
+def _candidates(form_id: str) -> tuple[str, list[Case], list[Case]]:
+    """(reading, all the form's cases, the simplest of them): per form, cached (a general F
+    has about 87 000 cases)."""
+    reading = "printed"
+    all_cases = catalog.cases_of(form_id)
+    if not all_cases:  # a form that only the papers' reading of Tables 1-2 generates
+        reading = "paper"
+        all_cases = catalog.cases_of(form_id, paper=True)
+    cases = all_cases
+    # only the simplest cases are candidates: those of the lowest parameter counts (all the
+    # cases of one semantics have the same count, so groups stay whole)
+    if len(cases) > MAX_CANDIDATE_CASES:
+        counts = np.array([parameter_count(c) for c in cases])
+        cut = np.sort(counts)[MAX_CANDIDATE_CASES]
+        cases = [c for c, k in zip(cases, counts) if k < cut] or [
+            c for c, k in zip(cases, counts) if k == cut
+        ]
+    return reading, all_cases, cases
+
+
 def interpret(
     form: catalog.Form,
     M_hat: np.ndarray,
@@ -258,20 +286,7 @@ def interpret(
     """Fit the simplest parameterisations among the form's cases; best first. If none has a
     residual term (:attr:`CaseFit.residual`) below ``good_enough``, the form's common physical
     models (:func:`_common`) are fitted too."""
-    reading = "printed"
-    all_cases = catalog.cases_of(form.id)
-    if not all_cases:  # a form that only the papers' reading of Tables 1-2 generates
-        reading = "paper"
-        all_cases = catalog.cases_of(form.id, paper=True)
-    cases = all_cases
-    # only the simplest cases are candidates: those of the lowest parameter counts (all the
-    # cases of one semantics have the same count, so groups stay whole)
-    counts = np.array([parameter_count(c) for c in cases])
-    if len(cases) > MAX_CANDIDATE_CASES:
-        cut = np.sort(counts)[MAX_CANDIDATE_CASES]
-        cases = [c for c, k in zip(cases, counts) if k < cut] or [
-            c for c, k in zip(cases, counts) if k == cut
-        ]
+    reading, all_cases, cases = _candidates(form.id)
     groups: dict[Semantics, list[Case]] = {}
     for c in cases:
         groups.setdefault(semantics(c, form.kind, reading), []).append(c)
@@ -307,26 +322,38 @@ def interpret(
                 level = k
         return len(order) if level is not None else min(stop, len(order))
 
-    # 1. the simplest parameterisations
-    pos = simplest(0, MAX_PARAMETERISATIONS)
-    if good_enough is not None and pos < len(order):
-        # 2. none fits: the common camera models (a general form's simplest cases are quarter
-        # turns and axis-aligned motions)
+    def common_models() -> bool:
+        """The form's common camera models not fitted yet (at most MAX_COMMON): any fits?"""
         axis, trans = _preferred_components(form.kind, M_hat)
-        done = {sem for sem, _ in order[:pos]}
+        seen = {f.semantics for f in fits}
         common: dict[Semantics, list[Case]] = {}
         for c in all_cases:
             if _common(c, axis, trans):
                 sem = semantics(c, form.kind, reading)
-                if sem not in done:
+                if sem not in seen:
                     common.setdefault(sem, []).append(c)
         extra = sorted(common.items(), key=lambda kv: (parameter_count(kv[1][0]), kv[1][0].values))
-        found = [fit(sem, cs) for sem, cs in extra[:MAX_COMMON]]
-        if not any(found):
-            # 3. still none: further up the simplest-first order, within the budget
+        return any([fit(sem, cs) for sem, cs in extra[:MAX_COMMON]])
+
+    if good_enough is None:
+        simplest(0, MAX_PARAMETERISATIONS)
+    elif len(all_cases) > MAX_CANDIDATE_CASES:
+        # a general form (the general H or F): its simplest cases are quarter turns and
+        # axis-aligned motions; the common camera models first, the simplest if none fits
+        if not common_models():
+            simplest(0, MAX_PARAMETERISATIONS)
+    else:
+        # the simplest; if none fits, the common models; then on up the simplest-first order
+        # (those with at most one parameter more than the form has degrees of freedom: more
+        # would leave directions that the data cannot determine)
+        pos = simplest(0, MAX_PARAMETERISATIONS)
+        if pos < len(order) and not common_models():
             seen = {f.semantics for f in fits}
-            rest = [(sem, cs) for sem, cs in order[pos:] if sem not in seen]
-            order = order[:pos] + rest
+            order = order[:pos] + [
+                (sem, cs)
+                for sem, cs in order[pos:]
+                if sem not in seen and parameter_count(cs[0]) <= form.dof + 1
+            ]
             simplest(pos, MAX_FITS - len(fits) + pos)
     # ties within noise keep the simpler, then the order tried (simplest first)
     tried = {id(f): i for i, f in enumerate(fits)}
