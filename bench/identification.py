@@ -1,6 +1,7 @@
 """Identification benchmark: how often the selected form is the true one.
 
     python bench/identification.py [--per-form 2] [--noise 0.5] [--outliers 0.2] [--n 500]
+                                   [--criterion gric|g-aic] [--scorer msac|lmeds]
 
 For every form with perspective cases (the generator draws p3 scenes), ``--per-form`` cases are
 drawn at random and one scene each is generated (``motionforms.synthetic``), then analysed.
@@ -65,7 +66,8 @@ def trial(label, seed, args):
     rng = np.random.default_rng(seed)
     sc = scene(label, rng, n=args.n, noise=args.noise, outliers=args.outliers)
     clean = scene(label, np.random.default_rng(seed), n=args.n, noise=0.0, outliers=0.0)
-    a = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=seed, cases=False)
+    a = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=seed, cases=False,
+                criterion=args.criterion, scorer=args.scorer)  # fmt: skip
     truth = catalog.case(label).form
     sel = a.selected.form if a.selected else None
     if sel == truth:
@@ -84,6 +86,8 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=500)
     ap.add_argument("--tell", type=float, default=0.1)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--criterion", default="gric", choices=["gric", "g-aic"])
+    ap.add_argument("--scorer", default="msac", choices=["msac", "lmeds"])
     ap.add_argument("--limit", type=int, default=0, help="at most this many forms (0: all)")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)

@@ -1,0 +1,73 @@
+"""The robust general fits (LMedS and MSAC) and the criteria, against known truth."""
+
+import numpy as np
+import pytest
+
+from motionforms import catalog
+from motionforms.analysis import analyze
+from motionforms.estimation.coordinates import Coordinates
+from motionforms.estimation.robust import robust_general
+from motionforms.selection.criteria import g_aic, gric
+from motionforms.synthetic import scene
+
+GENERAL = {"H": "p3g1f2b1B1c2T1t13R4u4Z3a2", "F": "g1f2s1c2t4R4u12Z3a2"}
+
+
+def _internal(sc):
+    c = Coordinates.for_image(sc.image_size, None, None)
+    return c, c.to_internal(sc.x1), c.to_internal(sc.x2)
+
+
+@pytest.mark.parametrize("kind", ["H", "F"])
+@pytest.mark.parametrize("scorer,outliers", [("lmeds", 0.3), ("msac", 0.3), ("msac", 0.6)])
+def test_general_fit_finds_the_inliers_and_the_noise(kind, scorer, outliers):
+    """LMedS (the papers' scorer, up to 50 % outliers) and MSAC (a given threshold, beyond):
+    the inlier set matches the truth and the noise level is estimated within 20 % (30 % for F
+    among 60 % outliers: an F's residual is a distance to a line, and more random outliers fall
+    near their epipolar lines than near a point)."""
+    sc = scene(GENERAL[kind], np.random.default_rng(5), n=500, noise=0.7, outliers=outliers)
+    c, a, b = _internal(sc)
+    thr = 3.0 / c.scale if scorer == "msac" else None
+    fit = robust_general(kind, a, b, np.random.default_rng(0), scorer=scorer, threshold=thr,
+                         max_hypotheses=2000)  # fmt: skip
+    truth = ~sc.outlier
+    tp = (fit.inliers & truth).sum()
+    assert tp / truth.sum() > 0.9  # recall
+    assert tp / fit.inliers.sum() > 0.95  # precision (random outliers can fall near a model)
+    assert abs(fit.sigma * c.scale / 0.7 - 1) < (0.3 if kind == "F" and outliers > 0.5 else 0.2)
+
+
+def test_general_fit_is_reproducible_with_a_seed():
+    sc = scene(GENERAL["F"], np.random.default_rng(6), n=300, noise=0.5, outliers=0.3)
+    _, a, b = _internal(sc)
+    f1 = robust_general("F", a, b, np.random.default_rng(3), threshold=0.005)
+    f2 = robust_general("F", a, b, np.random.default_rng(3), threshold=0.005)
+    assert np.array_equal(f1.M, f2.M) and f1.hypotheses == f2.hypotheses
+
+
+def test_criteria_formulas():
+    """GRIC (Torr) and geometric AIC (Kanatani) by hand: 10 matches, residuals 1 sigma^2
+    each but one outlier capped at 4; H (d = 2) with k = 3, F (d = 3) with k = 7."""
+    e2 = np.r_[np.ones(9), 100.0] * 0.25  # sigma = 0.5
+    r = 9 + 4
+    assert np.isclose(gric(e2, 0.5, "H", 3), r + np.log(4) * 2 * 10 + np.log(40) * 3)
+    assert np.isclose(gric(e2, 0.5, "F", 7), r + np.log(4) * 3 * 10 + np.log(40) * 7)
+    assert np.isclose(g_aic(e2, 0.5, "H", 3), r + 2 * (2 * 10 + 3))
+    assert np.isclose(g_aic(e2, 0.5, "F", 7), r + 2 * (3 * 10 + 7))
+
+
+@pytest.mark.parametrize(
+    "label", ["p3g1f1b1B1c1T1t13R4u9Z3a2", "p3g1f3b1B1c1T1t13R1u4Z3a2", "g1f2s1c1t1R1u24Z3a2"]
+)
+def test_geometric_aic_selects_a_form_that_contains_the_truth(label):
+    """Kanatani's AIC charges 2 per parameter (GRIC ln 4n): it may keep a form with more
+    parameters than needed, but the form must contain the true one (its subspace holds the
+    true form's), and GRIC must select the true form itself."""
+    sc = scene(label, np.random.default_rng(1), n=400, noise=0.5, outliers=0.2)
+    true = catalog.form(catalog.case(label).form)
+    aic = analyze(sc.x1, sc.x2, image_size=sc.image_size, criterion="g-aic", cases=False)
+    B = catalog.form(aic.selected.form).basis.astype(float)
+    both = np.c_[B, true.basis.astype(float)]
+    assert np.linalg.matrix_rank(both) == np.linalg.matrix_rank(B)
+    g = analyze(sc.x1, sc.x2, image_size=sc.image_size, criterion="gric", cases=False)
+    assert g.selected.form == true.id
