@@ -225,30 +225,47 @@ def _preferred_components(kind: str, M: np.ndarray) -> tuple[int, int]:
     return axis, trans
 
 
-def _common(case: Case, axis: int, trans: int) -> bool:
+def _common_key(case: Case) -> tuple[int, int] | None:
     """A common physical model: perspective, zero skew, unit aspect, known or constant
     principal point, known / constant / varying focal, no rotation or a general one (free
-    axis, normalised on component ``axis``), no translation or a free one (normalised on
-    ``trans``). A general form's simplest cases are quarter turns and axis-aligned motions;
-    these are what a user expects it to be explained by."""
+    axis), no translation or a free one. A general form's simplest cases are quarter turns
+    and axis-aligned motions; these are what a user expects it to be explained by. Returns
+    (the axis component normalised to 1, or -1 without rotation; the same for the
+    translation), or None for other cases."""
     from ..cases.families import axis_spec, translation_spec
 
     g = case.as_dict()
     if g.get("p") != 3 or g.get("g") != 1 or g.get("s") != 1 or g.get("c") not in (1, 2):
-        return False
-    if g.get("b", 1) != 1 or g.get("B", 1) != 1:
-        return False
-    if g["R"] not in (1, 4):
-        return False
+        return None
+    if g.get("b", 1) != 1 or g.get("B", 1) != 1 or g["R"] not in (1, 4):
+        return None
+    axis = trans = -1
     if g["R"] == 4:
-        k, sign, zeros = axis_spec(g["u"])
-        if g.get("a") == 1 or zeros or k != axis or sign != 1:
-            return False
+        axis, sign, zeros = axis_spec(g["u"])
+        if g.get("a") == 1 or zeros or sign != 1:
+            return None
     if g["T"] == 2:
-        k, zeros = translation_spec(g["t"])
-        if zeros or k != trans or (g["R"] != 1 and g.get("Z") != 3):
-            return False
-    return True
+        trans, zeros = translation_spec(g["t"])
+        if zeros or (g["R"] != 1 and g.get("Z") != 3):
+            return None
+    return axis, trans
+
+
+@lru_cache(maxsize=32)
+def _common_models(form_id: str) -> dict[tuple[int, int], list[tuple[Semantics, list[Case]]]]:
+    """The form's common camera models (:func:`_common_key`) by normalised components, each a
+    list of (semantics, cases), simplest first; cached per form."""
+    kind = catalog.form(form_id).kind
+    reading, all_cases, _ = _candidates(form_id)
+    groups: dict[tuple[int, int], dict[Semantics, list[Case]]] = {}
+    for c in all_cases:
+        key = _common_key(c)
+        if key is not None:
+            groups.setdefault(key, {}).setdefault(semantics(c, kind, reading), []).append(c)
+    return {
+        key: sorted(g.items(), key=lambda kv: (parameter_count(kv[1][0]), kv[1][0].values))
+        for key, g in groups.items()
+    }
 
 
 @lru_cache(maxsize=32)
@@ -326,13 +343,14 @@ def interpret(
         """The form's common camera models not fitted yet (at most MAX_COMMON): any fits?"""
         axis, trans = _preferred_components(form.kind, M_hat)
         seen = {f.semantics for f in fits}
-        common: dict[Semantics, list[Case]] = {}
-        for c in all_cases:
-            if _common(c, axis, trans):
-                sem = semantics(c, form.kind, reading)
-                if sem not in seen:
-                    common.setdefault(sem, []).append(c)
-        extra = sorted(common.items(), key=lambda kv: (parameter_count(kv[1][0]), kv[1][0].values))
+        by_key = _common_models(form.id)
+        extra = [
+            (sem, cs)
+            for key in ((-1, -1), (axis, -1), (-1, trans), (axis, trans))
+            for sem, cs in by_key.get(key, [])
+            if sem not in seen
+        ]
+        extra.sort(key=lambda kv: (parameter_count(kv[1][0]), kv[1][0].values))
         return any([fit(sem, cs) for sem, cs in extra[:MAX_COMMON]])
 
     if good_enough is None:
