@@ -146,3 +146,10 @@ def test_f_jacobian_is_the_derivative(rng):
     np.testing.assert_allclose(J, num, rtol=1e-4, atol=1e-4 * np.abs(num).max())
     dist = np.sqrt(sampson("F", M.reshape(3, 3), sc.x1 / s, sc.x2 / s))
     np.testing.assert_allclose(np.abs(r0[:50]) * 0.01, dist)
+
+
+def test_median_is_numpys(rng):
+    for n in (1, 2, 5, 8, 256, 257):
+        r = rng.normal(size=n)
+        r[: n // 3] = r[0]  # ties
+        assert K._median(r, np.empty(n)) == np.median(r)
