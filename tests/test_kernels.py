@@ -153,3 +153,14 @@ def test_median_is_numpys(rng):
         r = rng.normal(size=n)
         r[: n // 3] = r[0]  # ties
         assert K._median(r, np.empty(n)) == np.median(r)
+
+
+@pytest.mark.parametrize("kind", ["H", "F"])
+def test_smooth_residuals_square_to_sampson(kind, rng):
+    from motionforms.estimation.geometry import sampson_residuals
+
+    x1, x2 = rng.normal(size=(80, 2)), rng.normal(size=(80, 2))
+    M = rng.normal(size=(3, 3))
+    r = sampson_residuals(kind, M, x1, x2)
+    sq = r**2 if kind == "F" else r[:80] ** 2 + r[80:] ** 2
+    np.testing.assert_allclose(sq, sampson(kind, M, x1, x2), rtol=1e-10)

@@ -132,3 +132,30 @@ def test_images_without_features_are_reported(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 2 and "features matched" in err and err.count("\n") == 1
     assert catalog.form("H1")  # the catalog is still usable after an error
+
+
+def test_calibrated_general_motion_agrees_with_opencv_essential_matrix():
+    """Leuven pair with its K: the general F backtracks to the calibrated case, whose rotation
+    (signed, with its axis) and translation direction agree with OpenCV's essential matrix and
+    recoverPose on the same matches; without K the constant-focal case estimates the focal."""
+    import cv2
+
+    from motionforms.analysis import FEATURE_MIN_NOISE_PX
+
+    d = OCV / "leuven_calibrated_pair"
+    K = np.loadtxt(d / "essential_mat_data.txt", skiprows=2)
+    x1, x2, size = match_images(d / "leuvenA.jpg", d / "leuvenB.jpg")
+    cv2.setRNGSeed(0)
+    E, mask = cv2.findEssentialMat(x1, x2, K, cv2.USAC_MAGSAC, 0.999, 1.0)
+    _, R, t, _ = cv2.recoverPose(E, x1, x2, K, mask=mask)
+    focal = (K[0, 0] + K[1, 1]) / 2
+    kw = {"image_size": size, "min_noise_px": FEATURE_MIN_NOISE_PX}  # feature matches
+    p = analyze(x1, x2, focal=focal, principal_point=K[:2, 2], **kw).to_dict()["parameters"]
+    assert "f1" in p["case"] and "c1" in p["case"]
+    rot = np.radians(p["rotation_angle_deg"]["value"]) * np.array(p["rotation_axis"]["value"])
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    want = np.arccos((np.trace(R) - 1) / 2) * w / np.linalg.norm(w)
+    assert np.degrees(np.linalg.norm(rot - want)) < 0.3
+    assert np.linalg.norm(np.array(p["translation_direction"]["value"]) - t.ravel()) < 0.01
+    free = analyze(x1, x2, **kw).to_dict()["parameters"]
+    assert abs(free["focal_px"]["value"] - focal) < 0.1 * focal

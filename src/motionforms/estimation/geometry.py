@@ -21,6 +21,7 @@ __all__ = [
     "design_h",
     "design_f",
     "sampson_weights",
+    "sampson_residuals",
     "gram",
     "weighted_gram",
     "gram_numpy",
@@ -68,6 +69,33 @@ def sampson_h(H: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
     det = np.maximum(a11 * a22 - a12**2, 1e-300)
     r = (a22 * e1**2 - 2 * a12 * e1 * e2 + a11 * e2**2) / det
     return r[0] if single else r
+
+
+def sampson_residuals(kind: str, M: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """Signed, smooth residuals whose squares sum to the Sampson distances of one model: for F
+    (x2' F x1) / |grad| per match; for H the whitened 2-vector L^-1 e of the algebraic error e
+    (L L' = J J'), two per match. For least squares: sqrt(Sampson) has a kink at zero that
+    spoils derivatives."""
+    X1 = homogeneous(x1).T
+    if kind == "F":
+        a = M @ X1
+        b = M.T @ homogeneous(x2).T
+        num = (homogeneous(x2).T * a).sum(axis=0)
+        return num / np.sqrt(np.maximum(a[0] ** 2 + a[1] ** 2 + b[0] ** 2 + b[1] ** 2, 1e-300))
+    p = M @ X1
+    u, v = x2[:, 0], x2[:, 1]
+    c = p[2]
+    e1, e2 = u * c - p[0], v * c - p[1]
+    j11, j12 = u * M[2, 0] - M[0, 0], u * M[2, 1] - M[0, 1]
+    j21, j22 = v * M[2, 0] - M[1, 0], v * M[2, 1] - M[1, 1]
+    a11 = j11**2 + j12**2 + c**2
+    a22 = j21**2 + j22**2 + c**2
+    a12 = j11 * j21 + j12 * j22
+    l11 = np.sqrt(np.maximum(a11, 1e-300))
+    l21 = a12 / l11
+    l22 = np.sqrt(np.maximum(a22 - l21**2, 1e-300))
+    w1 = e1 / l11
+    return np.concatenate([w1, (e2 - l21 * w1) / l22])
 
 
 def sampson_weights(kind: str, M: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:

@@ -24,7 +24,7 @@ from ..cases.labels import Case
 from ..derivation.engine import polynomial_entries
 from ..derivation.semantics import Semantics, semantics
 from ..estimation.coordinates import Coordinates
-from ..estimation.geometry import sampson
+from ..estimation.geometry import sampson, sampson_residuals
 from ..selection.criteria import criterion_penalty, criterion_value, prefer_simpler
 
 __all__ = ["CaseFit", "interpret", "physical_parameters"]
@@ -163,7 +163,7 @@ def _fit_case(sym, Mf, M_hat, kind, a, b, sigma, rng):
     th = best.x
 
     def geometric(t):
-        return np.sqrt(sampson(kind, _unit(Mf(t)), a, b)) / sigma
+        return sampson_residuals(kind, _unit(Mf(t)), a, b) / sigma
 
     r = least_squares(geometric, th, method="lm" if len(a) > k else "trf", max_nfev=100 * (k + 1))
     return r.x, _unit(Mf(r.x))
@@ -179,10 +179,10 @@ def _fit_group(sem, cs, form, M_hat, x1, x2, a, b, sigma, criterion, rng) -> Cas
     cov, null = np.zeros((k, k)), np.zeros((k, 0))
     if k:
         h = 1e-6
-        r0 = np.sqrt(e2) / sigma
+        r0 = sampson_residuals(form.kind, M, a, b) / sigma
         J = np.stack(
             [
-                (np.sqrt(sampson(form.kind, _unit(Mf(th + h * np.eye(k)[j])), a, b)) / sigma - r0)
+                (sampson_residuals(form.kind, _unit(Mf(th + h * np.eye(k)[j])), a, b) / sigma - r0)
                 / h
                 for j in range(k)
             ],
