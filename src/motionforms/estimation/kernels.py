@@ -39,6 +39,19 @@ def _model(M, s):
 
 
 @njit(error_model="numpy", cache=True, inline="always")
+def _epipolar(m, x, y, u, v):
+    """F x1 (first two entries), F' x2 (first two), x2' F x1 and the squared gradient norm."""
+    a0 = m[0] * x + m[1] * y + m[2]
+    a1 = m[3] * x + m[4] * y + m[5]
+    a2 = m[6] * x + m[7] * y + m[8]
+    b0 = m[0] * u + m[3] * v + m[6]
+    b1 = m[1] * u + m[4] * v + m[7]
+    num = u * a0 + v * a1 + a2
+    den = max(a0 * a0 + a1 * a1 + b0 * b0 + b1 * b1, 1e-300)
+    return a0, a1, b0, b1, num, den
+
+
+@njit(error_model="numpy", cache=True, inline="always")
 def _sampson1(kind, m, x, y, u, v):
     """Squared Sampson distance of one match (x, y) -> (u, v) to the model m (9-tuple)."""
     if kind == 0:
@@ -57,13 +70,7 @@ def _sampson1(kind, m, x, y, u, v):
         a12 = j11 * j21 + j12 * j22
         det = max(a11 * a22 - a12 * a12, 1e-300)
         return (a22 * e1 * e1 - 2.0 * a12 * e1 * e2 + a11 * e2 * e2) / det
-    a0 = m[0] * x + m[1] * y + m[2]
-    a1 = m[3] * x + m[4] * y + m[5]
-    a2 = m[6] * x + m[7] * y + m[8]
-    b0 = m[0] * u + m[3] * v + m[6]
-    b1 = m[1] * u + m[4] * v + m[7]
-    num = u * a0 + v * a1 + a2
-    den = max(a0 * a0 + a1 * a1 + b0 * b0 + b1 * b1, 1e-300)
+    _, _, _, _, num, den = _epipolar(m, x, y, u, v)
     return num * num / den
 
 
@@ -116,13 +123,16 @@ def _rows(kind, x, y, u, v, r):
 
 @njit(error_model="numpy", cache=True)
 def gram9(kind, P, w):
-    """The 9x9 Gram matrix A' W A of the linear system (``w``: per-match weights, or empty)."""
+    """The 9x9 Gram matrix A' W A of the linear system (``w``: per-match weights, or empty;
+    matches of weight 0 are skipped)."""
     G = np.zeros((9, 9))
     r = np.empty((2, 9))
     weighted = w.shape[0] == P.shape[1]
     for i in range(P.shape[1]):
-        k = _rows(kind, P[0, i], P[1, i], P[2, i], P[3, i], r)
         wi = w[i] if weighted else 1.0
+        if wi == 0.0:
+            continue
+        k = _rows(kind, P[0, i], P[1, i], P[2, i], P[3, i], r)
         for q in range(k):
             for a in range(9):
                 ra = wi * r[q, a]
@@ -158,32 +168,17 @@ def weighted_gram(kind, M, P, gate2):
             j22 = v * M[7] - M[4]
             d = (j11 * j11 + j12 * j12 + j21 * j21 + j22 * j22 + 2 * c * c) / 2
         else:
-            a0 = M[0] * x + M[1] * y + M[2]
-            a1 = M[3] * x + M[4] * y + M[5]
-            b0 = M[0] * u + M[3] * v + M[6]
-            b1 = M[1] * u + M[4] * v + M[7]
-            d = a0 * a0 + a1 * a1 + b0 * b0 + b1 * b1
+            d = _epipolar(m, x, y, u, v)[5]
         den[i] = d
         top = max(top, d)
     floor = 1e-12 * max(top, 1e-300)
-    G = np.zeros((9, 9))
-    r = np.empty((2, 9))
+    w = np.zeros(N)
     count = 0
     for i in range(N):
-        if not use[i]:
-            continue
-        count += 1
-        wi = 1.0 / max(den[i], floor)
-        k = _rows(kind, P[0, i], P[1, i], P[2, i], P[3, i], r)
-        for q in range(k):
-            for a in range(9):
-                ra = wi * r[q, a]
-                for b in range(a, 9):
-                    G[a, b] += ra * r[q, b]
-    for a in range(9):
-        for b in range(a):
-            G[a, b] = G[b, a]
-    return G, count
+        if use[i]:
+            w[i] = 1.0 / max(den[i], floor)
+            count += 1
+    return gram9(kind, P, w), count
 
 
 @njit(error_model="numpy", cache=True)
@@ -604,13 +599,7 @@ def _lm_residuals(kind, M, P, sigma, w_det, out, J):
         if kind == 0:
             out[i] = np.sqrt(_sampson1(kind, m, x, y, u, v)) / sigma
             continue
-        a0 = m[0] * x + m[1] * y + m[2]
-        a1 = m[3] * x + m[4] * y + m[5]
-        a2 = m[6] * x + m[7] * y + m[8]
-        b0 = m[0] * u + m[3] * v + m[6]
-        b1 = m[1] * u + m[4] * v + m[7]
-        num = u * a0 + v * a1 + a2
-        den = max(a0 * a0 + a1 * a1 + b0 * b0 + b1 * b1, 1e-300)
+        a0, a1, b0, b1, num, den = _epipolar(m, x, y, u, v)
         sq = np.sqrt(den)
         out[i] = num / sq / sigma
         if jac:
