@@ -186,3 +186,14 @@ def test_sampson_is_a_distance():
     x1 = np.array([[0.1, 0.2]])
     x2 = np.array([[0.3, 0.2 + 0.01]])
     assert np.isclose(np.sqrt(sampson("F", F, x1, x2))[0], 0.01 / np.sqrt(2))
+
+
+def test_selected_fundamental_matrix_has_rank_two():
+    """det F = 0 is enforced where the form does not make it identical (the general F)."""
+    sc = scene("g1f2s1c2t4R4u12Z3a2", np.random.default_rng(1), n=400, noise=1.0, outliers=0.2)
+    a = analyze(sc.x1, sc.x2, image_size=sc.image_size, cases=False)
+    assert a.selected.kind == "F" and not a.form.det_zero
+    s = np.linalg.svd(a.selected.M, compute_uv=False)
+    assert s[2] < 1e-9 * s[1]
+    s = np.linalg.svd(a.matrix_px(), compute_uv=False)
+    assert s[2] < 1e-9 * s[1]

@@ -24,6 +24,8 @@ from .robust import RobustFit, refine_sigma, robust_general
 __all__ = ["Candidate", "FitResult", "fit_forms"]
 
 REFINE_POINTS = 400
+#: Weights (times sqrt(n)) of the det F penalty in successive Levenberg-Marquardt rounds.
+DET_PENALTY_WEIGHTS = (10.0, 1e3, 1e5, 1e7)
 #: The 4-point H is well conditioned; the 8-point F needs more draws to avoid a poor basin.
 MIN_HYPOTHESES = {"H": 32, "F": 128}
 #: A homography that explains few matches stops mattering early: the forms' H fits compete only
@@ -93,10 +95,14 @@ def _refine(
             keep = np.linspace(0, len(a) - 1, points).astype(int)
             a, b = a[keep], b[keep]
         x = np.linalg.lstsq(B, M.ravel(), rcond=None)[0]
-        w_det = 10.0 * np.sqrt(len(a)) if kind == "F" and not form.det_zero else 0.0
-        x, _ = kernels.lm_refine(
-            kernels.KIND[kind], np.ascontiguousarray(B), x, packed(a, b), sigma, w_det, iters
-        )
+        # det F = 0 where the form does not make it identical: a quadratic penalty whose
+        # weight grows by 100 a round (the penalty method converges to the constrained optimum)
+        rounds = DET_PENALTY_WEIGHTS if kind == "F" and not form.det_zero else (0.0,)
+        P, Bc = packed(a, b), np.ascontiguousarray(B)
+        for w in rounds:
+            x, _ = kernels.lm_refine(
+                kernels.KIND[kind], Bc, x, P, sigma, w * np.sqrt(len(a)), iters
+            )
         M = (B @ x).reshape(3, 3)
         M = M / np.linalg.norm(M)
     e2 = sampson(kind, M, x1, x2)
