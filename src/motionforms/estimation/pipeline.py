@@ -24,8 +24,12 @@ from .robust import RobustFit, refine_sigma, robust_general
 __all__ = ["Candidate", "FitResult", "fit_forms"]
 
 REFINE_POINTS = 400
-#: Weights (times sqrt(n)) of the det F penalty in successive Levenberg-Marquardt rounds.
-DET_PENALTY_WEIGHTS = (10.0, 1e3, 1e5, 1e7)
+#: Weights (times sqrt(n)) of the det F penalty in successive Levenberg-Marquardt rounds:
+#: one round at 1e8 alone gets stuck (identification 94 %), four rounds from 10 cost 1 ms more
+#: for the same selections.
+DET_PENALTY_WEIGHTS = (1e4, 1e8)
+#: ... until |det M| / |M|^3 is below this (sigma3 / sigma2 about 1e-10).
+DET_TOL = 1e-10
 #: The 4-point H is well conditioned; the 8-point F needs more draws to avoid a poor basin.
 MIN_HYPOTHESES = {"H": 32, "F": 128}
 #: A homography that explains few matches stops mattering early: the forms' H fits compete only
@@ -96,13 +100,16 @@ def _refine(
             a, b = a[keep], b[keep]
         x = np.linalg.lstsq(B, M.ravel(), rcond=None)[0]
         # det F = 0 where the form does not make it identical: a quadratic penalty whose
-        # weight grows by 100 a round (the penalty method converges to the constrained optimum)
+        # weight grows from round to round (the penalty method's path to the constrained optimum)
         rounds = DET_PENALTY_WEIGHTS if kind == "F" and not form.det_zero else (0.0,)
         P, Bc = packed(a, b), np.ascontiguousarray(B)
         for w in rounds:
             x, _ = kernels.lm_refine(
                 kernels.KIND[kind], Bc, x, P, sigma, w * np.sqrt(len(a)), iters
             )
+            Mr = B @ x
+            if w and abs(np.linalg.det(Mr.reshape(3, 3))) < DET_TOL * np.linalg.norm(Mr) ** 3:
+                break
         M = (B @ x).reshape(3, 3)
         M = M / np.linalg.norm(M)
     e2 = sampson(kind, M, x1, x2)
