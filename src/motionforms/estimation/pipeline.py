@@ -131,7 +131,7 @@ def polish(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: i
         M_new = _refit_in_form(kind, form, M, x1, x2, gate, form.dof + 1)
         if M_new is None:
             break
-        converged = np.linalg.norm(M_new - np.sign(np.vdot(M_new, M)) * M) < 1e-12
+        converged = np.linalg.norm(M_new - np.sign(np.vdot(M_new, M)) * M) < 1e-9  # LM follows
         M = M_new
         if converged:
             break
