@@ -1,6 +1,7 @@
 """Accuracy benchmark: the selected particular form versus OpenCV's general H or F (USAC_MAGSAC).
 
     python bench/accuracy.py [--trials 10] [--noise 1.0] [--outliers 0.2] [--n 500]
+                             [--only "pan, constant focal" ...]
 
 Each scenario is a particular case (``motionforms.synthetic``); both estimators get the same
 noisy matches. Error against the noise-free truth, in pixels:
@@ -84,10 +85,14 @@ def main() -> None:
     ap.add_argument("--noise", type=float, default=1.0)
     ap.add_argument("--outliers", type=float, default=0.2)
     ap.add_argument("--n", type=int, default=500)
+    ap.add_argument("--only", nargs="+", choices=sorted(SCENARIOS), metavar="SCENARIO",
+                    help="these scenarios only (names as in the output)")  # fmt: skip
     args = ap.parse_args()
     cv2.setRNGSeed(0)
     report = {}
     for name, label in SCENARIOS.items():
+        if args.only and name not in args.only:
+            continue
         ours, cvs, forms, case_err, bound = [], [], [], [], []
         for k in range(args.trials):
             sc = scene(label, np.random.default_rng(k), n=args.n, noise=args.noise,

@@ -217,7 +217,12 @@ def fit_forms(
     s_best = refine_sigma(best.kind, best.residuals, sigma)
     if min_sigma <= s_best < sigma:
         sigma = s_best
-        for c in cands:
-            c.criterion = float(criterion_value(criterion, c.residuals, sigma, c.kind, c.dof))
+        for kind in kinds:  # one batched call per kind
+            group = [c for c in cands if c.kind == kind]
+            if group:
+                e2 = np.stack([c.residuals for c in group])
+                dof = np.array([c.dof for c in group])
+                for c, v in zip(group, criterion_value(criterion, e2, sigma, kind, dof)):
+                    c.criterion = float(v)
         cands.sort(key=lambda c: c.criterion)
     return FitResult(cands, sigma, general)

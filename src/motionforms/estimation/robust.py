@@ -114,7 +114,7 @@ def robust_general(
     confidence: float = 0.99,
     max_hypotheses: int = 1000,
     min_hypotheses: int = 128,
-    local_optimisations: int = 2,
+    local_optimisations: int = 1,
     preemptive: int = 256,
     keep: int = 16,
 ) -> RobustFit:
