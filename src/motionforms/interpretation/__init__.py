@@ -3,8 +3,10 @@
 The selected form's cases are grouped by what their matrices mean (:class:`Semantics`); for the
 simplest parameterisations (fewest symbols) the case's own matrix M(theta) — the symbolic
 derivation of the catalog, compiled — is fitted to the inliers (Sampson distance, up to scale)
-starting from the form's estimate, and the cases are ranked by the same criterion. The best
-case's parameters come with standard errors from the Jacobian at the optimum; rotation angle
+starting from the form's estimate, and the cases are ranked by the same criterion. When none
+of the simplest explains the data (a general form), the form's common camera models are tried,
+then further cases in simplest-first order. The best case's parameters come with standard
+errors from the Jacobian at the optimum; rotation angle
 and axis, translation direction, focal lengths, principal point and skew are reported in
 pixels and degrees.
 
@@ -36,7 +38,7 @@ STARTS = 6
 #: form's estimate (whose own noise is about 1e-4 per entry).
 ALGEBRAIC_TOL = 1e-6
 #: When none of the simplest parameterisations fits, this many of the form's common physical
-#: models are fitted (see :func:`_common`).
+#: models are fitted (see :func:`_common_key`).
 MAX_COMMON = 6
 #: At most this many parameterisations are fitted for one form.
 MAX_FITS = 24
@@ -302,7 +304,8 @@ def interpret(
 ) -> list[CaseFit]:
     """Fit the simplest parameterisations among the form's cases; best first. If none has a
     residual term (:attr:`CaseFit.residual`) below ``good_enough``, the form's common physical
-    models (:func:`_common`) are fitted too."""
+    models (:func:`_common_key`) are fitted too, then further parameterisations in the
+    simplest-first order (at most MAX_FITS in all)."""
     reading, all_cases, cases = _candidates(form.id)
     groups: dict[Semantics, list[Case]] = {}
     for c in cases:
@@ -356,7 +359,7 @@ def interpret(
     if good_enough is None:
         simplest(0, MAX_PARAMETERISATIONS)
     elif len(all_cases) > MAX_CANDIDATE_CASES:
-        # a general form (the general H or F): its simplest cases are quarter turns and
+        # a form of very many cases (the general F): its simplest cases are quarter turns and
         # axis-aligned motions; the common camera models first, the simplest if none fits
         if not common_models():
             simplest(0, MAX_PARAMETERISATIONS)
