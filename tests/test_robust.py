@@ -71,3 +71,29 @@ def test_geometric_aic_selects_a_form_that_contains_the_truth(label):
     assert np.linalg.matrix_rank(both) == np.linalg.matrix_rank(B)
     g = analyze(sc.x1, sc.x2, image_size=sc.image_size, criterion="gric", cases=False)
     assert g.selected.form == true.id
+
+
+def test_an_outlier_costs_h_and_f_the_same_between_kinds():
+    """For the choice between H and F, a far outlier adds the same to both criteria."""
+    from motionforms.selection.criteria import cross_kind_value
+
+    e2 = np.ones(50) * 0.01
+    far = np.r_[e2, 1e6]
+    for name in ("gric", "g-aic"):
+        dh = cross_kind_value(name, far, 0.1, "H", 8) - cross_kind_value(name, e2, 0.1, "H", 8)
+        df = cross_kind_value(name, far, 0.1, "F", 7) - cross_kind_value(name, e2, 0.1, "F", 7)
+        # one more match also raises the lambda2 k term through n: compare the outlier's part
+        dh -= (np.log(4 * 51) - np.log(4 * 50)) * 8 * (name == "gric")
+        df -= (np.log(4 * 51) - np.log(4 * 50)) * 7 * (name == "gric")
+        assert np.isclose(dh, df)
+
+
+@pytest.mark.parametrize("kind", ["H", "F"])
+def test_many_outliers_keep_the_right_kind(kind):
+    """70 % outliers: a general motion is still an F (an outlier costs an F no more than an
+    H), and a rotating camera still an H (its H explains the F's inliers)."""
+    sc = scene(GENERAL[kind], np.random.default_rng(2), n=500, noise=0.5, outliers=0.7)
+    a = analyze(sc.x1, sc.x2, image_size=sc.image_size, cases=False)
+    assert a.status == "ok" and a.selected.kind == kind
+    inl = a.selected.inliers(a.sigma)
+    assert (inl & ~sc.outlier).sum() > 0.8 * (~sc.outlier).sum()

@@ -13,7 +13,13 @@ from .errors import InvalidInputError, TooFewMatchesError
 from .estimation.coordinates import Coordinates
 from .estimation.linear import bank
 from .estimation.pipeline import CHI2_99, Candidate, fit_forms, polish
-from .selection.criteria import CAP, CRITERIA, criterion_penalty, prefer_simpler
+from .selection.criteria import (
+    CAP,
+    CRITERIA,
+    criterion_penalty,
+    cross_kind_value,
+    prefer_simpler,
+)
 
 __all__ = ["Analysis", "analyze", "analyze_images", "MIN_MATCHES", "DEFAULT_CRITERION"]
 
@@ -229,6 +235,7 @@ def analyze(
     )  # fmt: skip
     # candidates within noise of the best go to the one with fewer dof
     ranking = prefer_simpler(res.candidates, lambda c: c.criterion, lambda c: (c.dof, c.criterion))
+    ranking = _h_or_f(ranking, res.sigma, criterion)
     ranking[0] = polish(ranking[0], bank(ranking[0].kind).forms[ranking[0].form], a, b,
                         res.sigma, criterion)  # fmt: skip
     best = ranking[0]
@@ -240,6 +247,33 @@ def analyze(
     if cases and out.selected is not None:
         out.parameters = _parameters(out, a, b, seed)
     return out
+
+
+#: An F is degenerate (a plane's: any [e]x H fits it) when this share of its inliers is within
+#: the 99 % gate of the best homography.
+PLANAR_SHARE = 0.8
+
+
+def _h_or_f(ranking: list[Candidate], sigma: float, criterion: str) -> list[Candidate]:
+    """The choice between the best H and the best F, with an outlier costing both the same
+    (:func:`.selection.criteria.cross_kind_value`); within a kind the ranking stands. An F
+    whose inliers the best H explains (PLANAR_SHARE of them within its 99 % gate) is a plane's
+    degenerate F, its epipole not determined by the matches: the H goes first (DEGENSAC's
+    test, on the whole inlier set)."""
+    hs = [c for c in ranking if c.kind == "H"]
+    fs = [c for c in ranking if c.kind == "F"]
+    if not hs or not fs:
+        return ranking
+    h, f = hs[0], fs[0]
+    eh = cross_kind_value(criterion, h.residuals, sigma, "H", h.dof)
+    ef = cross_kind_value(criterion, f.residuals, sigma, "F", f.dof)
+    first = f if ef < eh else h
+    if first is f:
+        f_in = f.residuals < CHI2_99["F"] * sigma**2
+        h_in = h.residuals < CHI2_99["H"] * sigma**2
+        if f_in.sum() and (f_in & h_in).sum() >= PLANAR_SHARE * f_in.sum():
+            first = h
+    return [first] + [c for c in ranking if c is not first]
 
 
 def analyze_images(

@@ -34,7 +34,7 @@ DET_TOL = 1e-10
 MIN_HYPOTHESES = {"H": 32, "F": 128}
 #: A homography that explains few matches stops mattering early: the forms' H fits compete only
 #: when H explains the data, and then its inlier ratio is high and sampling stops early anyway.
-MAX_HYPOTHESES = {"H": 256, "F": 1000}
+MAX_HYPOTHESES = {"H": 4096, "F": 20000}
 
 
 @dataclass

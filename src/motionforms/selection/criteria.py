@@ -27,6 +27,8 @@ __all__ = [
     "criterion_value",
     "criterion_from_sum",
     "criterion_penalty",
+    "cross_kind_value",
+    "outlier_cap",
     "prefer_simpler",
     "MANIFOLD_DIM",
 ]
@@ -40,6 +42,14 @@ MANIFOLD_DIM = {"H": 2, "F": 3}
 #: lambda3 (r - d) with d = 2, the homography's. With the cap depending on d, an outlier would
 #: cost an F half what it costs an H, and a planar scene with many outliers would select F.
 CAP = LAMBDA3 * (R_DATA - 2)
+
+
+def outlier_cap(name: str, kind: str) -> float:
+    """The cap (sigma^2 units) at which an outlier costs a model of this kind as much as it
+    costs a homography: CAP less the difference of the per-match term (4 - ln 4 for a GRIC F).
+    Used to compare the best H and the best F; within a kind every form is capped at CAP."""
+    per_match = np.log(R_DATA) if name == "gric" else 2.0
+    return float(CAP - per_match * (MANIFOLD_DIM[kind] - 2))
 
 
 def _capped(e2: np.ndarray, sigma: float) -> np.ndarray:
@@ -78,6 +88,14 @@ def _check(name: str) -> None:
 def criterion_value(name: str, e2, sigma: float, kind: str, k: int):
     _check(name)
     return CRITERIA[name](e2, sigma, kind, k)
+
+
+def cross_kind_value(name: str, e2, sigma: float, kind: str, k: int):
+    """The criterion with the residuals capped at :func:`outlier_cap`: an outlier costs H and
+    F alike, for the choice between the best H and the best F."""
+    _check(name)
+    capped = np.minimum(np.asarray(e2) / sigma**2, outlier_cap(name, kind)).sum(axis=-1)
+    return criterion_from_sum(name, capped, np.shape(e2)[-1], kind, k)
 
 
 def criterion_penalty(name: str, n: int, kind: str, k):
