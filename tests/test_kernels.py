@@ -111,13 +111,13 @@ def test_sampling_loop_bailout_keeps_the_exhaustive_best(kind, rng):
     s = sum(sc.image_size) / 2
     P = packed(sc.x1 / s, sc.x2 / s)
     m = 4 if kind == "H" else 7
-    samples = rng.integers(0, 300, size=(60, m))
-    samples = samples[[len(set(r)) == m for r in samples]]
-    n = len(samples)
+    n = 60
+    samples = K.draw_samples(11, 300, m, n)
+    assert all(len(set(r)) == m for r in samples)  # distinct matches in every sample
     t2 = (2.0 / s) ** 2
     k = K.KIND[kind]
-    best, costs, drawn = K.sample_loop(k, P, samples, P, t2, False, np.log(0.01), 2.5, 1.0,
-                                       8, n, n, 1)  # fmt: skip
+    best, costs, drawn = K.sample_loop(k, P, 11, m, P, t2, False, np.log(0.01), 2.5, 1.0,
+                                       8, n, n, 1, 0.0)  # fmt: skip
     assert drawn == n
     out = np.empty((3, 9))
     allM = []

@@ -22,6 +22,7 @@ __all__ = [
     "weighted_gram",
     "fit_subspaces",
     "sample_loop",
+    "draw_samples",
     "lm_refine",
 ]
 
@@ -522,17 +523,49 @@ def _median(r, work):
 
 
 @njit(error_model="numpy", cache=True)
-def sample_loop(kind, P, samples, Q, t2, use_median, log_fail, gate_k, chi2_med, dof, min_h,
-                max_h, keep):  # fmt: skip
-    """The robust sampling loop over minimal samples (rows of ``samples``, indices into the
-    matches P), each model scored on the pre-emptive subset Q (4, n): MSAC cost
+def _draw(n, idx):
+    """idx[:] = distinct random indices in [0, n) (numba's generator)."""
+    m = idx.shape[0]
+    for j in range(m):
+        while True:
+            v = np.random.randint(0, n)  # noqa: NPY002 (numba has no Generator API)
+            fresh = True
+            for q in range(j):
+                if idx[q] == v:
+                    fresh = False
+                    break
+            if fresh:
+                idx[j] = v
+                break
+
+
+@njit(error_model="numpy", cache=True)
+def draw_samples(seed, n, m, k):
+    """The first k minimal samples :func:`sample_loop` draws from ``seed`` (for tests)."""
+    np.random.seed(seed)  # noqa: NPY002
+    out = np.empty((k, m), dtype=np.int64)
+    idx = np.empty(m, dtype=np.int64)
+    for i in range(k):
+        _draw(n, idx)
+        out[i] = idx
+    return out
+
+
+@njit(error_model="numpy", cache=True)
+def sample_loop(kind, P, seed, m, Q, t2, use_median, log_fail, gate_k, chi2_med, dof, min_h,
+                max_h, keep, ratio_floor):  # fmt: skip
+    """The robust sampling loop over minimal samples of m matches of P, drawn as
+    :func:`draw_samples` draws them from ``seed``, each model scored on the pre-emptive
+    subset Q (4, n): MSAC cost
     sum(min(r, t2)) or, with ``use_median``, the median (LMedS). Stops when
     ``max(needed, min_h)`` samples are drawn, ``needed`` from the best model's inlier ratio
     (``log_fail`` = log(1 - confidence); the inlier gate is t2, or with the median ``gate_k``
-    times the LMedS scale). Returns the ``keep`` best models (best first), their costs and the
-    number of samples drawn."""
-    m = samples.shape[1]
+    times the LMedS scale), or from ``ratio_floor`` if that is higher: a model explaining
+    fewer matches would not matter. Returns the ``keep`` best models (best first), their costs
+    and the number of samples drawn."""
     ns = Q.shape[1]
+    np.random.seed(seed)  # noqa: NPY002 (numba's own generator, seeded from the caller's)
+    idx = np.empty(m, dtype=np.int64)
     best_M = np.zeros((keep, 9))
     best_c = np.full(keep, np.inf)
     models = np.empty((3, 9))
@@ -540,9 +573,12 @@ def sample_loop(kind, P, samples, Q, t2, use_median, log_fail, gate_k, chi2_med,
     work = np.empty(ns)
     needed = max_h
     drawn = 0
-    ratio = 1e-3
+    ratio = max(1e-3, ratio_floor)
+    if ratio_floor > 0:
+        needed = int(np.ceil(log_fail / np.log(1 - min(ratio, 1 - 1e-6) ** m)))
     while drawn < min(max(needed, min_h), max_h):
-        k = _minimal(kind, P, samples[drawn], models)
+        _draw(P.shape[1], idx)
+        k = _minimal(kind, P, idx, models)
         drawn += 1
         improved = False
         for j in range(k):
@@ -573,7 +609,7 @@ def sample_loop(kind, P, samples, Q, t2, use_median, log_fail, gate_k, chi2_med,
                 for i in range(ns):
                     if r[i] < gate2:
                         cnt += 1
-                ratio = min(max(cnt / ns, 1e-3), 1 - 1e-6)
+                ratio = min(max(cnt / ns, 1e-3, ratio_floor), 1 - 1e-6)
         if improved:
             denom = np.log(1 - ratio**m)
             needed = max_h if denom == 0.0 else int(np.ceil(log_fail / denom))

@@ -35,6 +35,9 @@ MIN_HYPOTHESES = {"H": 32, "F": 128}
 #: A homography that explains few matches stops mattering early: the forms' H fits compete only
 #: when H explains the data, and then its inlier ratio is high and sampling stops early anyway.
 MAX_HYPOTHESES = {"H": 4096, "F": 20000}
+#: The H's sampling stops once an H explaining this share of the F's inlier ratio would have
+#: been found (a lesser H neither beats the F nor passes its planar test).
+H_RATIO_OF_F = 0.75
 
 
 @dataclass
@@ -170,19 +173,19 @@ def fit_forms(
     MSAC threshold of the general fits (a Sampson distance, internal units), ``min_sigma`` a floor
     of the noise level."""
     n = len(x1)
-    general = {
-        k: robust_general(
-            k,
-            x1,
-            x2,
-            rng,
-            scorer=scorer,
-            threshold=threshold,
-            min_hypotheses=MIN_HYPOTHESES[k],
-            max_hypotheses=MAX_HYPOTHESES[k],
-        )
-        for k in kinds
-    }
+    # F first: an H matters only if it explains most of the F's inliers (it replaces the F
+    # when it explains PLANAR_SHARE of them), so the H's sampling needs no more confidence
+    # than it takes to find an H of that inlier ratio
+    general: dict[str, RobustFit] = {}
+    for k in sorted(kinds, key=lambda k: k != "F"):
+        floor = 0.0
+        if k == "H" and "F" in general:
+            floor = H_RATIO_OF_F * float(general["F"].inliers.mean())
+        general[k] = robust_general(
+            k, x1, x2, rng, scorer=scorer, threshold=threshold, min_hypotheses=MIN_HYPOTHESES[k],
+            max_hypotheses=MAX_HYPOTHESES[k], ratio_floor=floor,
+        )  # fmt: skip
+    general = {k: general[k] for k in kinds}
     sigma = max(_noise_level(general), min_sigma)
     sub = np.sort(rng.permutation(n)[:subsample]) if n > subsample else np.arange(n)
     cands: list[Candidate] = []

@@ -65,18 +65,6 @@ def refine_sigma(kind: str, r: np.ndarray, sigma: float, k: float = 2.5, iters: 
     return sigma
 
 
-def _samples(rng: np.random.Generator, n: int, k: int, m: int) -> np.ndarray:
-    """k samples of m distinct indices in [0, n) (rows with a repeat are drawn again)."""
-    idx = rng.integers(0, n, size=(k, m))
-    for _ in range(20):
-        s = np.sort(idx, axis=1)
-        bad = np.any(s[:, 1:] == s[:, :-1], axis=1)
-        if not bad.any():
-            break
-        idx[bad] = rng.integers(0, n, size=(int(bad.sum()), m))
-    return idx
-
-
 def _refit(kind: str, G: np.ndarray) -> np.ndarray:
     _, V = np.linalg.eigh(G)
     M = V[:, 0].reshape(3, 3)
@@ -117,6 +105,7 @@ def robust_general(
     local_optimisations: int = 1,
     preemptive: int = 256,
     keep: int = 16,
+    ratio_floor: float = 0.0,
 ) -> RobustFit:
     """General H (4-point) or F (7-point) from random minimal samples.
 
@@ -126,12 +115,14 @@ def robust_general(
     works with more outliers when the threshold is given. Either way the noise level is then
     re-estimated from the winner's inliers (:func:`refine_sigma`).
 
-    Samples are drawn from ``rng`` up front (``max_hypotheses`` of them); the compiled loop
+    Samples are drawn in the compiled loop from a seed drawn from ``rng``; the loop
     (:func:`.kernels.sample_loop`) scores each model on a fixed random subset of ``preemptive``
     matches (pre-emptive scoring) and stops adaptively at ``confidence``. Of the ``keep`` best,
     the first ``local_optimisations`` are locally optimised on all matches (LO-RANSAC); with a
     fixed MSAC threshold only those are kept, and a model is dropped as soon as its partial cost
-    exceeds theirs (the cost only grows), which gives the same result sooner.
+    exceeds theirs (the cost only grows), which gives the same result sooner. With
+    ``ratio_floor``, sampling stops once a model of that inlier ratio would have been found at
+    ``confidence``: models explaining fewer matches are not needed.
     """
     if scorer not in ("msac", "lmeds"):
         raise ValueError(f"scorer must be 'lmeds' or 'msac', not {scorer!r}")
@@ -142,11 +133,12 @@ def robust_general(
     s1, s2 = x1[sub], x2[sub]
     ns = len(sub)
     fixed = scorer == "msac" and threshold is not None
-    samples = _samples(rng, n, max_hypotheses, m)
+    seed = int(rng.integers(2**31 - 1))  # the kernel draws its samples from this seed
     Ms, _, drawn = kernels.sample_loop(
-        kernels.KIND[kind], packed(x1, x2), samples, packed(s1, s2), threshold**2 if fixed else 0.0,
+        kernels.KIND[kind], packed(x1, x2), seed, m, packed(s1, s2), threshold**2 if fixed else 0.0,
         not fixed, float(np.log(1 - confidence)), 2.5, CHI2_MEDIAN[kind], dof,
         min_hypotheses, max_hypotheses, max(local_optimisations, 1) if fixed else keep,
+        float(ratio_floor),
     )  # fmt: skip
     if len(Ms) == 0:  # every sample degenerate
         r = np.full(n, np.inf)
