@@ -135,6 +135,8 @@ def test_json_contract():
     for r in d["ranking"]:
         assert {"form", "kind", "dof", "criterion", "rms_px", "inliers"} <= set(r)
     assert set(d["coordinates"]) == {"origin", "scale"}
+    hf = d["h_vs_f"]  # the evidence for the kind: an H scene, chosen by the criterion
+    assert hf["chosen"] == "H" == s["kind"] and hf["h_criterion"] < hf["f_criterion"]
     # matrix_px maps pixels: x2 ~ H x1 for the inliers
     H = np.array(s["matrix_px"])
     x1h = np.c_[sc.x1, np.ones(len(sc.x1))]

@@ -54,6 +54,7 @@ class Analysis:
     ranking: list[Candidate]
     input: dict
     parameters: dict = field(default_factory=dict)
+    h_vs_f: dict | None = None  # the choice between the best H and the best F
     x1: np.ndarray | None = None  # the matches, pixels
     x2: np.ndarray | None = None
 
@@ -101,6 +102,7 @@ class Analysis:
                 "selected": sel,
                 "parameters": self.parameters,
                 "ranking": [self._summary(c) for c in self.ranking[:RANKING_SIZE]],
+                "h_vs_f": self.h_vs_f,
                 "noise_px": round(self.sigma * self.coordinates.scale, 4),
                 "coordinates": {
                     "origin": list(self.coordinates.origin),
@@ -235,15 +237,16 @@ def analyze(
     )  # fmt: skip
     # candidates within noise of the best go to the one with fewer dof
     ranking = prefer_simpler(res.candidates, lambda c: c.criterion, lambda c: (c.dof, c.criterion))
-    ranking = _h_or_f(ranking, res.sigma, criterion)
+    ranking, h_vs_f = _h_or_f(ranking, res.sigma, criterion)
     ranking[0] = polish(ranking[0], bank(ranking[0].kind).forms[ranking[0].form], a, b,
                         res.sigma, criterion)  # fmt: skip
     best = ranking[0]
     reason = _chance(a, b, best, res.sigma, seed, threshold_px / coords.scale)
     status = "degenerate" if reason else "ok"
     out = Analysis(
-        status, reason, coords, res.sigma, None if reason else best, ranking, inp, x1=x1, x2=x2
-    )
+        status, reason, coords, res.sigma, None if reason else best, ranking, inp,
+        h_vs_f=h_vs_f, x1=x1, x2=x2,
+    )  # fmt: skip
     if cases and out.selected is not None:
         out.parameters = _parameters(out, a, b, seed)
     return out
@@ -254,26 +257,30 @@ def analyze(
 PLANAR_SHARE = 0.8
 
 
-def _h_or_f(ranking: list[Candidate], sigma: float, criterion: str) -> list[Candidate]:
+def _h_or_f(
+    ranking: list[Candidate], sigma: float, criterion: str
+) -> tuple[list[Candidate], dict | None]:
     """The choice between the best H and the best F, with an outlier costing both the same
     (:func:`.selection.criteria.cross_kind_value`); within a kind the ranking stands. An F
     whose inliers the best H explains (PLANAR_SHARE of them within its 99 % gate) is a plane's
     degenerate F, its epipole not determined by the matches: the H goes first (DEGENSAC's
-    test, on the whole inlier set)."""
+    test, on the whole inlier set). Returns the ranking and the evidence."""
     hs = [c for c in ranking if c.kind == "H"]
     fs = [c for c in ranking if c.kind == "F"]
     if not hs or not fs:
-        return ranking
+        return ranking, None
     h, f = hs[0], fs[0]
-    eh = cross_kind_value(criterion, h.residuals, sigma, "H", h.dof)
-    ef = cross_kind_value(criterion, f.residuals, sigma, "F", f.dof)
-    first = f if ef < eh else h
-    if first is f:
-        f_in = f.residuals < CHI2_99["F"] * sigma**2
-        h_in = h.residuals < CHI2_99["H"] * sigma**2
-        if f_in.sum() and (f_in & h_in).sum() >= PLANAR_SHARE * f_in.sum():
-            first = h
-    return [first] + [c for c in ranking if c is not first]
+    eh = float(cross_kind_value(criterion, h.residuals, sigma, "H", h.dof))
+    ef = float(cross_kind_value(criterion, f.residuals, sigma, "F", f.dof))
+    f_in = f.residuals < CHI2_99["F"] * sigma**2
+    h_in = h.residuals < CHI2_99["H"] * sigma**2
+    share = float((f_in & h_in).sum() / max(int(f_in.sum()), 1))
+    first, why = (f, "criterion") if ef < eh else (h, "criterion")
+    if first is f and share >= PLANAR_SHARE:
+        first, why = h, "planar"
+    info = {"h": h.form, "f": f.form, "h_criterion": round(eh, 4), "f_criterion": round(ef, 4),
+            "planar_share": round(share, 4), "chosen": first.kind, "why": why}  # fmt: skip
+    return [first] + [c for c in ranking if c is not first], info
 
 
 def analyze_images(

@@ -203,6 +203,14 @@ def _cmd_analyze(args) -> int:
               f"rms {s['rms_px']} px): {s['description']}")  # fmt: skip
         print(_matrix_text(s["pattern"]))
         print("cases: " + " ⊕ ".join(s["cases"][:4]) + (" ⊕ ..." if len(s["cases"]) > 4 else ""))
+    hf = d.get("h_vs_f")
+    if hf:
+        why = (f"but {100 * hf['planar_share']:.0f} % of {hf['f']}'s inliers are {hf['h']}'s: "
+               "a plane's F" if hf["why"] == "planar" else "")  # fmt: skip
+        print(
+            f"H or F (an outlier costing both alike): {hf['h']} {hf['h_criterion']}, "
+            f"{hf['f']} {hf['f_criterion']}{'; ' + why if why else ''} -> {hf['chosen']}"
+        )
     rows = [[r["form"], r["kind"], r["dof"], r["criterion"], r["rms_px"], r["inliers"]]
             for r in d["ranking"]]  # fmt: skip
     print(_table(rows, ["form", "kind", "dof", d["input"]["criterion"], "rms px", "inliers"]))
