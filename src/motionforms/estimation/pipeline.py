@@ -1,12 +1,16 @@
 """Every form of the catalog fitted to one pair of views, with shared work.
 
-1. the general H and F are estimated robustly (:mod:`.robust`): inlier sets and noise level;
+1. the general F, then the general H, are estimated robustly (:mod:`.robust`): inlier sets
+   and noise level (the H's sampling needs only the confidence to find an H that could matter
+   against the F);
 2. one Gram matrix per kind on those inliers fits every form linearly (:mod:`.linear`);
 3. every form is scored by the criterion on a subsample, the best of each kind on all matches
-   (outliers capped alike);
+   (residuals capped alike);
 4. the best candidates are re-fitted on their own inliers and refined on the Sampson
-   distance in their own parameters (det F = 0 penalised where the form does not make it
-   identical), then re-scored; :func:`polish` gives the selected one its final estimate.
+   distance in their own parameters (det F = 0 enforced by a growing penalty where the form
+   does not make it identical), then re-scored; :func:`polish` gives the selected one its
+   final estimate. (The choice between the best H and the best F is made in
+   :mod:`motionforms.analysis`, with an outlier costing both the same.)
 """
 
 from __future__ import annotations
@@ -30,10 +34,9 @@ REFINE_POINTS = 400
 DET_PENALTY_WEIGHTS = (1e4, 1e8)
 #: ... until |det M| / |M|^3 is below this (sigma3 / sigma2 about 1e-10).
 DET_TOL = 1e-10
-#: The 4-point H is well conditioned; the 8-point F needs more draws to avoid a poor basin.
+#: The 4-point H is well conditioned; the 7-point F needs more draws to avoid a poor basin.
 MIN_HYPOTHESES = {"H": 32, "F": 128}
-#: A homography that explains few matches stops mattering early: the forms' H fits compete only
-#: when H explains the data, and then its inlier ratio is high and sampling stops early anyway.
+#: Enough for 70-80 % outliers; the adaptive stop ends far sooner when there are fewer.
 MAX_HYPOTHESES = {"H": 4096, "F": 20000}
 #: The H's sampling stops once an H explaining this share of the F's inlier ratio would have
 #: been found (a lesser H neither beats the F nor passes its planar test).
