@@ -1,9 +1,10 @@
 """Information criteria for geometric model selection.
 
-Both treat every candidate's outliers the same way: a squared residual counts at most
-``CAP = lambda3 (r - 2) = 4`` (in units of sigma^2) for H and F alike, so a match that no
-candidate explains costs every candidate the same. (Torr caps at lambda3 (r - d); with d = 3
-for F an outlier would cost an F half what it costs an H.)
+Within a kind a squared residual counts at most ``CAP = lambda3 (r - 2) = 4`` (in units of
+sigma^2) for every form. Between the best H and the best F (:func:`cross_kind_value`) the F's
+cap is lowered by the difference of the per-match term, so that a match neither explains
+costs both the same (:func:`outlier_cap`). (Torr caps at lambda3 (r - d): with d = 3 an outlier
+would cost an F less than an H; a common cap of 4, more.)
 
 * GRIC (Torr 1998): ``sum rho(e^2 / sigma^2) + lambda1 d n + lambda2 k`` with
   ``rho(x) = min(x, CAP)``, r = 4 (two image points), lambda1 = ln r,
@@ -38,9 +39,8 @@ LAMBDA3 = 2.0
 MANIFOLD_DIM = {"H": 2, "F": 3}
 
 
-#: The cap of a squared residual (sigma^2 units), the same for every candidate: Torr's
-#: lambda3 (r - d) with d = 2, the homography's. With the cap depending on d, an outlier would
-#: cost an F half what it costs an H, and a planar scene with many outliers would select F.
+#: The cap of a squared residual (sigma^2 units) within a kind: Torr's lambda3 (r - d) with
+#: d = 2, the homography's.
 CAP = LAMBDA3 * (R_DATA - 2)
 
 
@@ -48,12 +48,13 @@ def outlier_cap(name: str, kind: str) -> float:
     """The cap (sigma^2 units) at which an outlier costs a model of this kind as much as it
     costs a homography: CAP less the difference of the per-match term (4 - ln 4 for a GRIC F).
     Used to compare the best H and the best F; within a kind every form is capped at CAP."""
-    per_match = np.log(R_DATA) if name == "gric" else 2.0
-    return float(CAP - per_match * (MANIFOLD_DIM[kind] - 2))
+    # the per-match term of one match and no parameter, read off the criterion itself
+    extra = criterion_penalty(name, 1, kind, 0) - criterion_penalty(name, 1, "H", 0)
+    return float(CAP - extra)
 
 
-def _capped(e2: np.ndarray, sigma: float) -> np.ndarray:
-    return np.minimum(np.asarray(e2) / sigma**2, CAP)
+def _capped(e2: np.ndarray, sigma: float, cap: float = CAP) -> np.ndarray:
+    return np.minimum(np.asarray(e2) / sigma**2, cap)
 
 
 def gric(e2: np.ndarray, sigma: float, kind: str, k) -> np.ndarray:
@@ -93,8 +94,7 @@ def criterion_value(name: str, e2, sigma: float, kind: str, k: int):
 def cross_kind_value(name: str, e2, sigma: float, kind: str, k: int):
     """The criterion with the residuals capped at :func:`outlier_cap`: an outlier costs H and
     F alike, for the choice between the best H and the best F."""
-    _check(name)
-    capped = np.minimum(np.asarray(e2) / sigma**2, outlier_cap(name, kind)).sum(axis=-1)
+    capped = _capped(e2, sigma, outlier_cap(name, kind)).sum(axis=-1)
     return criterion_from_sum(name, capped, np.shape(e2)[-1], kind, k)
 
 
