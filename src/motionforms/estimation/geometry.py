@@ -32,17 +32,39 @@ def homogeneous(x: np.ndarray) -> np.ndarray:
     return np.concatenate([x, np.ones((len(x), 1))], axis=1)
 
 
-def sampson_f(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
-    """Squared Sampson distances, F of shape (3, 3) or (S, 3, 3) -> (N,) or (S, N)."""
-    F = np.asarray(F)
-    single = F.ndim == 2
-    F = F[None] if single else F
+def _epipolar_terms(F: np.ndarray, x1: np.ndarray, x2: np.ndarray):
+    """For (S, 3, 3) F: x2' F x1 and the squared norm of its gradient in the points, (S, N)."""
     X1, X2 = homogeneous(x1).T, homogeneous(x2).T  # (3, N)
     a = F @ X1  # (S, 3, N): F x1
     b = np.swapaxes(F, 1, 2) @ X2  # F' x2
     num = (X2 * a).sum(axis=1)
     den = a[:, 0] ** 2 + a[:, 1] ** 2 + b[:, 0] ** 2 + b[:, 1] ** 2
-    e2 = num**2 / np.maximum(den, 1e-300)
+    return num, np.maximum(den, 1e-300)
+
+
+def _homography_terms(H: np.ndarray, x1: np.ndarray, x2: np.ndarray):
+    """For (S, 3, 3) H: the algebraic error e = (e1, e2) of x2 ~ H x1 and the entries a11,
+    a12, a22 of J J' (J = d e / d (x, y, u, v)), each (S, N)."""
+    p = H @ homogeneous(x1).T  # (S, 3, N)
+    u, v = x2[:, 0], x2[:, 1]
+    c = p[:, 2]
+    e1 = u * c - p[:, 0]
+    e2 = v * c - p[:, 1]
+    h = H[:, :, :, None]  # (S, 3, 3, 1)
+    j11 = u * h[:, 2, 0] - h[:, 0, 0]
+    j12 = u * h[:, 2, 1] - h[:, 0, 1]
+    j21 = v * h[:, 2, 0] - h[:, 1, 0]
+    j22 = v * h[:, 2, 1] - h[:, 1, 1]
+    c2 = c**2
+    return e1, e2, j11**2 + j12**2 + c2, j11 * j21 + j12 * j22, j21**2 + j22**2 + c2
+
+
+def sampson_f(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """Squared Sampson distances, F of shape (3, 3) or (S, 3, 3) -> (N,) or (S, N)."""
+    F = np.asarray(F)
+    single = F.ndim == 2
+    num, den = _epipolar_terms(F[None] if single else F, x1, x2)
+    e2 = num**2 / den
     return e2[0] if single else e2
 
 
@@ -50,22 +72,7 @@ def sampson_h(H: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
     """Squared Sampson distances of x2 ~ H x1 (first-order distance in the joint 4-D space)."""
     H = np.asarray(H)
     single = H.ndim == 2
-    H = H[None] if single else H
-    p = H @ homogeneous(x1).T  # (S, 3, N)
-    u, v = x2[:, 0], x2[:, 1]
-    c = p[:, 2]
-    e1 = u * c - p[:, 0]
-    e2 = v * c - p[:, 1]
-    h = H[:, :, :, None]  # (S, 3, 3, 1)
-    # d e / d (x, y, u, v)
-    j11 = u * h[:, 2, 0] - h[:, 0, 0]
-    j12 = u * h[:, 2, 1] - h[:, 0, 1]
-    j21 = v * h[:, 2, 0] - h[:, 1, 0]
-    j22 = v * h[:, 2, 1] - h[:, 1, 1]
-    c2 = c**2
-    a11 = j11**2 + j12**2 + c2
-    a22 = j21**2 + j22**2 + c2
-    a12 = j11 * j21 + j12 * j22
+    e1, e2, a11, a12, a22 = _homography_terms(H[None] if single else H, x1, x2)
     det = np.maximum(a11 * a22 - a12**2, 1e-300)
     r = (a22 * e1**2 - 2 * a12 * e1 * e2 + a11 * e2**2) / det
     return r[0] if single else r
@@ -76,21 +83,11 @@ def sampson_residuals(kind: str, M: np.ndarray, x1: np.ndarray, x2: np.ndarray) 
     (x2' F x1) / |grad| per match; for H the whitened 2-vector L^-1 e of the algebraic error e
     (L L' = J J'), two per match. For least squares: sqrt(Sampson) has a kink at zero that
     spoils derivatives."""
-    X1 = homogeneous(x1).T
+    M = np.asarray(M)[None]
     if kind == "F":
-        a = M @ X1
-        b = M.T @ homogeneous(x2).T
-        num = (homogeneous(x2).T * a).sum(axis=0)
-        return num / np.sqrt(np.maximum(a[0] ** 2 + a[1] ** 2 + b[0] ** 2 + b[1] ** 2, 1e-300))
-    p = M @ X1
-    u, v = x2[:, 0], x2[:, 1]
-    c = p[2]
-    e1, e2 = u * c - p[0], v * c - p[1]
-    j11, j12 = u * M[2, 0] - M[0, 0], u * M[2, 1] - M[0, 1]
-    j21, j22 = v * M[2, 0] - M[1, 0], v * M[2, 1] - M[1, 1]
-    a11 = j11**2 + j12**2 + c**2
-    a22 = j21**2 + j22**2 + c**2
-    a12 = j11 * j21 + j12 * j22
+        num, den = _epipolar_terms(M, x1, x2)
+        return (num / np.sqrt(den))[0]
+    e1, e2, a11, a12, a22 = (t[0] for t in _homography_terms(M, x1, x2))
     l11 = np.sqrt(np.maximum(a11, 1e-300))
     l21 = a12 / l11
     l22 = np.sqrt(np.maximum(a22 - l21**2, 1e-300))
@@ -100,20 +97,12 @@ def sampson_residuals(kind: str, M: np.ndarray, x1: np.ndarray, x2: np.ndarray) 
 
 def sampson_weights(kind: str, M: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
     """Per-match weights that turn algebraic residuals into Sampson ones at the estimate M."""
+    M = np.asarray(M)[None]
     if kind == "F":
-        a = M @ homogeneous(x1).T
-        b = M.T @ homogeneous(x2).T
-        den = a[0] ** 2 + a[1] ** 2 + b[0] ** 2 + b[1] ** 2
+        den = _epipolar_terms(M, x1, x2)[1][0]
     else:
-        p = M @ homogeneous(x1).T
-        u, v = x2[:, 0], x2[:, 1]
-        j = [
-            u * M[2, 0] - M[0, 0],
-            u * M[2, 1] - M[0, 1],
-            v * M[2, 0] - M[1, 0],
-            v * M[2, 1] - M[1, 1],
-        ]
-        den = (sum(x**2 for x in j) + 2 * p[2] ** 2) / 2
+        _, _, a11, _, a22 = _homography_terms(M, x1, x2)
+        den = ((a11 + a22) / 2)[0]
     return 1.0 / np.maximum(den, 1e-12 * max(float(np.max(den)), 1e-300))
 
 
