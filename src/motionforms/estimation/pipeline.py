@@ -108,16 +108,13 @@ def _refine(
         # det F = 0 where the form does not make it identical: a quadratic penalty whose
         # weight grows from round to round (the penalty method's path to the constrained optimum)
         rounds = DET_PENALTY_WEIGHTS if kind == "F" and not form.det_zero else (0.0,)
-        P, Bc = packed(a, b), np.ascontiguousarray(B)
+        P = packed(a, b)
         for w in rounds:
-            x, _ = kernels.lm_refine(
-                kernels.KIND[kind], Bc, x, P, sigma, w * np.sqrt(len(a)), iters
-            )
-            Mr = B @ x
-            if w and abs(np.linalg.det(Mr.reshape(3, 3))) < DET_TOL * np.linalg.norm(Mr) ** 3:
+            x, _ = kernels.lm_refine(kernels.KIND[kind], B, x, P, sigma, w * np.sqrt(len(a)), iters)
+            M = (B @ x).reshape(3, 3)
+            M = M / np.linalg.norm(M)
+            if w and abs(np.linalg.det(M)) < DET_TOL:
                 break
-        M = (B @ x).reshape(3, 3)
-        M = M / np.linalg.norm(M)
     e2 = sampson(kind, M, x1, x2)
     crit = float(criterion_value(criterion, e2, sigma, kind, form.dof))
     return Candidate(form.id, kind, form.dof, M, e2, crit)
