@@ -57,8 +57,7 @@ def pick(cases: list[Case], k: int, rng) -> list[Case]:
 def tell_apart_rms(form_id: str, kind: str, clean, coords: Coordinates) -> float:
     """rms (px) of the form's best fit to the noise-free matches."""
     a, b = coords.to_internal(clean.x1), coords.to_internal(clean.x2)
-    fits = bank(kind).fit(gram(kind, a, b), {form_id})
-    M = fits[form_id][0]
+    M = bank(kind).fit_one(form_id, gram(kind, a, b))
     return float(np.sqrt(np.mean(sampson(kind, M, a, b)))) * coords.scale
 
 

@@ -74,12 +74,6 @@ class FormBank:
         M, _ = self._fit([self._row[form_id]], G, start)
         return M[0].reshape(3, 3)
 
-    def fit(self, G: np.ndarray, ids=None) -> dict[str, tuple[np.ndarray, float]]:
-        """form id -> (3x3 unit-norm matrix, algebraic cost) for all forms (or ``ids``)."""
-        rows = list(range(len(self.ids))) if ids is None else [self._row[i] for i in ids]
-        M, cost = self._fit(rows, G, None)
-        return {self.ids[r]: (M[k].reshape(3, 3), float(cost[k])) for k, r in enumerate(rows)}
-
 
 @lru_cache(maxsize=2)
 def bank(kind: str) -> FormBank:
