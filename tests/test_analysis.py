@@ -1,10 +1,12 @@
 """analyze(): exact recovery, selection on particular scenes, determinism, bad input."""
 
+import inspect
 import json
 
 import numpy as np
 import pytest
 
+import motionforms
 from motionforms import catalog
 from motionforms.analysis import analyze
 from motionforms.errors import InvalidInputError, TooFewMatchesError
@@ -123,9 +125,24 @@ def test_determinism():
     assert json.dumps(d1, sort_keys=True) == json.dumps(d2, sort_keys=True)
 
 
+def test_top_level_api():
+    """The contract's entry point: motionforms.analyze with keyword-only options."""
+    params = inspect.signature(motionforms.analyze).parameters
+    for k in ("image_size", "focal", "principal_point", "seed", "criterion"):
+        assert params[k].kind is inspect.Parameter.KEYWORD_ONLY
+    assert params["seed"].default == 0 and params["focal"].default is None
+    assert issubclass(motionforms.TooFewMatchesError, motionforms.InvalidInputError)
+    with pytest.raises(motionforms.InvalidInputError, match="finite"):
+        motionforms.analyze(np.full((10, 2), np.nan), np.zeros((10, 2)), image_size=(640, 480))
+    with pytest.raises(AttributeError):
+        motionforms.no_such_thing  # noqa: B018
+
+
 def test_json_contract():
     sc = scene("p3g1f1b1B1c1T1t13R4u9Z3a2", np.random.default_rng(5), n=200, noise=0.5)
-    d = analyze(sc.x1, sc.x2, image_size=sc.image_size).to_dict()
+    d = motionforms.analyze(sc.x1, sc.x2, image_size=sc.image_size).to_dict()
+    assert isinstance(motionforms.analyze(sc.x1, sc.x2, image_size=sc.image_size),
+                      motionforms.Analysis)  # fmt: skip
     json.dumps(d)  # serialisable, no NaN / inf
     s = d["selected"]
     for k in ("form", "kind", "pattern", "dof", "matrix", "matrix_px", "inliers", "criterion",
