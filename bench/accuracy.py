@@ -32,7 +32,7 @@ from motionforms.analysis import analyze
 from motionforms.cases.labels import complete, parse_case
 from motionforms.derivation.semantics import semantics
 from motionforms.estimation.coordinates import Coordinates
-from motionforms.interpretation import _compile, _fit_case
+from motionforms.interpretation import _compile, _fit_case, _screen, linearised
 from motionforms.synthetic import scene
 
 SCENARIOS = {
@@ -74,8 +74,9 @@ def oracle(label, sc, noise, rng):
     T = c.T
     Mt = np.linalg.inv(T).T @ sc.M_px @ np.linalg.inv(T) if sc.kind == "F" else (
         T @ sc.M_px @ np.linalg.inv(T))  # fmt: skip
-    _, M = _fit_case(sym, Mf, Mt / np.linalg.norm(Mt), sc.kind, a[inl], b[inl],
-                     noise / c.scale, rng)  # fmt: skip
+    sigma = noise / c.scale
+    th, _ = _screen(Mf, len(sym), linearised(sc.kind, Mt, a[inl], b[inl], sigma), Mt, rng)
+    _, M = _fit_case(Mf, sc.kind, a[inl], b[inl], sigma, th)
     return c.homography_to_pixels(M) if sc.kind == "H" else c.fundamental_to_pixels(M)
 
 

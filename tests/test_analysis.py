@@ -110,6 +110,24 @@ def test_general_forms_backtrack_to_the_camera_model(label):
         assert min(np.linalg.norm(t - sc.t), np.linalg.norm(t + sc.t)) < 0.02
 
 
+@pytest.mark.parametrize("seed", [0, 3])
+def test_zoom_with_rotation_about_the_optical_axis_backtracks_to_its_case(seed):
+    """A similarity's form (H71) has over a thousand cases, the simplest of them rigid; the
+    zoom with a rotation about the optical axis and an unknown principal point is one of its
+    common camera models and recovers the focal ratio, the signed rotation and the point."""
+    sc = scene("p3g1f3b1B1c2T1t13R4u9Z3a2", np.random.default_rng(seed), n=300, noise=0.5,
+               outliers=0.2)  # fmt: skip
+    d = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=seed).to_dict()
+    p = d["parameters"]
+    assert d["selected"]["form"] == "H71" and p["case"] is not None, p.get("reason")
+    ratio = p["focal_ratio"]
+    assert abs(ratio["value"] - sc.K2[0, 0] / sc.K1[0, 0]) < 5 * ratio["std"] + 1e-3
+    got = _rotation_vector(p["rotation_angle_deg"]["value"], p["rotation_axis"]["value"])
+    want = _rotation_vector(sc.truth["angle_deg"], sc.truth["axis"])
+    assert np.degrees(np.linalg.norm(got - want)) < 0.1
+    assert np.linalg.norm(np.array(p["principal_point_px"]["value"]) - sc.K1[:2, 2]) < 1.5
+
+
 def test_parameters_have_standard_errors():
     sc = scene("p3g1f2b1B1c1T1t13R4u1Z3a2", np.random.default_rng(2), n=400, noise=0.5)
     d = analyze(sc.x1, sc.x2, image_size=sc.image_size).to_dict()

@@ -315,9 +315,8 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     # the data do not determine (the common scale of two focal lengths of a zoom)
     n = len(a)
     good = c.criterion - criterion_penalty(an.input["criterion"], n, c.kind, c.dof) + np.log(4 * n)
-    fits = interpret(an.form, c.M, a, b, inliers, an.sigma, an.input["criterion"], seed, good)
-    if not fits:
-        return {}
+    bt = interpret(an.form, c.M, a, b, inliers, an.sigma, an.input["criterion"], seed, good)
+    fits = bt.fits
     tried = [
         {
             "case": f.label,
@@ -332,9 +331,10 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     if not fitting:
         return {
             "case": None,
-            "reason": f"none of the {len(fits)} parameterisations tried of {c.form}'s cases "
-            "(the simplest, and the common camera models) explains the matches as well as the "
-            "form; parameters not recovered",
+            "reason": f"none of the {bt.screened} parameterisations of {c.form}'s cases tried "
+            f"(the simplest, the common camera models, then simplest-first; {len(fits)} close "
+            "enough to be fitted in full) explains the matches as well as the form; parameters "
+            "not recovered",
             "cases_tried": tried,
         }
     best = fitting[0]

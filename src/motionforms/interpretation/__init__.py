@@ -26,7 +26,12 @@ from ..cases.labels import Case
 from ..derivation.engine import polynomial_entries
 from ..derivation.semantics import Semantics, semantics
 from ..estimation.coordinates import Coordinates
-from ..estimation.geometry import sampson, sampson_residuals
+from ..estimation.geometry import (
+    _epipolar_terms,
+    _homography_terms,
+    sampson,
+    sampson_residuals,
+)
 from ..selection.criteria import criterion_penalty, criterion_value, prefer_simpler
 
 __all__ = ["CaseFit", "interpret", "physical_parameters"]
@@ -38,9 +43,13 @@ STARTS = 6
 #: form's estimate (whose own noise is about 1e-4 per entry).
 ALGEBRAIC_TOL = 1e-6
 #: When none of the simplest parameterisations fits, this many of the form's common physical
-#: models are fitted (see :func:`_common_key`).
-MAX_COMMON = 6
-#: At most this many parameterisations are fitted for one form.
+#: models are tried (see :func:`_common_key`).
+MAX_COMMON = 16
+#: A parameterisation is fitted geometrically only if its fit to the linearised data comes
+#: within this many parameter penalties (ln 4n) of the form's.
+SCREEN_MARGIN = 4
+#: At most this many parameterisations are screened, and this many fitted, for one form.
+MAX_SCREEN = 96
 MAX_FITS = 24
 
 
@@ -112,6 +121,10 @@ def _compile(sem: Semantics):
     def M(th):
         return np.asarray(f(np.asarray(th, float)), float).reshape(3, 3)
 
+    def batch(TH):  # (m, k) parameters -> (m, 9) entries, in one call
+        return np.asarray(f(np.asarray(TH, float)), float).reshape(-1, 9)
+
+    M.batch = batch
     return tuple(str(s) for s in syms), M
 
 
@@ -140,42 +153,134 @@ def _unit(M):
     return M / np.linalg.norm(M)
 
 
-def _fit_case(sym, Mf, M_hat, kind, a, b, sigma, rng):
-    k = len(sym)
-    target = _unit(M_hat)
+@dataclass
+class Linearised:
+    """The inliers' Sampson distances linearised at the form's estimate: for a matrix m near
+    it, |L m|^2 / |m|^2 is about the sum of the squared Sampson distances over sigma^2."""
+
+    L: np.ndarray  # (9, 9)
+    form_cost: float  # the same at the form's estimate
+
+
+def linearised(kind: str, M_hat: np.ndarray, a: np.ndarray, b: np.ndarray, sigma: float):
+    """:class:`Linearised` of the matches (a, b) at M_hat: the algebraic residuals of each
+    match whitened by its Sampson normalisation there (exact at M_hat)."""
+    M = _unit(M_hat)
+    x, y, u, v = a[:, 0], a[:, 1], b[:, 0], b[:, 1]
+    one, zero = np.ones_like(x), np.zeros_like(x)
+    if kind == "F":
+        rows = np.stack([u * x, u * y, u, v * x, v * y, v, x, y, one], axis=1)
+        _, den = _epipolar_terms(M[None], a, b)
+        rows = rows / np.sqrt(den[0])[:, None]
+    else:
+        A1 = np.stack([-x, -y, -one, zero, zero, zero, u * x, u * y, u], axis=1)
+        A2 = np.stack([zero, zero, zero, -x, -y, -one, v * x, v * y, v], axis=1)
+        _, _, a11, a12, a22 = (t[0] for t in _homography_terms(M[None], a, b))
+        l11 = np.sqrt(np.maximum(a11, 1e-300))
+        l21 = a12 / l11
+        l22 = np.sqrt(np.maximum(a22 - l21**2, 1e-300))
+        r1 = A1 / l11[:, None]
+        rows = np.concatenate([r1, (A2 - l21[:, None] * r1) / l22[:, None]])
+    L = np.linalg.qr(rows / sigma, mode="r")
+    if L.shape[0] < 9:
+        L = np.vstack([L, np.zeros((9 - L.shape[0], 9))])
+    return Linearised(L, float(np.sum((L @ M.ravel()) ** 2)))
+
+
+def _screen(Mf, k: int, lin: Linearised, M_hat: np.ndarray, rng) -> tuple[np.ndarray, float]:
+    """A parameterisation fitted cheaply (nine residuals; the matrices of a finite-difference
+    Jacobian evaluated in one call): to the form's estimate from a few starts (well
+    conditioned), then from the best to the linearised data. Its parameters and linearised
+    cost."""
     if k == 0:
-        return np.zeros(0), _unit(Mf(np.zeros(0)))
+        m = _unit(Mf(np.zeros(0))).ravel()
+        return np.zeros(0), float(np.sum((lin.L @ m) ** 2))
+    batch = Mf.batch
+    steps = np.eye(k)
+    target = _unit(M_hat).ravel()
+
+    def units(th):
+        h = 1e-7 * np.maximum(1.0, np.abs(th))
+        m = batch(np.vstack([th, th + h[:, None] * steps]))  # one call for f and its Jacobian
+        m = m / np.maximum(np.abs(m).max(axis=1, keepdims=True), 1e-300)
+        m = m / np.sqrt(np.einsum("ij,ij->i", m, m))[:, None]
+        m *= np.where(m @ target < 0, -1.0, 1.0)[:, None]
+        return m[0], ((m[1:] - m[0]) / h[:, None]).T
 
     def algebraic(th):
-        M = _unit(Mf(th))
-        s = np.sign(np.vdot(M, target)) or 1.0
-        return (s * M - target).ravel()
+        m, J = units(th)
+        return m - target, J
 
-    best = None
+    def data(th):
+        m, J = units(th)
+        return lin.L @ m, lin.L @ J
+
+    best_th, best = None, np.inf
     for i in range(STARTS):
-        th0 = rng.normal(0, 1, k) * (0.3 if i else 0.05)
-        try:
-            r = least_squares(algebraic, th0, method="lm", max_nfev=50 * (k + 1))
-        except ValueError:
-            continue
-        if best is None or r.cost < best.cost:
-            best = r
-        if best.cost < ALGEBRAIC_TOL:  # the form's matrix reached: no other start needed
+        th = rng.normal(0, 1, k) * (0.3 if i else 0.05)
+        th, cost = _levenberg_marquardt(algebraic, th, 50 * (k + 1))
+        if cost < best:
+            best_th, best = th, cost
+        if best < 2 * ALGEBRAIC_TOL:  # the form's matrix reached: no other start needed
             break
-    th = best.x
+    if best_th is None or not np.isfinite(best):
+        return np.zeros(k), np.inf
+    return _levenberg_marquardt(data, best_th, 30 * (k + 1))
+
+
+def _levenberg_marquardt(rj, th, iters: int, rtol: float = 1e-5):
+    """A small Levenberg-Marquardt for a few parameters and few residuals, where the call
+    overhead of a general solver dominates; ``rj(th) -> (residuals, Jacobian)``. Stops when
+    an accepted step lowers the cost by less than ``rtol`` of it."""
+    r, J = rj(th)
+    cost = float(r @ r)
+    if not np.isfinite(cost):
+        return th, np.inf
+    lam = 1e-3
+    eye = np.eye(len(th))
+    for _ in range(iters):
+        A = J.T @ J
+        g = J.T @ r
+        try:
+            # Marquardt's scaling, kept definite where a parameter is not seen at all
+            step = np.linalg.solve(A + lam * (np.diag(np.diag(A)) + 1e-12 * eye), -g)
+        except np.linalg.LinAlgError:
+            break
+        r2, J2 = rj(th + step)
+        c2 = float(r2 @ r2)
+        if np.isfinite(c2) and c2 < cost:
+            th, r, J = th + step, r2, J2
+            done = cost - c2 <= rtol * cost
+            cost = c2
+            lam = max(lam / 3, 1e-12)
+            if done:
+                break
+        else:
+            lam *= 4
+            if lam > 1e8:
+                break
+    return th, cost
+
+
+def _fit_case(Mf, kind, a, b, sigma, th0):
+    """Levenberg-Marquardt on the Sampson residuals from ``th0``: (parameters, unit matrix)."""
+    if len(th0) == 0:
+        return th0, _unit(Mf(th0))
 
     def geometric(t):
         return sampson_residuals(kind, _unit(Mf(t)), a, b) / sigma
 
-    r = least_squares(geometric, th, method="lm" if len(a) > k else "trf", max_nfev=100 * (k + 1))
+    k = len(th0)
+    r = least_squares(geometric, th0, method="lm" if len(a) > k else "trf", max_nfev=100 * (k + 1))
     return r.x, _unit(Mf(r.x))
 
 
-def _fit_group(sem, cs, form, M_hat, x1, x2, a, b, sigma, criterion, rng) -> CaseFit:
-    """One parameterisation fitted to the inliers (a, b) and scored on all matches."""
+def _fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion) -> CaseFit:
+    """One parameterisation fitted to the inliers (a, b) from ``th0`` and scored on all
+    matches."""
     sym, Mf = _compile(sem)
     k = len(sym)
-    th, M = _fit_case(sym, Mf, M_hat, form.kind, a, b, sigma, rng)
+    th, M = _fit_case(Mf, form.kind, a, b, sigma, th0)
     e2 = sampson(form.kind, M, a, b)
     # covariance from the Jacobian of the normalised residuals at the optimum
     cov, null = np.zeros((k, k)), np.zeros((k, 0))
@@ -229,11 +334,13 @@ def _preferred_components(kind: str, M: np.ndarray) -> tuple[int, int]:
 
 def _common_key(case: Case) -> tuple[int, int] | None:
     """A common physical model: perspective, zero skew, unit aspect, known or constant
-    principal point, known / constant / varying focal, no rotation or a general one (free
-    axis), no translation or a free one. A general form's simplest cases are quarter turns
-    and axis-aligned motions; these are what a user expects it to be explained by. Returns
-    (the axis component normalised to 1, or -1 without rotation; the same for the
-    translation), or None for other cases."""
+    principal point, known / constant / varying focal; no rotation, or one about a free axis or
+    a coordinate axis; no translation, or a free one or one along a coordinate axis. A general
+    form's simplest cases are quarter turns and partly constrained motions; these are what a
+    user expects it to be explained by (and a similarity's, a zoom with a rotation about the
+    optical axis). Returns (the axis component normalised to 1, 10 + the coordinate axis when
+    the rotation is about one, or -1 without rotation; the same for the translation), or None
+    for other cases."""
     from ..cases.families import axis_spec, translation_spec
 
     g = case.as_dict()
@@ -243,13 +350,15 @@ def _common_key(case: Case) -> tuple[int, int] | None:
         return None
     axis = trans = -1
     if g["R"] == 4:
-        axis, sign, zeros = axis_spec(g["u"])
-        if g.get("a") == 1 or zeros or sign != 1:
+        k, sign, zeros = axis_spec(g["u"])
+        if g.get("a") == 1 or sign != 1 or len(zeros) == 1:
             return None
+        axis = k if not zeros else 10 + k
     if g["T"] == 2:
-        trans, zeros = translation_spec(g["t"])
-        if zeros or (g["R"] != 1 and g.get("Z") != 3):
+        k, zeros = translation_spec(g["t"])
+        if len(zeros) == 1 or (g["R"] != 1 and g.get("Z") != 3):
             return None
+        trans = k if not zeros else 10 + k
     return axis, trans
 
 
@@ -291,6 +400,35 @@ def _candidates(form_id: str) -> tuple[str, list[Case], list[Case]]:
     return reading, all_cases, cases
 
 
+@lru_cache(maxsize=32)
+def _order(form_id: str) -> list[tuple[Semantics, list[Case]]]:
+    """The candidate cases of the form grouped by parameterisation, simplest first: fewest
+    parameters, then perspective before the affine approximations, exact rotations before
+    expansions; cached per form."""
+    reading, _, cases = _candidates(form_id)
+    kind = catalog.form(form_id).kind
+    groups: dict[Semantics, list[Case]] = {}
+    for c in cases:
+        groups.setdefault(semantics(c, kind, reading), []).append(c)
+    return sorted(
+        groups.items(),
+        key=lambda kv: (
+            parameter_count(kv[1][0]),
+            -kv[0].intrinsics.p,
+            -kv[0].displacement.R,
+            kv[1][0].values,
+        ),
+    )
+
+
+@dataclass
+class Backtracking:
+    """The parameterisations fitted (best first) and how many were screened."""
+
+    fits: list[CaseFit]
+    screened: int
+
+
 def interpret(
     form: catalog.Form,
     M_hat: np.ndarray,
@@ -301,85 +439,83 @@ def interpret(
     criterion: str,
     seed: int = 0,
     good_enough: float | None = None,
-) -> list[CaseFit]:
-    """Fit the simplest parameterisations among the form's cases; best first. If none has a
-    residual term (:attr:`CaseFit.residual`) below ``good_enough``, the form's common physical
-    models (:func:`_common_key`) are fitted too, then further parameterisations in the
-    simplest-first order (at most MAX_FITS in all)."""
-    reading, all_cases, cases = _candidates(form.id)
-    groups: dict[Semantics, list[Case]] = {}
-    for c in cases:
-        groups.setdefault(semantics(c, form.kind, reading), []).append(c)
-    # simplest first: fewest parameters, then perspective before the affine approximations,
-    # exact rotations before expansions
-    order = sorted(
-        groups.items(),
-        key=lambda kv: (
-            parameter_count(kv[1][0]),
-            -kv[0].intrinsics.p,
-            -kv[0].displacement.R,
-            kv[1][0].values,
-        ),
-    )
+) -> Backtracking:
+    """Fit the form's parameterisations to its inliers; best first.
+
+    Without ``good_enough`` the simplest few are fitted. With it (a residual term, see
+    :attr:`CaseFit.residual`, below which a case explains the data), the search goes on until
+    one does: the simplest, then the form's common physical models (:func:`_common_key`), then
+    further in simplest-first order (at most one parameter more than the form has degrees of
+    freedom: more would leave directions the data cannot determine), ending with the
+    parameter level of the first that explains. Each parameterisation is first fitted to the
+    linearised data (:func:`linearised`, cheap), and fitted geometrically only if it comes
+    within SCREEN_MARGIN parameter penalties of the form; at most MAX_SCREEN are screened and
+    MAX_FITS fitted.
+    """
+    _, all_cases, _ = _candidates(form.id)
+    order = _order(form.id)
     a, b = x1[inliers], x2[inliers]
     rng = np.random.default_rng(seed)
+    lin = linearised(form.kind, M_hat, a, b, sigma)
+    margin = SCREEN_MARGIN * float(np.log(4 * len(x1)))  # parameter penalties
+    simplest = order[:MAX_PARAMETERISATIONS]
+    if good_enough is None:
+        phases = [simplest]
+    else:
+        further = [
+            kv for kv in order[MAX_PARAMETERISATIONS:] if parameter_count(kv[1][0]) <= form.dof + 1
+        ]
+        common = _common_candidates(form, M_hat)
+        # a form of very many cases (the general F): its simplest cases are quarter turns and
+        # axis-aligned motions; the common camera models first
+        big = len(all_cases) > MAX_CANDIDATE_CASES
+        phases = [common, simplest] if big else [simplest, common, further]
     fits: list[CaseFit] = []
-
-    def fit(sem, cs) -> bool:
-        fits.append(_fit_group(sem, cs, form, M_hat, x1, x2, a, b, sigma, criterion, rng))
-        return good_enough is not None and fits[-1].residual <= good_enough
-
-    def simplest(start: int, stop: int) -> int:
-        """Fit order[start:stop], to the end of the parameter level of the first that fits;
-        returns where it stopped (len(order) once a fit is found)."""
+    seen: set[Semantics] = set()
+    screened = 0
+    found = False
+    for phase in phases:
         level = None
-        for i in range(start, min(stop, len(order))):
-            sem, cs = order[i]
+        for sem, cs in phase:
             k = parameter_count(cs[0])
             if level is not None and k > level:
-                return len(order)
-            if fit(sem, cs) and level is None:
-                level = k
-        return len(order) if level is not None else min(stop, len(order))
-
-    def common_models() -> bool:
-        """The form's common camera models not fitted yet (at most MAX_COMMON): any fits?"""
-        axis, trans = _preferred_components(form.kind, M_hat)
-        seen = {f.semantics for f in fits}
-        by_key = _common_models(form.id)
-        extra = [
-            (sem, cs)
-            for key in ((-1, -1), (axis, -1), (-1, trans), (axis, trans))
-            for sem, cs in by_key.get(key, [])
-            if sem not in seen
-        ]
-        extra.sort(key=lambda kv: (parameter_count(kv[1][0]), kv[1][0].values))
-        return any([fit(sem, cs) for sem, cs in extra[:MAX_COMMON]])
-
-    if good_enough is None:
-        simplest(0, MAX_PARAMETERISATIONS)
-    elif len(all_cases) > MAX_CANDIDATE_CASES:
-        # a form of very many cases (the general F): its simplest cases are quarter turns and
-        # axis-aligned motions; the common camera models first, the simplest if none fits
-        if not common_models():
-            simplest(0, MAX_PARAMETERISATIONS)
-    else:
-        # the simplest; if none fits, the common models; then on up the simplest-first order
-        # (those with at most one parameter more than the form has degrees of freedom: more
-        # would leave directions that the data cannot determine)
-        pos = simplest(0, MAX_PARAMETERISATIONS)
-        if pos < len(order) and not common_models():
-            seen = {f.semantics for f in fits}
-            order = order[:pos] + [
-                (sem, cs)
-                for sem, cs in order[pos:]
-                if sem not in seen and parameter_count(cs[0]) <= form.dof + 1
-            ]
-            simplest(pos, MAX_FITS - len(fits) + pos)
+                break
+            if sem in seen:
+                continue
+            if screened >= MAX_SCREEN or len(fits) >= MAX_FITS:
+                break
+            seen.add(sem)
+            screened += 1
+            sym, Mf = _compile(sem)
+            th, cost = _screen(Mf, len(sym), lin, M_hat, rng)
+            if good_enough is not None and not cost - lin.form_cost <= margin:
+                continue
+            fits.append(_fit_group(sem, cs, form, th, x1, x2, a, b, sigma, criterion))
+            if good_enough is not None and fits[-1].residual <= good_enough:
+                found = True
+                level = k if level is None else level
+        if found:
+            break
     # ties within noise keep the simpler, then the order tried (simplest first)
     tried = {id(f): i for i, f in enumerate(fits)}
     ranked = sorted(fits, key=lambda f: (f.criterion, len(f.symbols)))
-    return prefer_simpler(ranked, lambda f: f.criterion, lambda f: (len(f.symbols), tried[id(f)]))
+    ranked = prefer_simpler(ranked, lambda f: f.criterion, lambda f: (len(f.symbols), tried[id(f)]))
+    return Backtracking(ranked, screened)
+
+
+def _common_candidates(form: catalog.Form, M_hat: np.ndarray) -> list[tuple[Semantics, list[Case]]]:
+    """The form's common camera models whose free axis and translation are normalised on the
+    largest component of the form's estimate, simplest first (at most MAX_COMMON)."""
+    axis, trans = _preferred_components(form.kind, M_hat)
+    extra = [
+        (sem, cs)
+        for (ka, kt), models in _common_models(form.id).items()
+        if ka in (-1, axis) or ka >= 10
+        if kt in (-1, trans) or kt >= 10
+        for sem, cs in models
+    ]
+    extra.sort(key=lambda kv: (parameter_count(kv[1][0]), kv[1][0].values))
+    return extra[:MAX_COMMON]
 
 
 def raw_parameters(fit: CaseFit) -> dict:
