@@ -159,3 +159,23 @@ def test_calibrated_general_motion_agrees_with_opencv_essential_matrix():
     assert np.linalg.norm(np.array(p["translation_direction"]["value"]) - t.ravel()) < 0.01
     free = analyze(x1, x2, **kw).to_dict()["parameters"]
     assert abs(free["focal_px"]["value"] - focal) < 0.1 * focal
+
+
+def test_real_zoom_backtracks_to_a_zoom_with_rotation_about_the_optical_axis():
+    """CMP ExtremeZoom (a near-pure zoom): the similarity form, and its zoom case whose focal
+    ratio and rotation agree with the dataset's manual homography (B -> A) at the image
+    centre."""
+    d = DATA / "cmp_homogr_H"
+    a = analyze_images(d / "ExtremeZoomA.png", d / "ExtremeZoomB.png")
+    p = a.to_dict()["parameters"]
+    assert a.selected.form == "H71" and "f3" in p["case"], p.get("reason")
+    H = np.linalg.inv(np.loadtxt(d / "ExtremeZoom_model.txt"))  # A -> B, as analysed
+    c = np.array([a.input["image_size"][0] / 2, a.input["image_size"][1] / 2, 1.0])
+    q = H @ c
+    J = (H[:2, :2] * q[2] - np.outer(q[:2], H[2, :2])) / q[2] ** 2  # local Jacobian at c
+    scale = np.sqrt(np.linalg.det(J))
+    angle = np.degrees(np.arctan2(J[1, 0] - J[0, 1], J[0, 0] + J[1, 1]))
+    assert abs(p["focal_ratio"]["value"] / scale - 1) < 0.02
+    # the camera's rotation about its optical axis turns the image by the same signed angle
+    got = p["rotation_angle_deg"]["value"] * p["rotation_axis"]["value"][2]
+    assert abs(got - angle) < 0.3
