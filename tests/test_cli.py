@@ -127,6 +127,10 @@ def test_analyze_matches_csv_and_npy(capsys, tmp_path):
     assert code == 0 and json.loads(out2)["selected"]["form"] == d["selected"]["form"]
     code, text, _ = run(capsys, "analyze", "--matches", str(p), "--image-size", "800", "600")
     assert code == 0 and "selected" in text
+    # the backtracked case and its parameters, as in the JSON
+    angle = d["parameters"]["rotation_angle_deg"]
+    assert f"case: {d['parameters']['case']}" in text
+    assert f"rotation angle: {angle['value']:.6g} ± {angle['std']:.2g}°" in text
 
 
 @pytest.mark.parametrize(
