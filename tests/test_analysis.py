@@ -68,6 +68,22 @@ def test_selection_on_particular_scenes(label, what):
     assert hits >= 2, what
 
 
+@pytest.mark.parametrize(
+    "label, form",
+    [("p3g1f3b1B1c1T1t13R1u4Z3a2", "H120"), ("p3g1f1b1B1c1T1t13R4u9Z3a2", "H24")],
+)
+@pytest.mark.parametrize("seed", range(6))
+def test_image_centre_in_either_pixel_convention(label, form, seed):
+    """A zoom and a rotation about the optical axis made with the principal point at (W/2, H/2)
+    (the pixel-corner convention, half a pixel off the default centre) still select their
+    forms; the centre the data favour is reported."""
+    sc = scene(label, np.random.default_rng(seed), n=500, noise=0.5, outliers=0.2,
+               principal_point=(400.0, 300.0))  # fmt: skip
+    a = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=seed, cases=False)
+    assert sc.image_size == (800, 600) and a.selected.form == form
+    assert a.to_dict()["coordinates"]["origin"] in ([400.0, 300.0], [399.5, 299.5])
+
+
 def test_pan_with_focal_given():
     sc = scene("p3g1f1b1B1c1T1t13R4u1Z3a2", np.random.default_rng(4), n=400, noise=0.5,
                outliers=0.1, focal=650.0)  # fmt: skip

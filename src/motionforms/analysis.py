@@ -12,7 +12,15 @@ from .cases.labels import parse_case
 from .errors import InvalidInputError, TooFewMatchesError
 from .estimation.coordinates import Coordinates
 from .estimation.linear import bank
-from .estimation.pipeline import CHI2_99, Candidate, fit_forms, polish
+from .estimation.pipeline import (
+    CHI2_99,
+    Candidate,
+    FitResult,
+    fit_forms,
+    linear_best_moved,
+    moved_general,
+    polish,
+)
 from .selection.criteria import (
     CAP,
     CRITERIA,
@@ -231,10 +239,11 @@ def analyze(
     a, b = coords.to_internal(x1), coords.to_internal(x2)
     if reason:
         return Analysis("degenerate", reason, coords, 0.0, None, [], inp, x1=x1, x2=x2)
-    res = fit_forms(
-        a, b, np.random.default_rng(seed), criterion=criterion, scorer=scorer,
-        threshold=threshold_px / coords.scale, min_sigma=min_noise_px / coords.scale,
-    )  # fmt: skip
+    opts = dict(criterion=criterion, scorer=scorer, threshold=threshold_px / coords.scale,
+                min_sigma=min_noise_px / coords.scale)  # fmt: skip
+    res = fit_forms(a, b, np.random.default_rng(seed), **opts)
+    if principal_point is None:
+        res, coords, a, b = _centre_convention(res, x1, x2, coords, size, opts)
     # candidates within noise of the best go to the one with fewer dof
     ranking = prefer_simpler(res.candidates, lambda c: c.criterion, lambda c: (c.dof, c.criterion))
     ranking, h_vs_f = _h_or_f(ranking, res.sigma, criterion)
@@ -250,6 +259,39 @@ def analyze(
     if cases and out.selected is not None:
         out.parameters = _parameters(out, a, b, seed)
     return out
+
+
+#: The other image centre must win by this share of one parameter's penalty, ln 4n: on
+#: scenes made with it, a roll or a zoom wins by 7-14 (n = 600); on the identification
+#: benchmark's scenes, made with the default centre, re-fitting alone gave up to 4.
+CENTRE_MARGIN = 0.75
+
+
+def _centre_convention(res: FitResult, x1, x2, coords: Coordinates, size, opts: dict):
+    """The image centre, the default principal point, is ((W - 1) / 2, (H - 1) / 2) where pixel
+    centres are integers (OpenCV's keypoints) and (W / 2, H / 2) where pixel corners are (many
+    a synthetic generator); with accurate matches the half pixel decides whether a form with
+    the principal point known fits. The other centre is tried cheaply (the forms of the best's
+    kind re-fitted linearly, no sampling) and adopted if it explains the matches better by
+    CENTRE_MARGIN of a parameter's penalty (re-fits alone move the criterion by a few units).
+    Only where
+    the best model is an H: an F's epipole is not located to half a pixel."""
+    if res.candidates[0].kind != "H":
+        return res, coords, coords.to_internal(x1), coords.to_internal(x2)
+    alt = Coordinates((size[0] / 2.0, size[1] / 2.0), coords.scale, coords.focal_given)
+    shift = (np.array(alt.origin) - np.array(coords.origin)) / coords.scale
+    a2, b2 = alt.to_internal(x1), alt.to_internal(x2)
+    kind = res.candidates[0].kind
+    a, b = coords.to_internal(x1), coords.to_internal(x2)
+    moved = linear_best_moved(res, a2, b2, shift, kind, opts["criterion"])
+    margin = CENTRE_MARGIN * np.log(4 * len(x1))
+    if moved >= res.linear_best[kind] - margin:
+        return res, coords, a, b
+    res2 = fit_forms(a2, b2, np.random.default_rng(0), general=moved_general(res.general, shift),
+                     **opts)  # fmt: skip
+    if res2.candidates[0].criterion < res.candidates[0].criterion - margin:
+        return res2, alt, a2, b2
+    return res, coords, a, b
 
 
 #: An F is degenerate (a plane's: any [e]x H fits it) when this share of its inliers is within
@@ -338,6 +380,12 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
             "cases_tried": tried,
         }
     best = fitting[0]
+    # a first- or second-order rotation (R2, R3) is an approximation: where an exact rotation
+    # with no more parameters explains the matches too, its angle is the one to report
+    if best.semantics.displacement.R in (2, 3):
+        exact = [f for f in fitting if f.semantics.displacement.R == 4
+                 and len(f.symbols) <= len(best.symbols)]  # fmt: skip
+        best = exact[0] if exact else best
     return {
         "case": best.label,
         "case_description": describe(parse_case(best.label)),

@@ -25,7 +25,7 @@ from .geometry import capped_sums, packed, sampson, weighted_gram
 from .linear import bank
 from .robust import RobustFit, refine_sigma, robust_general
 
-__all__ = ["Candidate", "FitResult", "fit_forms"]
+__all__ = ["Candidate", "FitResult", "fit_forms", "moved_general", "linear_best_moved"]
 
 REFINE_POINTS = 400
 #: Weights (times sqrt(n)) of the det F penalty in successive Levenberg-Marquardt rounds:
@@ -41,6 +41,8 @@ MAX_HYPOTHESES = {"H": 4096, "F": 20000}
 #: The H's sampling stops once an H explaining this share of the F's inlier ratio would have
 #: been found (a lesser H neither beats the F nor passes its planar test).
 H_RATIO_OF_F = 0.75
+#: Forms of each kind scored on all matches after the quick score on a subsample.
+SHORTLIST = 40
 
 
 @dataclass
@@ -61,6 +63,59 @@ class FitResult:
     candidates: list[Candidate]  # best first
     sigma: float
     general: dict[str, RobustFit] = field(default_factory=dict)
+    #: per kind, the best criterion of the linear fits (before any refinement) ...
+    linear_best: dict[str, float] = field(default_factory=dict)
+    sub: np.ndarray | None = None  # ... the subsample that chose their shortlist
+    quick_sigma: float = 0.0  # ... and the noise level
+
+
+def _linear_candidates(
+    kind: str, g: RobustFit, x1, x2, sub, sigma: float, criterion: str, shortlist: int
+) -> tuple[float, list[Candidate]]:
+    """Every form of ``kind`` fitted linearly on the general fit's inliers and scored on the
+    subsample (the best of these quick criteria); the ``shortlist`` best scored on all
+    matches as candidates."""
+    fb = bank(kind)
+    inl = g.inliers
+    if inl.sum() < 2:
+        return np.inf, []
+    ids, M, _ = fb.fit_all(weighted_gram(kind, g.M, x1[inl], x2[inl])[0], g.M, exact=False)
+    forms = [fb.forms[i] for i in ids]
+    dof = np.array([f.dof for f in forms])
+    sums = capped_sums(kind, M, x1[sub], x2[sub], CAP * sigma**2) / sigma**2
+    quick = criterion_from_sum(criterion, sums, len(sub), kind, dof)
+    keep = np.argsort(quick, kind="stable")[:shortlist]
+    if not len(keep):
+        return float(quick.min()), []
+    e2 = sampson(kind, M[keep], x1, x2)
+    crit = criterion_value(criterion, e2, sigma, kind, dof[keep])
+    cands = [
+        Candidate(ids[j], kind, forms[j].dof, M[j], e2[i], float(crit[i]))
+        for i, j in enumerate(keep)
+    ]
+    return float(quick.min()), cands
+
+
+def moved_general(general: dict[str, RobustFit], shift) -> dict[str, RobustFit]:
+    """The general fits in coordinates whose origin is moved by ``shift`` (internal units): the
+    same models exactly (x = x' + shift), inliers and residuals unchanged."""
+    S = np.array([[1.0, 0.0, shift[0]], [0.0, 1.0, shift[1]], [0.0, 0.0, 1.0]])
+    out = {}
+    for kind, g in general.items():
+        M = np.linalg.solve(S, g.M @ S) if kind == "H" else S.T @ g.M @ S
+        out[kind] = RobustFit(kind, M / np.linalg.norm(M), g.residuals, g.inliers, g.sigma,
+                              g.hypotheses)  # fmt: skip
+    return out
+
+
+def linear_best_moved(res: FitResult, x1m, x2m, shift, kind: str, criterion: str) -> float:
+    """:attr:`FitResult.linear_best` of ``kind`` in coordinates whose origin is moved by
+    ``shift`` (x1m, x2m already in them): the general fit moved exactly, then the same
+    procedure (every form fitted linearly, the shortlist scored on all matches). Cheap: no
+    sampling, no refinement."""
+    gm = moved_general({kind: res.general[kind]}, shift)[kind]
+    _, c = _linear_candidates(kind, gm, x1m, x2m, res.sub, res.quick_sigma, criterion, SHORTLIST)
+    return min((x.criterion for x in c), default=np.inf)
 
 
 def _refit_in_form(
@@ -163,21 +218,26 @@ def fit_forms(
     criterion: str = "gric",
     scorer: str = "msac",
     refine_top: int = 3,
-    shortlist: int = 40,
+    shortlist: int = SHORTLIST,
     subsample: int = 300,
     kinds: tuple[str, ...] = ("H", "F"),
     threshold: float | None = None,
     min_sigma: float = 0.0,
+    general: dict[str, RobustFit] | None = None,
 ) -> FitResult:
     """Fit and score every form of the catalog (internal coordinates); ``threshold`` is the
     MSAC threshold of the general fits (a Sampson distance, internal units), ``min_sigma`` a floor
-    of the noise level."""
+    of the noise level; ``general``: robust general fits already made (no sampling)."""
     n = len(x1)
     # F first: an H matters only if it explains most of the F's inliers (it replaces the F
     # when it explains PLANAR_SHARE of them), so the H's sampling needs no more confidence
     # than it takes to find an H of that inlier ratio
-    general: dict[str, RobustFit] = {}
+    given = general
+    general = {}
     for k in sorted(kinds, key=lambda k: k != "F"):
+        if given is not None:
+            general[k] = given[k]
+            continue
         floor = 0.0
         if k == "H" and "F" in general:
             floor = H_RATIO_OF_F * float(general["F"].inliers.mean())
@@ -187,27 +247,15 @@ def fit_forms(
         )  # fmt: skip
     general = {k: general[k] for k in kinds}
     sigma = max(_noise_level(general), min_sigma)
+    quick_sigma = sigma
     sub = np.sort(rng.permutation(n)[:subsample]) if n > subsample else np.arange(n)
     cands: list[Candidate] = []
+    linear_best: dict[str, float] = {}
     for kind in kinds:
-        fb = bank(kind)
-        g = general[kind]
-        inl = g.inliers
-        if inl.sum() < 2:
-            continue
-        ids, M, _ = fb.fit_all(weighted_gram(kind, g.M, x1[inl], x2[inl])[0], g.M, exact=False)
-        forms = [fb.forms[i] for i in ids]
-        dof = np.array([f.dof for f in forms])
-        # every form scored on a subsample; the shortlist on all matches
-        sums = capped_sums(kind, M, x1[sub], x2[sub], CAP * sigma**2) / sigma**2
-        quick = criterion_from_sum(criterion, sums, len(sub), kind, dof)
-        keep = np.argsort(quick, kind="stable")[:shortlist]
-        e2 = sampson(kind, M[keep], x1, x2)
-        crit = criterion_value(criterion, e2, sigma, kind, dof[keep])
-        cands += [
-            Candidate(ids[j], kind, forms[j].dof, M[j], e2[i], float(crit[i]))
-            for i, j in enumerate(keep)
-        ]
+        _, c = _linear_candidates(kind, general[kind], x1, x2, sub, sigma, criterion, shortlist)
+        if c:
+            linear_best[kind] = min(x.criterion for x in c)
+            cands += c
     cands.sort(key=lambda c: c.criterion)
     refined = [
         _refine(c, bank(c.kind).forms[c.form], x1, x2, sigma, criterion) for c in cands[:refine_top]
@@ -228,4 +276,4 @@ def fit_forms(
                 for c, v in zip(group, criterion_value(criterion, e2, sigma, kind, dof)):
                     c.criterion = float(v)
         cands.sort(key=lambda c: c.criterion)
-    return FitResult(cands, sigma, general)
+    return FitResult(cands, sigma, general, linear_best, sub, quick_sigma)
