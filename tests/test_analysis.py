@@ -250,3 +250,20 @@ def test_selected_fundamental_matrix_has_rank_two():
     assert s[2] < 1e-9 * s[1]
     s = np.linalg.svd(a.matrix_px(), compute_uv=False)
     assert s[2] < 1e-9 * s[1]
+
+
+def test_an_exact_rotation_is_reported_before_an_expansion():
+    """Of the cases that explain the data, a second-order rotation gives way to an exact one
+    with no more parameters; an exact rotation with more parameters does not replace it."""
+    from types import SimpleNamespace
+
+    from motionforms.analysis import _reported_case
+
+    def fit(R, k):
+        return SimpleNamespace(semantics=SimpleNamespace(displacement=SimpleNamespace(R=R)),
+                               symbols=("x",) * k)  # fmt: skip
+
+    second, exact, bigger = fit(3, 1), fit(4, 1), fit(4, 2)
+    assert _reported_case([second, bigger, exact]) is exact
+    assert _reported_case([second, bigger]) is second
+    assert _reported_case([bigger, second]) is bigger

@@ -379,13 +379,7 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
             "not recovered",
             "cases_tried": tried,
         }
-    best = fitting[0]
-    # a first- or second-order rotation (R2, R3) is an approximation: where an exact rotation
-    # with no more parameters explains the matches too, its angle is the one to report
-    if best.semantics.displacement.R in (2, 3):
-        exact = [f for f in fitting if f.semantics.displacement.R == 4
-                 and len(f.symbols) <= len(best.symbols)]  # fmt: skip
-        best = exact[0] if exact else best
+    best = _reported_case(fitting)
     return {
         "case": best.label,
         "case_description": describe(parse_case(best.label)),
@@ -394,6 +388,18 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
         "matrix_px": _case_matrix_px(an, best.M),
         **physical_parameters(best, an.coordinates),
     }
+
+
+def _reported_case(fitting: list):
+    """The case to report among those that explain the data (best first): the best, except
+    that a first- or second-order rotation (R2, R3) is an approximation, so an exact rotation
+    with no more parameters that explains the matches too is reported instead."""
+    best = fitting[0]
+    if best.semantics.displacement.R in (2, 3):
+        exact = [f for f in fitting if f.semantics.displacement.R == 4
+                 and len(f.symbols) <= len(best.symbols)]  # fmt: skip
+        best = exact[0] if exact else best
+    return best
 
 
 #: The best model must have this many times more inliers than the same estimator finds in
