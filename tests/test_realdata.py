@@ -179,3 +179,19 @@ def test_real_zoom_backtracks_to_a_zoom_with_rotation_about_the_optical_axis():
     # the camera's rotation about its optical axis turns the image by the same signed angle
     got = p["rotation_angle_deg"]["value"] * p["rotation_axis"]["value"][2]
     assert abs(got - angle) < 0.3
+
+
+@pytest.mark.parametrize("pair", ["kampa", "zoom"])
+def test_backtracked_cases_of_real_pairs_are_plausible(pair):
+    """Several cases explain a real pair's general F, some only with a principal point
+    thousands of pixels away (kampa: (-3149, -648) ± (394, 29) px); a principal point that is
+    reported as determined lies near the image."""
+    d = DATA / "cmp_kusvod2_F"
+    a = analyze_images(d / f"{pair}A.png", d / f"{pair}B.png")
+    p = a.to_dict()["parameters"]
+    w, h = a.input["image_size"]
+    assert p["case"] is not None or "parameters not recovered" in p["reason"]
+    for key in ("principal_point_px", "principal_point_1_px", "principal_point_2_px"):
+        if key in p and None not in p[key]["std"]:
+            x, y = p[key]["value"]
+            assert abs(x - w / 2) < w and abs(y - h / 2) < h

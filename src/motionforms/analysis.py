@@ -357,7 +357,16 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     # the data do not determine (the common scale of two focal lengths of a zoom)
     n = len(a)
     good = c.criterion - criterion_penalty(an.input["criterion"], n, c.kind, c.dof) + np.log(4 * n)
-    bt = interpret(an.form, c.M, a, b, inliers, an.sigma, an.input["criterion"], seed, good)
+    physical: dict[int, dict] = {}
+
+    def phys(f) -> dict:
+        if id(f) not in physical:
+            physical[id(f)] = physical_parameters(f, an.coordinates)
+        return physical[id(f)]
+
+    size = an.input["image_size"]
+    bt = interpret(an.form, c.M, a, b, inliers, an.sigma, an.input["criterion"], seed, good,
+                   accept=lambda f: _implausible(phys(f), size) is None)  # fmt: skip
     fits = bt.fits
     tried = [
         {
@@ -379,15 +388,61 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
             "not recovered",
             "cases_tried": tried,
         }
-    best = _reported_case(fitting)
+    plausible = [f for f in fitting if _implausible(phys(f), size) is None]
+    if not plausible:
+        return {
+            "case": None,
+            "reason": f"the {len(fitting)} parameterisations of {c.form}'s cases that explain "
+            f"the matches as well as the form have implausible parameters (the best: "
+            f"{_implausible(phys(fitting[0]), size)}); parameters not recovered",
+            "cases_tried": tried,
+        }
+    best = _reported_case(plausible)
     return {
         "case": best.label,
         "case_description": describe(parse_case(best.label)),
         "cases_tried": tried,
         "raw": raw_parameters(best),
         "matrix_px": _case_matrix_px(an, best.M),
-        **physical_parameters(best, an.coordinates),
+        **phys(best),
     }
+
+
+#: A recovered principal point more than this many image sizes from the image centre, or a
+#: determined focal length outside this range of image sizes, is not a camera's.
+PLAUSIBLE_CENTRE = 1.0
+PLAUSIBLE_FOCAL = (0.05, 100.0)
+
+
+def _implausible(p: dict, size) -> str | None:
+    """Why a case's physical parameters are not a real camera's, or None: a determined
+    principal point far outside the image (the cases of a general F include some that fit with
+    one thousands of pixels away) or a determined focal length out of any lens's range.
+    Undetermined values (the common scale of a zoom's focal lengths, principal points of which
+    only a combination enters the matrix) are not judged: they are arbitrary, and reported as
+    not determined."""
+    w, h = size
+    for key in ("principal_point_px", "principal_point_1_px", "principal_point_2_px"):
+        if key in p and not _undetermined(p[key]["std"]):
+            x, y = p[key]["value"]
+            if abs(x - (w - 1) / 2) > PLAUSIBLE_CENTRE * w or abs(y - (h - 1) / 2) > (
+                PLAUSIBLE_CENTRE * h
+            ):
+                return f"principal point at ({x:.0f}, {y:.0f}) px, the image being {w:g} x {h:g}"
+    s = (w + h) / 2
+    for key in ("focal_px", "focal_1_px", "focal_2_px"):
+        if key in p and not _undetermined(p[key]["std"]):
+            f = p[key]["value"]
+            if not PLAUSIBLE_FOCAL[0] * s <= f <= PLAUSIBLE_FOCAL[1] * s:
+                return f"focal length {f:.4g} px, the image being {w:g} x {h:g}"
+    return None
+
+
+def _undetermined(std) -> bool:
+    """Not (wholly) determined by the data: None or infinite, in any component."""
+    if isinstance(std, (list, tuple, np.ndarray)):
+        return any(x is None or not np.isfinite(x) for x in std)
+    return std is None or not np.isfinite(std)
 
 
 def _reported_case(fitting: list):

@@ -439,6 +439,7 @@ def interpret(
     criterion: str,
     seed: int = 0,
     good_enough: float | None = None,
+    accept=None,
 ) -> Backtracking:
     """Fit the form's parameterisations to its inliers; best first.
 
@@ -450,7 +451,8 @@ def interpret(
     parameter level of the first that explains. Each parameterisation is first fitted to the
     linearised data (:func:`linearised`, cheap), and fitted geometrically only if it comes
     within SCREEN_MARGIN parameter penalties of the form; at most MAX_SCREEN are screened and
-    MAX_FITS fitted.
+    MAX_FITS fitted. ``accept(fit)``, if given, must hold too for a fit that explains the data
+    to end the search (a plausibility test of its physical parameters).
     """
     _, all_cases, _ = _candidates(form.id)
     order = _order(form.id)
@@ -491,7 +493,11 @@ def interpret(
             if good_enough is not None and not cost - lin.form_cost <= margin:
                 continue
             fits.append(_fit_group(sem, cs, form, th, x1, x2, a, b, sigma, criterion))
-            if good_enough is not None and fits[-1].residual <= good_enough:
+            if (
+                good_enough is not None
+                and fits[-1].residual <= good_enough
+                and (accept is None or accept(fits[-1]))
+            ):
                 found = True
                 level = k if level is None else level
         if found:
