@@ -257,37 +257,37 @@ def test_an_exact_rotation_is_reported_before_an_expansion():
     with no more parameters; an exact rotation with more parameters does not replace it."""
     from types import SimpleNamespace
 
-    from motionforms.analysis import _reported_case
+    from motionforms.interpretation.choice import reported_case
 
     def fit(R, k):
         return SimpleNamespace(semantics=SimpleNamespace(displacement=SimpleNamespace(R=R)),
                                symbols=("x",) * k)  # fmt: skip
 
     second, exact, bigger = fit(3, 1), fit(4, 1), fit(4, 2)
-    assert _reported_case([second, bigger, exact]) is exact
-    assert _reported_case([second, bigger]) is second
-    assert _reported_case([bigger, second]) is bigger
+    assert reported_case([second, bigger, exact]) is exact
+    assert reported_case([second, bigger]) is second
+    assert reported_case([bigger, second]) is bigger
 
 
 def test_implausible_camera_parameters():
     """A case that explains the matches is still not reported with a (determined) principal
     point far outside the image or focal length out of any lens's range."""
-    from motionforms.analysis import _implausible
+    from motionforms.interpretation.choice import implausible
 
     size = (800, 600)
 
     def q(value, std):
         return {"value": value, "std": std}
 
-    assert "principal point" in _implausible({"principal_point_px": q([-3000, 200], [5, 5])}, size)
-    assert "principal point" in _implausible({"principal_point_2_px": q([400, 1300], [1, 1])}, size)
-    assert _implausible({"principal_point_px": q([350, 280], [2, 2])}, size) is None
-    assert "focal" in _implausible({"focal_px": q(3.0, 0.1)}, size)
-    assert "focal" in _implausible({"focal_px": q(1e6, 10.0)}, size)
+    assert "principal point" in implausible({"principal_point_px": q([-3000, 200], [5, 5])}, size)
+    assert "principal point" in implausible({"principal_point_2_px": q([400, 1300], [1, 1])}, size)
+    assert implausible({"principal_point_px": q([350, 280], [2, 2])}, size) is None
+    assert "focal" in implausible({"focal_px": q(3.0, 0.1)}, size)
+    assert "focal" in implausible({"focal_px": q(1e6, 10.0)}, size)
     # a zoom: the focal lengths are not determined, their ratio is
     zoom = {"focal_1_px": q(1e7, np.inf), "focal_2_px": q(1.2e7, None), "focal_ratio": q(1.2, 1e-4)}
-    assert _implausible(zoom, size) is None
+    assert implausible(zoom, size) is None
     # undetermined principal points are arbitrary values, not judged
-    assert _implausible({"principal_point_px": q([-9000, 200], [None, None])}, size) is None
+    assert implausible({"principal_point_px": q([-9000, 200], [None, None])}, size) is None
     # a case with no free parameter (pure x-translation) is fully determined
-    assert _implausible({"translation_direction": q([1, 0, 0], [0, 0, 0])}, size) is None
+    assert implausible({"translation_direction": q([1, 0, 0], [0, 0, 0])}, size) is None

@@ -13,7 +13,6 @@ from .errors import InvalidInputError, TooFewMatchesError
 from .estimation.coordinates import Coordinates
 from .estimation.linear import bank
 from .estimation.pipeline import (
-    CHI2_99,
     Candidate,
     FitResult,
     fit_forms,
@@ -21,13 +20,8 @@ from .estimation.pipeline import (
     moved_general,
     polish,
 )
-from .selection.criteria import (
-    CAP,
-    CRITERIA,
-    criterion_penalty,
-    cross_kind_value,
-    prefer_simpler,
-)
+from .selection.criteria import CAP, CHI2_99, CRITERIA, criterion_penalty, prefer_simpler
+from .selection.kinds import choose_kind
 
 __all__ = ["Analysis", "analyze", "analyze_images", "MIN_MATCHES", "DEFAULT_CRITERION"]
 
@@ -246,7 +240,7 @@ def analyze(
         res, coords, a, b = _centre_convention(res, x1, x2, coords, size, opts)
     # candidates within noise of the best go to the one with fewer dof
     ranking = prefer_simpler(res.candidates, lambda c: c.criterion, lambda c: (c.dof, c.criterion))
-    ranking, h_vs_f = _h_or_f(ranking, res.sigma, criterion)
+    ranking, h_vs_f = choose_kind(ranking, res.sigma, criterion)
     ranking[0] = polish(ranking[0], bank(ranking[0].kind).forms[ranking[0].form], a, b,
                         res.sigma, criterion)  # fmt: skip
     best = ranking[0]
@@ -294,37 +288,6 @@ def _centre_convention(res: FitResult, x1, x2, coords: Coordinates, size, opts: 
     return res, coords, a, b
 
 
-#: An F is degenerate (a plane's: any [e]x H fits it) when this share of its inliers is within
-#: the 99 % gate of the best homography.
-PLANAR_SHARE = 0.8
-
-
-def _h_or_f(
-    ranking: list[Candidate], sigma: float, criterion: str
-) -> tuple[list[Candidate], dict | None]:
-    """The choice between the best H and the best F, with an outlier costing both the same
-    (:func:`.selection.criteria.cross_kind_value`); within a kind the ranking stands. An F
-    whose inliers the best H explains (PLANAR_SHARE of them within its 99 % gate) is a plane's
-    degenerate F, its epipole not determined by the matches: the H goes first (DEGENSAC's
-    test, on the whole inlier set). Returns the ranking and the evidence."""
-    hs = [c for c in ranking if c.kind == "H"]
-    fs = [c for c in ranking if c.kind == "F"]
-    if not hs or not fs:
-        return ranking, None
-    h, f = hs[0], fs[0]
-    eh = float(cross_kind_value(criterion, h.residuals, sigma, "H", h.dof))
-    ef = float(cross_kind_value(criterion, f.residuals, sigma, "F", f.dof))
-    f_in = f.residuals < CHI2_99["F"] * sigma**2
-    h_in = h.residuals < CHI2_99["H"] * sigma**2
-    share = float((f_in & h_in).sum() / max(int(f_in.sum()), 1))
-    first, why = (f, "criterion") if ef < eh else (h, "criterion")
-    if first is f and share >= PLANAR_SHARE:
-        first, why = h, "planar"
-    info = {"h": h.form, "f": f.form, "h_criterion": round(eh, 4), "f_criterion": round(ef, 4),
-            "planar_share": round(share, 4), "chosen": first.kind, "why": why}  # fmt: skip
-    return [first] + [c for c in ranking if c is not first], info
-
-
 def analyze_images(
     image1, image2, *, features: str = "sift", min_noise_px: float = FEATURE_MIN_NOISE_PX, **kw
 ) -> Analysis:
@@ -346,6 +309,7 @@ def analyze_images(
 def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     """Backtrack to the selected form's cases; the best case's parameters with std errors."""
     from .interpretation import interpret, physical_parameters, raw_parameters
+    from .interpretation.choice import implausible, reported_case
 
     c = an.selected
     # the inliers as the final estimate of the form sees them (99 % gate): a tighter gate
@@ -366,7 +330,7 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
 
     size = an.input["image_size"]
     bt = interpret(an.form, c.M, a, b, inliers, an.sigma, an.input["criterion"], seed, good,
-                   accept=lambda f: _implausible(phys(f), size) is None)  # fmt: skip
+                   accept=lambda f: implausible(phys(f), size) is None)  # fmt: skip
     fits = bt.fits
     tried = [
         {
@@ -388,16 +352,16 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
             "not recovered",
             "cases_tried": tried,
         }
-    plausible = [f for f in fitting if _implausible(phys(f), size) is None]
+    plausible = [f for f in fitting if implausible(phys(f), size) is None]
     if not plausible:
         return {
             "case": None,
             "reason": f"the {len(fitting)} parameterisations of {c.form}'s cases that explain "
             f"the matches as well as the form have implausible parameters (the best: "
-            f"{_implausible(phys(fitting[0]), size)}); parameters not recovered",
+            f"{implausible(phys(fitting[0]), size)}); parameters not recovered",
             "cases_tried": tried,
         }
-    best = _reported_case(plausible)
+    best = reported_case(plausible)
     return {
         "case": best.label,
         "case_description": describe(parse_case(best.label)),
@@ -406,55 +370,6 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
         "matrix_px": _case_matrix_px(an, best.M),
         **phys(best),
     }
-
-
-#: A recovered principal point more than this many image sizes from the image centre, or a
-#: determined focal length outside this range of image sizes, is not a camera's.
-PLAUSIBLE_CENTRE = 1.0
-PLAUSIBLE_FOCAL = (0.05, 100.0)
-
-
-def _implausible(p: dict, size) -> str | None:
-    """Why a case's physical parameters are not a real camera's, or None: a determined
-    principal point far outside the image (the cases of a general F include some that fit with
-    one thousands of pixels away) or a determined focal length out of any lens's range.
-    Undetermined values (the common scale of a zoom's focal lengths, principal points of which
-    only a combination enters the matrix) are not judged: they are arbitrary, and reported as
-    not determined."""
-    w, h = size
-    for key in ("principal_point_px", "principal_point_1_px", "principal_point_2_px"):
-        if key in p and not _undetermined(p[key]["std"]):
-            x, y = p[key]["value"]
-            if abs(x - (w - 1) / 2) > PLAUSIBLE_CENTRE * w or abs(y - (h - 1) / 2) > (
-                PLAUSIBLE_CENTRE * h
-            ):
-                return f"principal point at ({x:.0f}, {y:.0f}) px, the image being {w:g} x {h:g}"
-    s = (w + h) / 2
-    for key in ("focal_px", "focal_1_px", "focal_2_px"):
-        if key in p and not _undetermined(p[key]["std"]):
-            f = p[key]["value"]
-            if not PLAUSIBLE_FOCAL[0] * s <= f <= PLAUSIBLE_FOCAL[1] * s:
-                return f"focal length {f:.4g} px, the image being {w:g} x {h:g}"
-    return None
-
-
-def _undetermined(std) -> bool:
-    """Not (wholly) determined by the data: None or infinite, in any component."""
-    if isinstance(std, (list, tuple, np.ndarray)):
-        return any(x is None or not np.isfinite(x) for x in std)
-    return std is None or not np.isfinite(std)
-
-
-def _reported_case(fitting: list):
-    """The case to report among those that explain the data (best first): the best, except
-    that a first- or second-order rotation (R2, R3) is an approximation, so an exact rotation
-    with no more parameters that explains the matches too is reported instead."""
-    best = fitting[0]
-    if best.semantics.displacement.R in (2, 3):
-        exact = [f for f in fitting if f.semantics.displacement.R == 4
-                 and len(f.symbols) <= len(best.symbols)]  # fmt: skip
-        best = exact[0] if exact else best
-    return best
 
 
 #: The best model must have this many times more inliers than the same estimator finds in

@@ -10,7 +10,7 @@
    distance in their own parameters (det F = 0 enforced by a growing penalty where the form
    does not make it identical), then re-scored; :func:`polish` gives the selected one its
    final estimate. (The choice between the best H and the best F is made in
-   :mod:`motionforms.analysis`, with an outlier costing both the same.)
+   :mod:`motionforms.selection.kinds`, with an outlier costing both the same.)
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..selection.criteria import CAP, criterion_from_sum, criterion_value
+from ..selection.criteria import CAP, CHI2_99, criterion_from_sum, criterion_value
 from . import kernels
 from .geometry import capped_sums, packed, sampson, weighted_gram
 from .linear import bank
@@ -173,10 +173,6 @@ def _refine(
     e2 = sampson(kind, M, x1, x2)
     crit = float(criterion_value(criterion, e2, sigma, kind, form.dof))
     return Candidate(form.id, kind, form.dof, M, e2, crit)
-
-
-#: chi-square 99 % quantiles of the Sampson distance (codimension 2 for H, 1 for F).
-CHI2_99 = {"H": 9.21, "F": 6.63}
 
 
 def polish(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: int = 10):

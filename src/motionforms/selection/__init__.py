@@ -1,5 +1,17 @@
-"""Model selection: information criteria comparable across H and F forms."""
+"""Model selection: information criteria comparable across H and F forms, and the choice
+between the best H and the best F."""
 
-from .criteria import CRITERIA, TIE, criterion_value, g_aic, gric, prefer_simpler
+from .criteria import CHI2_99, CRITERIA, TIE, criterion_value, g_aic, gric, prefer_simpler
+from .kinds import PLANAR_SHARE, choose_kind
 
-__all__ = ["CRITERIA", "TIE", "criterion_value", "g_aic", "gric", "prefer_simpler"]
+__all__ = [
+    "CHI2_99",
+    "CRITERIA",
+    "PLANAR_SHARE",
+    "TIE",
+    "choose_kind",
+    "criterion_value",
+    "g_aic",
+    "gric",
+    "prefer_simpler",
+]

@@ -32,12 +32,17 @@ __all__ = [
     "outlier_cap",
     "prefer_simpler",
     "MANIFOLD_DIM",
+    "CHI2_99",
 ]
 
 R_DATA = 4
 LAMBDA3 = 2.0
 MANIFOLD_DIM = {"H": 2, "F": 3}
 
+
+#: chi-square 99 % quantiles of the squared Sampson distance over sigma^2 (codimension 2 for
+#: H, 1 for F): the inliers of a final estimate.
+CHI2_99 = {"H": 9.21, "F": 6.63}
 
 #: The cap of a squared residual (sigma^2 units) within a kind: Torr's lambda3 (r - d) with
 #: d = 2, the homography's.

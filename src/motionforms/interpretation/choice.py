@@ -1,0 +1,56 @@
+"""Which of the cases that explain the data to report: plausible camera parameters, exact
+rotations before their expansions."""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["PLAUSIBLE_CENTRE", "PLAUSIBLE_FOCAL", "implausible", "reported_case"]
+
+#: A recovered principal point more than this many image sizes from the image centre, or a
+#: determined focal length outside this range of image sizes, is not a camera's.
+PLAUSIBLE_CENTRE = 1.0
+PLAUSIBLE_FOCAL = (0.05, 100.0)
+
+
+def implausible(p: dict, size) -> str | None:
+    """Why a case's physical parameters are not a real camera's, or None: a determined
+    principal point far outside the image (the cases of a general F include some that fit with
+    one thousands of pixels away) or a determined focal length out of any lens's range.
+    Undetermined values (the common scale of a zoom's focal lengths, principal points of which
+    only a combination enters the matrix) are not judged: they are arbitrary, and reported as
+    not determined."""
+    w, h = size
+    for key in ("principal_point_px", "principal_point_1_px", "principal_point_2_px"):
+        if key in p and not _undetermined(p[key]["std"]):
+            x, y = p[key]["value"]
+            if abs(x - (w - 1) / 2) > PLAUSIBLE_CENTRE * w or abs(y - (h - 1) / 2) > (
+                PLAUSIBLE_CENTRE * h
+            ):
+                return f"principal point at ({x:.0f}, {y:.0f}) px, the image being {w:g} x {h:g}"
+    s = (w + h) / 2
+    for key in ("focal_px", "focal_1_px", "focal_2_px"):
+        if key in p and not _undetermined(p[key]["std"]):
+            f = p[key]["value"]
+            if not PLAUSIBLE_FOCAL[0] * s <= f <= PLAUSIBLE_FOCAL[1] * s:
+                return f"focal length {f:.4g} px, the image being {w:g} x {h:g}"
+    return None
+
+
+def _undetermined(std) -> bool:
+    """Not (wholly) determined by the data: None or infinite, in any component."""
+    if isinstance(std, (list, tuple, np.ndarray)):
+        return any(x is None or not np.isfinite(x) for x in std)
+    return std is None or not np.isfinite(std)
+
+
+def reported_case(fitting: list):
+    """The case to report among those that explain the data (best first): the best, except
+    that a first- or second-order rotation (R2, R3) is an approximation, so an exact rotation
+    with no more parameters that explains the matches too is reported instead."""
+    best = fitting[0]
+    if best.semantics.displacement.R in (2, 3):
+        exact = [f for f in fitting if f.semantics.displacement.R == 4
+                 and len(f.symbols) <= len(best.symbols)]  # fmt: skip
+        best = exact[0] if exact else best
+    return best
