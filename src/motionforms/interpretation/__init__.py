@@ -464,9 +464,9 @@ def interpret(
     if good_enough is None:
         phases = [simplest]
     else:
-        further = [
+        further = (  # lazy: read only if the first phases find nothing
             kv for kv in order[MAX_PARAMETERISATIONS:] if parameter_count(kv[1][0]) <= form.dof + 1
-        ]
+        )
         common = _common_candidates(form, M_hat)
         # a form of very many cases (the general F): its simplest cases are quarter turns and
         # axis-aligned motions; the common camera models first
