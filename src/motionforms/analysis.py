@@ -268,18 +268,16 @@ def _centre_convention(res: FitResult, x1, x2, coords: Coordinates, size, opts: 
     the principal point known fits. The other centre is tried cheaply (the forms of the best's
     kind re-fitted linearly, no sampling) and adopted if it explains the matches better by
     CENTRE_MARGIN of a parameter's penalty (re-fits alone move the criterion by a few units).
-    Only where
-    the best model is an H: an F's epipole is not located to half a pixel."""
-    if res.candidates[0].kind != "H":
-        return res, coords, coords.to_internal(x1), coords.to_internal(x2)
+    Only where the best model is an H: an F's epipole is not located to half a pixel."""
+    a, b = coords.to_internal(x1), coords.to_internal(x2)
+    if not res.candidates or res.candidates[0].kind != "H":
+        return res, coords, a, b
     alt = Coordinates((size[0] / 2.0, size[1] / 2.0), coords.scale, coords.focal_given)
     shift = (np.array(alt.origin) - np.array(coords.origin)) / coords.scale
     a2, b2 = alt.to_internal(x1), alt.to_internal(x2)
-    kind = res.candidates[0].kind
-    a, b = coords.to_internal(x1), coords.to_internal(x2)
-    moved = linear_best_moved(res, a2, b2, shift, kind, opts["criterion"])
+    moved = linear_best_moved(res, a2, b2, shift, "H", opts["criterion"])
     margin = CENTRE_MARGIN * np.log(4 * len(x1))
-    if moved >= res.linear_best[kind] - margin:
+    if moved >= res.linear_best["H"] - margin:
         return res, coords, a, b
     res2 = fit_forms(a2, b2, np.random.default_rng(0), general=moved_general(res.general, shift),
                      **opts)  # fmt: skip
