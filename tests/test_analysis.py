@@ -224,7 +224,12 @@ def test_degenerate_inputs_are_reported():
             InvalidInputError,
             "positive",
         ),
-        ([["a", "b"]] * 5, [["a", "b"]] * 5, {}, InvalidInputError, "numeric"),
+        ([["a", "b"]] * 5, [["a", "b"]] * 5, {}, InvalidInputError, "real numbers"),
+        (np.ones((10, 2), complex), np.ones((10, 2)), {}, InvalidInputError, "real numbers"),
+        (np.zeros((10, 2)), np.zeros((10, 2)), {"focal": "700"}, InvalidInputError, "focal"),
+        (np.zeros((10, 2)), np.zeros((10, 2)), {"seed": "a"}, InvalidInputError, "seed"),
+        # matches in other units than the image's pixels
+        (np.full((10, 2), 1e5), np.full((10, 2), 1e5), {}, InvalidInputError, "outside"),
     ],
 )
 def test_bad_input_raises_specific_errors(x1, x2, kw, err, part):

@@ -147,12 +147,22 @@ def _cases(f: catalog.Form) -> list[str]:
     return [t.strip() for t in text.split("⊕")] if text else []
 
 
+def _real_array(x, name: str) -> np.ndarray:
+    """``x`` as a float array; real numbers only (not complex, text or booleans)."""
+    a = np.asarray(x)
+    if a.dtype.kind in "iuf":
+        return a.astype(float)
+    if a.dtype.kind == "O":  # e.g. nested lists of mixed types
+        try:
+            return np.asarray(x, dtype=float)
+        except (TypeError, ValueError):
+            pass
+    raise InvalidInputError(f"{name} must hold real numbers (pixels), got {a.dtype} values")
+
+
 def _validate(x1, x2, image_size, focal, principal_point):
-    try:
-        x1 = np.asarray(x1, dtype=float)
-        x2 = np.asarray(x2, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"matches must be numeric arrays: {exc}") from None
+    x1 = _real_array(x1, "x1")
+    x2 = _real_array(x2, "x2")
     if x1.ndim != 2 or x1.shape[1] != 2 or x2.shape != x1.shape:
         raise InvalidInputError(
             f"x1 and x2 must both have shape (N, 2); got {x1.shape} and {x2.shape}"
@@ -170,8 +180,22 @@ def _validate(x1, x2, image_size, focal, principal_point):
         raise InvalidInputError("image_size must be (width, height)") from None
     if not (np.isfinite([w, h]).all() and w > 0 and h > 0):
         raise InvalidInputError(f"image_size must be positive, got {image_size}")
-    if focal is not None and not (np.isfinite(focal) and focal > 0):
-        raise InvalidInputError(f"focal must be a positive number of pixels, got {focal}")
+    if focal is not None:
+        try:
+            ok = isinstance(focal, (int, float, np.number)) and np.isfinite(focal) and focal > 0
+        except TypeError:
+            ok = False
+        if not ok:
+            raise InvalidInputError(f"focal must be a positive number of pixels, got {focal!r}")
+    outside = [
+        float(np.mean((x[:, 0] < -w) | (x[:, 0] > 2 * w) | (x[:, 1] < -h) | (x[:, 1] > 2 * h)))
+        for x in (x1, x2)
+    ]
+    if max(outside) > 0.5:
+        raise InvalidInputError(
+            f"{100 * max(outside):.0f} % of the matches lie more than an image size outside the "
+            f"{w:g} x {h:g} image: check image_size, and that the matches are in pixels"
+        )
     if principal_point is not None:
         pp = np.asarray(principal_point, dtype=float)
         if pp.shape != (2,) or not np.isfinite(pp).all():
@@ -216,6 +240,8 @@ def analyze(
     selected form is backtracked to its cases and the best case's parameters are estimated
     (``Analysis.parameters``). The same input and seed give the same output.
     """
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise InvalidInputError(f"seed must be an integer, got {seed!r}")
     criterion = criterion or DEFAULT_CRITERION
     if criterion not in CRITERIA:
         raise InvalidInputError(f"unknown criterion {criterion!r}; choose from {sorted(CRITERIA)}")
