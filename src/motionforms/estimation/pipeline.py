@@ -69,31 +69,34 @@ class FitResult:
     quick_sigma: float = 0.0  # ... and the noise level
 
 
-def _linear_candidates(
-    kind: str, g: RobustFit, x1, x2, sub, sigma: float, criterion: str, shortlist: int
-) -> tuple[float, list[Candidate]]:
-    """Every form of ``kind`` fitted linearly on the general fit's inliers and scored on the
-    subsample (the best of these quick criteria); the ``shortlist`` best scored on all
-    matches as candidates."""
+def _shortlist(kind: str, g: RobustFit, x1, x2, sub, sigma: float, criterion: str, shortlist: int):
+    """Every form of ``kind`` fitted linearly on the general fit's inliers, scored on the
+    subsample; the ``shortlist`` best: (their form ids, matrices, dofs), or None."""
     fb = bank(kind)
     inl = g.inliers
     if inl.sum() < 2:
-        return np.inf, []
+        return None
     ids, M, _ = fb.fit_all(weighted_gram(kind, g.M, x1[inl], x2[inl])[0], g.M, exact=False)
-    forms = [fb.forms[i] for i in ids]
-    dof = np.array([f.dof for f in forms])
+    dof = np.array([fb.forms[i].dof for i in ids])
     sums = capped_sums(kind, M, x1[sub], x2[sub], CAP * sigma**2) / sigma**2
     quick = criterion_from_sum(criterion, sums, len(sub), kind, dof)
     keep = np.argsort(quick, kind="stable")[:shortlist]
-    if not len(keep):
-        return float(quick.min()), []
-    e2 = sampson(kind, M[keep], x1, x2)
-    crit = criterion_value(criterion, e2, sigma, kind, dof[keep])
-    cands = [
-        Candidate(ids[j], kind, forms[j].dof, M[j], e2[i], float(crit[i]))
-        for i, j in enumerate(keep)
+    return [ids[j] for j in keep], M[keep], dof[keep]
+
+
+def _linear_candidates(
+    kind: str, g: RobustFit, x1, x2, sub, sigma: float, criterion: str, shortlist: int
+) -> list[Candidate]:
+    """The :func:`_shortlist` scored on all matches, as candidates."""
+    short = _shortlist(kind, g, x1, x2, sub, sigma, criterion, shortlist)
+    if short is None:
+        return []
+    ids, M, dof = short
+    e2 = sampson(kind, M, x1, x2)
+    crit = criterion_value(criterion, e2, sigma, kind, dof)
+    return [
+        Candidate(ids[i], kind, int(dof[i]), M[i], e2[i], float(crit[i])) for i in range(len(ids))
     ]
-    return float(quick.min()), cands
 
 
 def moved_general(general: dict[str, RobustFit], shift) -> dict[str, RobustFit]:
@@ -112,10 +115,15 @@ def linear_best_moved(res: FitResult, x1m, x2m, shift, kind: str, criterion: str
     """:attr:`FitResult.linear_best` of ``kind`` in coordinates whose origin is moved by
     ``shift`` (x1m, x2m already in them): the general fit moved exactly, then the same
     procedure (every form fitted linearly, the shortlist scored on all matches). Cheap: no
-    sampling, no refinement."""
+    sampling, no refinement, no residuals kept."""
     gm = moved_general({kind: res.general[kind]}, shift)[kind]
-    _, c = _linear_candidates(kind, gm, x1m, x2m, res.sub, res.quick_sigma, criterion, SHORTLIST)
-    return min((x.criterion for x in c), default=np.inf)
+    sigma = res.quick_sigma
+    short = _shortlist(kind, gm, x1m, x2m, res.sub, sigma, criterion, SHORTLIST)
+    if short is None:
+        return np.inf
+    _, M, dof = short
+    sums = capped_sums(kind, M, x1m, x2m, CAP * sigma**2) / sigma**2
+    return float(np.min(criterion_from_sum(criterion, sums, len(x1m), kind, dof)))
 
 
 def _refit_in_form(
@@ -248,7 +256,7 @@ def fit_forms(
     cands: list[Candidate] = []
     linear_best: dict[str, float] = {}
     for kind in kinds:
-        _, c = _linear_candidates(kind, general[kind], x1, x2, sub, sigma, criterion, shortlist)
+        c = _linear_candidates(kind, general[kind], x1, x2, sub, sigma, criterion, shortlist)
         if c:
             linear_best[kind] = min(x.criterion for x in c)
             cands += c
