@@ -296,3 +296,42 @@ def test_implausible_camera_parameters():
     assert implausible({"principal_point_px": q([-9000, 200], [None, None])}, size) is None
     # a case with no free parameter (pure x-translation) is fully determined
     assert implausible({"translation_direction": q([1, 0, 0], [0, 0, 0])}, size) is None
+
+
+@pytest.mark.parametrize("deg, form", [(90, "H111"), (-90, "H112"), (80, "H24")])
+def test_quarter_turn_to_a_portrait_frame(deg, form):
+    """A camera turned about its optical axis whose second frame is portrait (its own centre the
+    principal point): each view has its own origin, and a quarter turn selects the papers'
+    quarter-turn forms (0 dof), another angle the rotation about the optical axis."""
+    rng = np.random.default_rng(3)
+    w, h, f = 800, 600, 700.0
+    K1 = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
+    K2 = np.array([[f, 0, (h - 1) / 2], [0, f, (w - 1) / 2], [0, 0, 1]])
+    t = np.radians(deg)
+    R = np.array([[np.cos(t), -np.sin(t), 0], [np.sin(t), np.cos(t), 0], [0, 0, 1]])
+    X = np.c_[rng.uniform(-6, 6, 3000), rng.uniform(-6, 6, 3000), rng.uniform(5, 20, 3000)]
+    p1 = (K1 @ X.T).T
+    p2 = (K2 @ R @ X.T).T
+    p1, p2 = p1[:, :2] / p1[:, 2:], p2[:, :2] / p2[:, 2:]
+    inside = (p1 > 0).all(1) & (p1 < [w, h]).all(1) & (p2 > 0).all(1) & (p2 < [h, w]).all(1)
+    p1, p2 = p1[inside][:400], p2[inside][:400]
+    p1 = p1 + rng.normal(0, 0.5, p1.shape)
+    p2 = p2 + rng.normal(0, 0.5, p2.shape)
+    p2[:80] = np.c_[rng.uniform(0, h, 80), rng.uniform(0, w, 80)]  # outliers
+    d = analyze(p1, p2, image_size=((w, h), (h, w))).to_dict()
+    assert d["selected"]["form"] == form and d["coordinates"]["origin_2"] == [299.5, 399.5]
+    p = d["parameters"]
+    assert abs(p["rotation_angle_deg"]["value"] - abs(deg)) < 0.05
+    assert d["input"]["image_size_2"] == [h, w]
+
+
+def test_per_view_sizes_and_principal_points_are_checked():
+    x = np.random.default_rng(0).uniform(0, 500, (20, 2))
+    with pytest.raises(InvalidInputError, match="for each view"):
+        analyze(x, x, image_size=((800, 600), (600, 800)), principal_point=(400, 300))
+    with pytest.raises(InvalidInputError, match="image_size must be"):
+        analyze(x, x, image_size=((800, 600), (600,)))
+    # one principal point per view is accepted
+    a = analyze(x, x + 1, image_size=((800, 600), (600, 800)),
+                principal_point=((400, 300), (300, 400)), cases=False)  # fmt: skip
+    assert a.coordinates.origin == (400.0, 300.0) and a.coordinates.origin2 == (300.0, 400.0)

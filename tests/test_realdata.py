@@ -195,3 +195,18 @@ def test_backtracked_cases_of_real_pairs_are_plausible(pair):
         if key in p and None not in p[key]["std"]:
             x, y = p[key]["value"]
             assert abs(x - w / 2) < w and abs(y - h / 2) < h
+
+
+def test_portrait_and_landscape_views_of_a_plane():
+    """CMP WhiteBoard: the second photo is portrait (1000 x 1504 against 1504 x 1000). Each
+    view keeps its own centre; the planar board selects a homography that agrees with the
+    dataset's manual one."""
+    d = DATA / "cmp_homogr_H"
+    a = analyze_images(d / "WhiteBoardA.jpg", d / "WhiteBoardB.jpg")
+    assert a.selected.kind == "H" and a.input["image_size_2"] == [1000, 1504]
+    G = np.linalg.inv(np.loadtxt(d / "WhiteBoard_model.txt"))  # A -> B, as analysed
+    inl = a.selected.inliers(a.sigma)
+    X = np.c_[a.x1[inl], np.ones(inl.sum())]
+    pg, pm = (G @ X.T).T, (a.matrix_px() @ X.T).T
+    err = np.linalg.norm(pg[:, :2] / pg[:, 2:] - pm[:, :2] / pm[:, 2:], axis=1)
+    assert inl.sum() > 100 and np.median(err) < 2.0

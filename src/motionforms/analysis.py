@@ -109,6 +109,11 @@ class Analysis:
                 "coordinates": {
                     "origin": list(self.coordinates.origin),
                     "scale": self.coordinates.scale,
+                    **(
+                        {"origin_2": list(self.coordinates.origin2)}
+                        if self.coordinates.origin2 is not None
+                        else {}
+                    ),
                 },
                 "input": self.input,
             }
@@ -174,12 +179,10 @@ def _validate(x1, x2, image_size, focal, principal_point):
         raise TooFewMatchesError(
             f"got {len(x1)} matches; at least {MIN_MATCHES} are needed to estimate any form"
         )
-    try:
-        w, h = (float(v) for v in image_size)
-    except (TypeError, ValueError):
-        raise InvalidInputError("image_size must be (width, height)") from None
-    if not (np.isfinite([w, h]).all() and w > 0 and h > 0):
-        raise InvalidInputError(f"image_size must be positive, got {image_size}")
+    sizes = _per_view(image_size, "image_size", "(width, height)")
+    for w, h in sizes:
+        if not (np.isfinite([w, h]).all() and w > 0 and h > 0):
+            raise InvalidInputError(f"image_size must be positive, got {image_size}")
     if focal is not None:
         try:
             ok = isinstance(focal, (int, float, np.number)) and np.isfinite(focal) and focal > 0
@@ -187,20 +190,39 @@ def _validate(x1, x2, image_size, focal, principal_point):
             ok = False
         if not ok:
             raise InvalidInputError(f"focal must be a positive number of pixels, got {focal!r}")
-    outside = [
-        float(np.mean((x[:, 0] < -w) | (x[:, 0] > 2 * w) | (x[:, 1] < -h) | (x[:, 1] > 2 * h)))
-        for x in (x1, x2)
-    ]
-    if max(outside) > 0.5:
-        raise InvalidInputError(
-            f"{100 * max(outside):.0f} % of the matches lie more than an image size outside the "
-            f"{w:g} x {h:g} image: check image_size, and that the matches are in pixels"
+    for x, (w, h) in zip((x1, x2), sizes):
+        outside = float(
+            np.mean((x[:, 0] < -w) | (x[:, 0] > 2 * w) | (x[:, 1] < -h) | (x[:, 1] > 2 * h))
         )
+        if outside > 0.5:
+            raise InvalidInputError(
+                f"{100 * outside:.0f} % of the matches lie more than an image size outside the "
+                f"{w:g} x {h:g} image: check image_size, and that the matches are in pixels"
+            )
+    pps = (None, None)
     if principal_point is not None:
-        pp = np.asarray(principal_point, dtype=float)
-        if pp.shape != (2,) or not np.isfinite(pp).all():
-            raise InvalidInputError(f"principal_point must be (cx, cy), got {principal_point}")
-    return x1, x2, (w, h)
+        pps = _per_view(principal_point, "principal_point", "(cx, cy)")
+        if sizes[0] != sizes[1] and pps[0] == pps[1] and np.ndim(principal_point) == 1:
+            raise InvalidInputError(
+                "the images differ in size: give principal_point for each view, "
+                "((cx1, cy1), (cx2, cy2))"
+            )
+    return x1, x2, sizes, pps
+
+
+def _per_view(value, name: str, form: str) -> tuple[tuple[float, float], tuple[float, float]]:
+    """(a, b) for both views, or ((a1, b1), (a2, b2)) for each: as two float pairs."""
+    try:
+        v = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        v = np.zeros(0)
+    if v.shape == (2,):
+        v = np.stack([v, v])
+    if v.shape != (2, 2) or not np.isfinite(v).all():
+        raise InvalidInputError(
+            f"{name} must be {form}, or one for each view ({form}, {form}); got {value!r}"
+        )
+    return (float(v[0, 0]), float(v[0, 1])), (float(v[1, 0]), float(v[1, 1]))
 
 
 def _degeneracy(x1: np.ndarray, x2: np.ndarray, scale: float) -> str | None:
@@ -245,25 +267,30 @@ def analyze(
     criterion = criterion or DEFAULT_CRITERION
     if criterion not in CRITERIA:
         raise InvalidInputError(f"unknown criterion {criterion!r}; choose from {sorted(CRITERIA)}")
-    x1, x2, size = _validate(x1, x2, image_size, focal, principal_point)
-    coords = Coordinates.for_image(size, focal, principal_point)
+    x1, x2, sizes, pps = _validate(x1, x2, image_size, focal, principal_point)
+    size = sizes[0]
+    coords = Coordinates.for_image(size, focal, pps[0], sizes[1], pps[1])
     inp = {
         "matches": len(x1),
         "image_size": list(size),
         "focal": focal,
-        "principal_point": None if principal_point is None else list(map(float, principal_point)),
+        "principal_point": None if pps[0] is None else list(pps[0]),
         "seed": seed,
         "criterion": criterion,
     }
+    if sizes[1] != size:
+        inp["image_size_2"] = list(sizes[1])
+    if pps[1] is not None and pps[1] != pps[0]:
+        inp["principal_point_2"] = list(pps[1])
     reason = _degeneracy(x1, x2, coords.scale)
-    a, b = coords.to_internal(x1), coords.to_internal(x2)
+    a, b = coords.to_internal(x1), coords.to_internal2(x2)
     if reason:
         return Analysis("degenerate", reason, coords, 0.0, None, [], inp, x1=x1, x2=x2)
     opts = dict(criterion=criterion, scorer=scorer, threshold=threshold_px / coords.scale,
                 min_sigma=min_noise_px / coords.scale)  # fmt: skip
     res = fit_forms(a, b, np.random.default_rng(seed), **opts)
     if principal_point is None:
-        res, coords, a, b = _centre_convention(res, x1, x2, coords, size, opts)
+        res, coords, a, b = _centre_convention(res, x1, x2, coords, sizes, opts)
     # candidates within noise of the best go to the one with fewer dof
     ranking = prefer_simpler(res.candidates, lambda c: c.criterion, lambda c: (c.dof, c.criterion))
     ranking, h_vs_f = choose_kind(ranking, res.sigma, criterion)
@@ -287,7 +314,7 @@ def analyze(
 CENTRE_MARGIN = 0.75
 
 
-def _centre_convention(res: FitResult, x1, x2, coords: Coordinates, size, opts: dict):
+def _centre_convention(res: FitResult, x1, x2, coords: Coordinates, sizes, opts: dict):
     """The image centre, the default principal point, is ((W - 1) / 2, (H - 1) / 2) where pixel
     centres are integers (OpenCV's keypoints) and (W / 2, H / 2) where pixel corners are (many
     a synthetic generator); with accurate matches the half pixel decides whether a form with
@@ -295,18 +322,21 @@ def _centre_convention(res: FitResult, x1, x2, coords: Coordinates, size, opts: 
     kind re-fitted linearly, no sampling) and adopted if it explains the matches better by
     CENTRE_MARGIN of a parameter's penalty (re-fits alone move the criterion by a few units).
     Only where the best model is an H: an F's epipole is not located to half a pixel."""
-    a, b = coords.to_internal(x1), coords.to_internal(x2)
+    a, b = coords.to_internal(x1), coords.to_internal2(x2)
     if not res.candidates or res.candidates[0].kind != "H":
         return res, coords, a, b
-    alt = Coordinates((size[0] / 2.0, size[1] / 2.0), coords.scale, coords.focal_given)
+    (w, h), (w2, h2) = sizes
+    alt = Coordinates((w / 2.0, h / 2.0), coords.scale, coords.focal_given,
+                      None if coords.origin2 is None else (w2 / 2.0, h2 / 2.0))  # fmt: skip
     shift = (np.array(alt.origin) - np.array(coords.origin)) / coords.scale
-    a2, b2 = alt.to_internal(x1), alt.to_internal(x2)
-    moved = linear_best_moved(res, a2, b2, shift, "H", opts["criterion"])
+    shift2 = (np.array(alt.second_origin) - np.array(coords.second_origin)) / coords.scale
+    a2, b2 = alt.to_internal(x1), alt.to_internal2(x2)
+    moved = linear_best_moved(res, a2, b2, (shift, shift2), "H", opts["criterion"])
     margin = CENTRE_MARGIN * np.log(4 * len(x1))
     if moved >= res.linear_best["H"] - margin:
         return res, coords, a, b
-    res2 = fit_forms(a2, b2, np.random.default_rng(0), general=moved_general(res.general, shift),
-                     **opts)  # fmt: skip
+    moved_fits = moved_general(res.general, (shift, shift2))
+    res2 = fit_forms(a2, b2, np.random.default_rng(0), general=moved_fits, **opts)
     if res2.candidates[0].criterion < res.candidates[0].criterion - margin:
         return res2, alt, a2, b2
     return res, coords, a, b
@@ -316,15 +346,16 @@ def analyze_images(
     image1, image2, *, features: str = "sift", min_noise_px: float = FEATURE_MIN_NOISE_PX, **kw
 ) -> Analysis:
     """Match features between two images (paths) and :func:`analyze` the matches; the image
-    size comes from the images, ``Analysis.input["matches"]`` counts the matches."""
+    sizes come from the images (they may differ: each view's centre is its own default
+    principal point), ``Analysis.input["matches"]`` counts the matches."""
     from .io import match_images
 
-    x1, x2, size = match_images(image1, image2, method=features)
+    x1, x2, sizes = match_images(image1, image2, method=features, both_sizes=True)
     if len(x1) < MIN_MATCHES:
         raise TooFewMatchesError(
             f"only {len(x1)} features matched between the images; at least {MIN_MATCHES} needed"
         )
-    out = analyze(x1, x2, image_size=size, min_noise_px=min_noise_px, **kw)
+    out = analyze(x1, x2, image_size=sizes, min_noise_px=min_noise_px, **kw)
     out.input["images"] = [str(image1), str(image2)]
     out.input["features"] = features
     return out
@@ -352,9 +383,13 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
             physical[id(f)] = physical_parameters(f, an.coordinates)
         return physical[id(f)]
 
-    size = an.input["image_size"]
+    sizes = an.input["image_size"], an.input.get("image_size_2")
+
+    def accept(f) -> bool:
+        return implausible(phys(f), *sizes) is None
+
     bt = interpret(an.form, c.M, a, b, inliers, an.sigma, an.input["criterion"], seed, good,
-                   accept=lambda f: implausible(phys(f), size) is None)  # fmt: skip
+                   accept=accept)  # fmt: skip
     fits = bt.fits
     tried = [
         {
@@ -376,13 +411,13 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
             "not recovered",
             "cases_tried": tried,
         }
-    plausible = [f for f in fitting if implausible(phys(f), size) is None]
+    plausible = [f for f in fitting if accept(f)]
     if not plausible:
         return {
             "case": None,
             "reason": f"the {len(fitting)} parameterisations of {c.form}'s cases that explain "
             f"the matches as well as the form have implausible parameters (the best: "
-            f"{implausible(phys(fitting[0]), size)}); parameters not recovered",
+            f"{implausible(phys(fitting[0]), *sizes)}); parameters not recovered",
             "cases_tried": tried,
         }
     best = reported_case(plausible)

@@ -235,7 +235,10 @@ def _cmd_analyze(args) -> int:
             raise CLIError("give the image size with --image-size W H")
         x1, x2 = read_matches(args.matches)
         floor = DEFAULT_MIN_NOISE_PX if args.min_noise is None else args.min_noise
-        a = analyze(x1, x2, image_size=args.image_size, min_noise_px=floor, **kw)
+        size = args.image_size
+        if args.image_size_2 is not None:
+            size = [args.image_size, args.image_size_2]
+        a = analyze(x1, x2, image_size=size, min_noise_px=floor, **kw)
     d = a.to_dict()
     if args.json:
         _print_json(d)
@@ -336,6 +339,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="analyse the bundled example pair (a rectified stereo pair)")  # fmt: skip
     s.add_argument("--matches", metavar="FILE", help="CSV (x1,y1,x2,y2 header) or .npy (N, 4)")
     s.add_argument("--image-size", nargs=2, type=float, metavar=("W", "H"))
+    s.add_argument("--image-size-2", nargs=2, type=float, metavar=("W", "H"),
+                   help="the second image's size, where it differs (a portrait frame)")  # fmt: skip
     s.add_argument("--focal", type=float, help="focal length in pixels, if known")
     s.add_argument("--principal-point", nargs=2, type=float, metavar=("CX", "CY"))
     s.add_argument("--seed", type=int, default=0)

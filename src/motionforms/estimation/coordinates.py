@@ -22,6 +22,9 @@ class Coordinates:
     origin: tuple[float, float]
     scale: float
     focal_given: bool
+    #: the second view's origin where its image differs in size (a camera turned a quarter
+    #: turn gives a portrait image); None: the first view's
+    origin2: tuple[float, float] | None = None
 
     @classmethod
     def for_image(
@@ -29,35 +32,63 @@ class Coordinates:
         image_size: tuple[float, float],
         focal: float | None = None,
         principal_point: tuple[float, float] | None = None,
+        image_size2: tuple[float, float] | None = None,
+        principal_point2: tuple[float, float] | None = None,
     ) -> Coordinates:
+        """Origins at the principal points (default: each image's centre), scale the focal if
+        given, else (W + H) / 2 of the first image."""
         w, h = image_size
         c = principal_point if principal_point is not None else ((w - 1) / 2.0, (h - 1) / 2.0)
         s = float(focal) if focal is not None else (w + h) / 2.0
-        return cls((float(c[0]), float(c[1])), s, focal is not None)
+        c2 = principal_point2
+        if c2 is None and image_size2 is not None and tuple(image_size2) != (w, h):
+            c2 = ((image_size2[0] - 1) / 2.0, (image_size2[1] - 1) / 2.0)
+        o2 = None if c2 is None else (float(c2[0]), float(c2[1]))
+        if o2 is not None and o2 == (float(c[0]), float(c[1])):
+            o2 = None
+        return cls((float(c[0]), float(c[1])), s, focal is not None, o2)
+
+    @property
+    def second_origin(self) -> tuple[float, float]:
+        return self.origin if self.origin2 is None else self.origin2
+
+    def _T(self, origin) -> np.ndarray:
+        s, (cx, cy) = self.scale, origin
+        return np.array([[1 / s, 0, -cx / s], [0, 1 / s, -cy / s], [0, 0, 1.0]])
 
     @property
     def T(self) -> np.ndarray:
-        """3x3 map from homogeneous pixels to internal coordinates."""
-        s, (cx, cy) = self.scale, self.origin
-        return np.array([[1 / s, 0, -cx / s], [0, 1 / s, -cy / s], [0, 0, 1.0]])
+        """3x3 map from the first view's homogeneous pixels to internal coordinates."""
+        return self._T(self.origin)
+
+    @property
+    def T2(self) -> np.ndarray:
+        """The same for the second view."""
+        return self._T(self.second_origin)
 
     def to_internal(self, x: np.ndarray) -> np.ndarray:
+        """First view's pixels to internal coordinates."""
         return (np.asarray(x, float) - np.array(self.origin)) / self.scale
+
+    def to_internal2(self, x: np.ndarray) -> np.ndarray:
+        """Second view's pixels to internal coordinates."""
+        return (np.asarray(x, float) - np.array(self.second_origin)) / self.scale
 
     def to_pixels(self, x: np.ndarray) -> np.ndarray:
         return np.asarray(x, float) * self.scale + np.array(self.origin)
 
     def homography_to_pixels(self, H: np.ndarray) -> np.ndarray:
         """x2 ~ H x1 internally -> x2_px ~ H_px x1_px."""
-        T = self.T
-        Hp = np.linalg.inv(T) @ H @ T
+        Hp = np.linalg.inv(self.T2) @ H @ self.T
         return Hp / np.linalg.norm(Hp)
 
     def fundamental_to_pixels(self, F: np.ndarray) -> np.ndarray:
         """x2' F x1 = 0 internally -> x2_px' F_px x1_px = 0."""
-        T = self.T
-        Fp = T.T @ F @ T
+        Fp = self.T2.T @ F @ self.T
         return Fp / np.linalg.norm(Fp)
 
     def to_dict(self) -> dict:
-        return {"origin": list(self.origin), "scale": self.scale, "focal_given": self.focal_given}
+        d = {"origin": list(self.origin), "scale": self.scale, "focal_given": self.focal_given}
+        if self.origin2 is not None:
+            d["origin_2"] = list(self.origin2)
+        return d

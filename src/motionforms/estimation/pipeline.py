@@ -99,24 +99,25 @@ def _linear_candidates(
     ]
 
 
-def moved_general(general: dict[str, RobustFit], shift) -> dict[str, RobustFit]:
-    """The general fits in coordinates whose origin is moved by ``shift`` (internal units): the
-    same models exactly (x = x' + shift), inliers and residuals unchanged."""
-    S = np.array([[1.0, 0.0, shift[0]], [0.0, 1.0, shift[1]], [0.0, 0.0, 1.0]])
+def moved_general(general: dict[str, RobustFit], shifts) -> dict[str, RobustFit]:
+    """The general fits in coordinates whose origins are moved by ``shifts`` (one per view,
+    internal units): the same models exactly (x = x' + shift), inliers and residuals
+    unchanged."""
+    S1, S2 = (np.array([[1.0, 0.0, d[0]], [0.0, 1.0, d[1]], [0.0, 0.0, 1.0]]) for d in shifts)
     out = {}
     for kind, g in general.items():
-        M = np.linalg.solve(S, g.M @ S) if kind == "H" else S.T @ g.M @ S
+        M = np.linalg.solve(S2, g.M @ S1) if kind == "H" else S2.T @ g.M @ S1
         out[kind] = RobustFit(kind, M / np.linalg.norm(M), g.residuals, g.inliers, g.sigma,
                               g.hypotheses)  # fmt: skip
     return out
 
 
-def linear_best_moved(res: FitResult, x1m, x2m, shift, kind: str, criterion: str) -> float:
-    """:attr:`FitResult.linear_best` of ``kind`` in coordinates whose origin is moved by
-    ``shift`` (x1m, x2m already in them): the general fit moved exactly, then the same
-    procedure (every form fitted linearly, the shortlist scored on all matches). Cheap: no
-    sampling, no refinement, no residuals kept."""
-    gm = moved_general({kind: res.general[kind]}, shift)[kind]
+def linear_best_moved(res: FitResult, x1m, x2m, shifts, kind: str, criterion: str) -> float:
+    """:attr:`FitResult.linear_best` of ``kind`` in coordinates whose origins are moved by
+    ``shifts`` (one per view; x1m, x2m already in them): the general fit moved exactly, then
+    the same procedure (every form fitted linearly, the shortlist scored on all matches).
+    Cheap: no sampling, no refinement, no residuals kept."""
+    gm = moved_general({kind: res.general[kind]}, shifts)[kind]
     sigma = res.quick_sigma
     short = _shortlist(kind, gm, x1m, x2m, res.sub, sigma, criterion, SHORTLIST)
     if short is None:

@@ -593,7 +593,8 @@ def physical_parameters(fit: CaseFit, coords: Coordinates) -> dict:
     for pre, label in (("", "principal_point_px"), ("_1", "principal_point_1_px"),
                        ("_2", "principal_point_2_px")):  # fmt: skip
         if "u0" + pre in idx or "v0" + pre in idx:
-            put(label, lambda th, p=pre: np.array(coords.origin)
+            o = coords.second_origin if pre == "_2" else coords.origin
+            put(label, lambda th, p=pre, o=o: np.array(o)
                 + s * np.array([val("u0" + p, 0.0, th), val("v0" + p, 0.0, th)]))  # fmt: skip
 
     # K and K S, S = diag(-1, -1, 1), give the same matrices up to S acting on the

@@ -13,21 +13,22 @@ PLAUSIBLE_CENTRE = 1.0
 PLAUSIBLE_FOCAL = (0.05, 100.0)
 
 
-def implausible(p: dict, size) -> str | None:
+def implausible(p: dict, size, size2=None) -> str | None:
     """Why a case's physical parameters are not a real camera's, or None: a determined
     principal point far outside the image (the cases of a general F include some that fit with
     one thousands of pixels away) or a determined focal length out of any lens's range.
     Undetermined values (the common scale of a zoom's focal lengths, principal points of which
     only a combination enters the matrix) are not judged: they are arbitrary, and reported as
     not determined."""
-    w, h = size
     for key in ("principal_point_px", "principal_point_1_px", "principal_point_2_px"):
+        w, h = size2 if key == "principal_point_2_px" and size2 is not None else size
         if key in p and not _undetermined(p[key]["std"]):
             x, y = p[key]["value"]
             if abs(x - (w - 1) / 2) > PLAUSIBLE_CENTRE * w or abs(y - (h - 1) / 2) > (
                 PLAUSIBLE_CENTRE * h
             ):
                 return f"principal point at ({x:.0f}, {y:.0f}) px, the image being {w:g} x {h:g}"
+    w, h = size
     s = (w + h) / 2
     for key in ("focal_px", "focal_1_px", "focal_2_px"):
         if key in p and not _undetermined(p[key]["std"]):

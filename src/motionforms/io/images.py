@@ -77,13 +77,16 @@ def match_descriptors(pts1, d1, pts2, d2, method: str = "sift", *, ratio: float 
     return x1, x2
 
 
-def match_images(path1, path2, **kw) -> tuple[np.ndarray, np.ndarray, tuple[int, int]]:
-    """Read two images and match them; returns (x1, x2, (width, height))."""
+def match_images(path1, path2, *, both_sizes: bool = False, **kw):
+    """Read two images and match them; returns (x1, x2, (width, height)), or with
+    ``both_sizes`` (x1, x2, ((w1, h1), (w2, h2))) for images that may differ in size (a
+    camera turned a quarter turn gives a portrait image)."""
     a, b = read_image(path1), read_image(path2)
-    if a.shape != b.shape:
+    if a.shape != b.shape and not both_sizes:
         raise ImageError(
             f"the images differ in size ({a.shape[1]}x{a.shape[0]} and {b.shape[1]}x{b.shape[0]}); "
-            "motionforms compares two views of the same camera"
+            "give both sizes (both_sizes=True)"
         )
     x1, x2 = match_features(a, b, **kw)
-    return x1, x2, (a.shape[1], a.shape[0])
+    size1, size2 = (a.shape[1], a.shape[0]), (b.shape[1], b.shape[0])
+    return x1, x2, ((size1, size2) if both_sizes else size1)
