@@ -335,3 +335,36 @@ def test_per_view_sizes_and_principal_points_are_checked():
     a = analyze(x, x + 1, image_size=((800, 600), (600, 800)),
                 principal_point=((400, 300), (300, 400)), cases=False)  # fmt: skip
     assert a.coordinates.origin == (400.0, 300.0) and a.coordinates.origin2 == (300.0, 400.0)
+
+
+@pytest.mark.parametrize(
+    "label", ["g1f1s1c1t9R1u24Z3a2", "g1f1s1c1t1R1u24Z3a2", "g1f2s1c1t4R4u12Z3a2"]
+)
+def test_translation_direction_has_the_sign_that_puts_the_scene_in_front(label):
+    """F fixes the translation up to sign; a case normalises one component to +1. With the
+    views swapped (backward, leftward motion) the reported direction is still the truth's:
+    the sign, and for an exact rotation the twisted pair, that put the matches in front of
+    both cameras (cheirality)."""
+    sc = scene(label, np.random.default_rng(0), n=400, noise=0.5, outliers=0.1)
+    for x1, x2, t in ((sc.x1, sc.x2, sc.t), (sc.x2, sc.x1, -sc.R.T @ sc.t)):
+        p = analyze(x1, x2, image_size=sc.image_size).to_dict()["parameters"]
+        got = np.array(p["translation_direction"]["value"])
+        assert np.linalg.norm(got - t / np.linalg.norm(t)) < 0.02
+
+
+def test_cheirality_count():
+    """Of the four displacements of one essential matrix only the true one puts points in front
+    of both cameras."""
+    from motionforms.interpretation import _in_front, _rodrigues
+
+    rng = np.random.default_rng(1)
+    X1 = np.c_[rng.uniform(-2, 2, (50, 2)), rng.uniform(4, 9, 50)]
+    R, t = _rodrigues(np.array([0.2, 1.0, 0.1]) / np.linalg.norm([0.2, 1.0, 0.1]), 12.0), np.array(
+        [0.6, 0.1, 0.3])  # fmt: skip
+    X2 = X1 @ R.T + t
+    r1, r2 = X1 / X1[:, 2:], X2 / X2[:, 2:]
+    tn = t / np.linalg.norm(t)
+    half = 2 * np.outer(tn, tn) - np.eye(3)
+    assert _in_front(R, t, r1, r2) == 50
+    assert _in_front(R, -t, r1, r2) == 0
+    assert _in_front(half @ R, t, r1, r2) < 50 and _in_front(half @ R, -t, r1, r2) < 50

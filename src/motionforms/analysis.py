@@ -380,7 +380,7 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
 
     def phys(f) -> dict:
         if id(f) not in physical:
-            physical[id(f)] = physical_parameters(f, an.coordinates)
+            physical[id(f)] = physical_parameters(f, an.coordinates, (a[inliers], b[inliers]))
         return physical[id(f)]
 
     sizes = an.input["image_size"], an.input.get("image_size_2")

@@ -553,12 +553,58 @@ def _angle_axis(R: np.ndarray) -> tuple[float, np.ndarray]:
     return float(np.degrees(ang)), vecs[:, np.argmax(vals)]
 
 
-def physical_parameters(fit: CaseFit, coords: Coordinates) -> dict:
+@lru_cache(maxsize=256)
+def _intrinsic_factors(sem: Semantics):
+    """th -> (P, Q) of the case matrix M = P E Q, numerically (F: x2' M x1 = (P' x2)' E (Q x1),
+    so Q x1 and P' x2 are the matches' rays in the cameras' frames, up to scale)."""
+    import symengine as se
+
+    from ..derivation.engine import symbolic_factors
+
+    P, _, Q = symbolic_factors(sem, 0)
+    syms = _symbols(sem)
+    entries = [se.sympify(e) for m in (P, Q) for row in m for e in row]
+    if not syms:
+        PQ = np.array([float(e) for e in entries]).reshape(2, 3, 3)
+        return lambda th: (PQ[0], PQ[1])
+    f = se.Lambdify(syms, entries, real=True)
+
+    def PQ(th):
+        v = np.asarray(f(np.asarray(th, float)), float).reshape(2, 3, 3)
+        return v[0], v[1]
+
+    return PQ
+
+
+def _in_front(R: np.ndarray, t: np.ndarray, r1: np.ndarray, r2: np.ndarray) -> int:
+    """How many matches (rays r1, r2 of the two cameras, (N, 3)) triangulate in front of both
+    cameras for X2 = R X1 + t (depths by least squares)."""
+    a = r1 @ R.T
+    A11, A12, A22 = (a * a).sum(1), -(a * r2).sum(1), (r2 * r2).sum(1)
+    b1, b2 = -(a @ t), r2 @ t
+    det = A11 * A22 - A12**2
+    ok = np.abs(det) > 1e-12
+    l1 = np.where(ok, (b1 * A22 - A12 * b2) / np.where(ok, det, 1.0), 0.0)
+    l2 = np.where(ok, (A11 * b2 - A12 * b1) / np.where(ok, det, 1.0), 0.0)
+    return int(((l1 > 0) & (l2 > 0)).sum())
+
+
+def _rays(M: np.ndarray, x: np.ndarray) -> np.ndarray:
+    r = np.c_[x, np.ones(len(x))] @ M.T
+    z = r[:, 2:]
+    return r / np.where(np.abs(z) > 1e-12, z, 1e-12)
+
+
+def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
     """The case's parameters in physical units, each ``{"value", "std"}``.
 
     Focal lengths, principal point and skew in pixels (internal unit = ``coords.scale``);
     rotation angle in degrees with the axis as a unit vector; translation as a unit direction.
     Standard errors are propagated from the parameter covariance by finite differences.
+    ``points``: the inliers (internal coordinates of both views); for an F they choose, of the
+    displacements that give the same matrix (the translation's sign; for an exact rotation
+    the twisted pair, turned half a turn about the translation), the one that puts the most
+    matches in front of both cameras.
     """
     sym = list(fit.symbols)
     x, cov = fit.values, fit.cov  # in units of the normalised residuals' variance
@@ -623,11 +669,38 @@ def physical_parameters(fit: CaseFit, coords: Coordinates) -> dict:
         env = {sp.Symbol(k): th[i] for k, i in idx.items()}
         return np.array([float(sp.sympify(e).subs(env)) for e in exprs])
 
+    # the displacement of the same F that puts the matches in front of both cameras
+    sign, twist = 1.0, False
+    rot_raw = None
+    if d.R == 4 and "th" in idx and d.a == "free":
+
+        def rot_raw(th):
+            ax = vec(u_expr, th)
+            r = th[idx["th"]] * np.linalg.norm(ax)
+            return _rodrigues(np.sign(th[idx["th"]]) * ax / np.linalg.norm(ax),
+                              abs(np.degrees(2 * np.arctan(r / 2))))  # fmt: skip
+
+    if fit.semantics.kind == "F" and d.t and d.a != "quarter" and points is not None:
+        P, Q = _intrinsic_factors(fit.semantics)(x)
+        r1, r2 = _rays(Q, points[0]), _rays(P.T, points[1])
+        R0 = rot_raw(x) if rot_raw is not None else np.eye(3)
+        if d.R in (2, 3) and "th" in idx:  # the expansion's matrix, for the depths only
+            k = np.cross(np.eye(3), x[idx["th"]] * vec(u_expr, x))  # [r]x
+            R0 = np.eye(3) + k + (k @ k / 2 if d.R == 3 else 0.0)
+        t0 = vec(t_expr, x)
+        tn = t0 / np.linalg.norm(t0)
+        half = 2 * np.outer(tn, tn) - np.eye(3)
+        options = [(1.0, False), (-1.0, False)]
+        if rot_raw is not None:
+            options += [(1.0, True), (-1.0, True)]
+        counts = [_in_front(half @ R0 if tw else R0, sg * t0, r1, r2) for sg, tw in options]
+        sign, twist = options[int(np.argmax(counts))]
+
     if d.t and d.a != "quarter":
 
         def direction(th):
-            t = S_of(th, 2) @ vec(t_expr, th)
-            return t / np.linalg.norm(t)
+            t = sign * (S_of(th, 2) @ vec(t_expr, th))
+            return t / np.linalg.norm(t) + 0.0  # no negative zeros
 
         put("translation_direction", direction)
     if d.R != 1:
@@ -647,7 +720,11 @@ def physical_parameters(fit: CaseFit, coords: Coordinates) -> dict:
             if d.R == 4:  # exact rotations: R = S2 R' S1 (a half turn about z if they differ)
 
                 def rotation(th):
-                    return S_of(th, 2) @ _rodrigues(unit_axis(th), abs(angle(th))) @ S_of(th, 1)
+                    R = _rodrigues(unit_axis(th), abs(angle(th)))
+                    if twist:  # half a turn about the translation: the same F
+                        t = vec(t_expr, th)
+                        R = (2 * np.outer(t, t) / (t @ t) - np.eye(3)) @ R
+                    return S_of(th, 2) @ R @ S_of(th, 1)
 
                 put("rotation_angle_deg", lambda th: _angle_axis(rotation(th))[0])
                 put("rotation_axis", lambda th: _angle_axis(rotation(th))[1])
