@@ -368,3 +368,33 @@ def test_cheirality_count():
     assert _in_front(R, t, r1, r2) == 50
     assert _in_front(R, -t, r1, r2) == 0
     assert _in_front(half @ R, t, r1, r2) < 50 and _in_front(half @ R, -t, r1, r2) < 50
+
+
+@pytest.mark.parametrize("seed", [2, 4, 5])
+def test_general_motion_near_a_pattern_recovers_its_motion(seed):
+    """A general motion whose F nearly has a zero entry (not made by motionforms.synthetic):
+    the criterion cannot tell it from a pattern one parameter short of the general F, which
+    it may select; the general F's cases are backtracked too, and the motion and focal are
+    the truth's."""
+    from motionforms.interpretation import _rodrigues
+
+    w, h, f = 1280, 720, 1150.0
+    K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
+    axis = np.array([-0.756, -0.249, 0.605]) / np.linalg.norm([-0.756, -0.249, 0.605])
+    R = _rodrigues(axis, 2.18)
+    t = np.array([-0.017, 0.961, 0.277]) / np.linalg.norm([-0.017, 0.961, 0.277])
+    rng = np.random.default_rng(seed)
+    X = np.c_[rng.uniform(-8, 8, 5000), rng.uniform(-5, 5, 5000), rng.uniform(8, 30, 5000)]
+    p1, p2 = X @ K.T, (X @ R.T + 2 * t) @ K.T
+    p1, p2 = p1[:, :2] / p1[:, 2:], p2[:, :2] / p2[:, 2:]
+    inside = (p1 > 0).all(1) & (p1 < [w, h]).all(1) & (p2 > 0).all(1) & (p2 < [w, h]).all(1)
+    p1, p2 = p1[inside][:500], p2[inside][:500]
+    p1 = p1 + rng.normal(0, 0.5, p1.shape)
+    p2 = p2 + rng.normal(0, 0.5, p2.shape)
+    p2[:100] = np.c_[rng.uniform(0, w, 100), rng.uniform(0, h, 100)]
+    p = analyze(p1, p2, image_size=(w, h), seed=seed).to_dict()["parameters"]
+    assert p["case"] is not None, p.get("reason")
+    got = _rotation_vector(p["rotation_angle_deg"]["value"], p["rotation_axis"]["value"])
+    assert np.degrees(np.linalg.norm(got - _rotation_vector(2.18, axis))) < 0.2
+    assert np.linalg.norm(np.array(p["translation_direction"]["value"]) - t) < 0.03
+    assert abs(p["focal_px"]["value"] - f) < 5 * p["focal_px"]["std"] + 5

@@ -388,12 +388,28 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     def accept(f) -> bool:
         return implausible(phys(f), *sizes) is None
 
-    bt = interpret(an.form, c.M, a, b, inliers, an.sigma, an.input["criterion"], seed, good,
-                   accept=accept)  # fmt: skip
-    fits = bt.fits
+    crit = an.input["criterion"]
+    # the forms the data cannot tell from the selected one (within a parameter's penalty)
+    # with more parameters are backtracked too: a general motion that nearly satisfies a
+    # pattern's constraint selects the pattern, whose cases are other motions
+    forms = [(c, inliers)] + [
+        (r, r.residuals < CHI2_99[r.kind] * an.sigma**2)
+        for r in _indistinguishable(an, c, np.log(4 * n))
+    ]
+    fits, screened, of_form = [], 0, {}
+    for cand, inl in forms:
+        form = catalog.form(cand.form)
+        bt = interpret(form, cand.M, a, b, inl, an.sigma, crit, seed, good, accept=accept)
+        fits += bt.fits
+        screened += bt.screened
+        of_form.update({id(f): cand.form for f in bt.fits})
+    # cases of all those forms ranked by the same criterion; ties keep the simpler
+    fits.sort(key=lambda f: (f.criterion, len(f.symbols)))
+    fits = prefer_simpler(fits, lambda f: f.criterion, lambda f: len(f.symbols))
     tried = [
         {
             "case": f.label,
+            "form": of_form[id(f)],
             "parameters": len(f.symbols),
             "criterion": round(f.criterion, 4),
             "rms_px": round(f.rms * an.coordinates.scale, 4),
@@ -402,10 +418,11 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
         for f in fits
     ]
     fitting = [f for f in fits if f.residual <= good]  # best first, as ranked
+    names = " and ".join(cand.form for cand, _ in forms)
     if not fitting:
         return {
             "case": None,
-            "reason": f"none of the {bt.screened} parameterisations of {c.form}'s cases tried "
+            "reason": f"none of the {screened} parameterisations of {names}'s cases tried "
             f"(the simplest, the common camera models, then simplest-first; {len(fits)} close "
             "enough to be fitted in full) explains the matches as well as the form; parameters "
             "not recovered",
@@ -415,7 +432,7 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     if not plausible:
         return {
             "case": None,
-            "reason": f"the {len(fitting)} parameterisations of {c.form}'s cases that explain "
+            "reason": f"the {len(fitting)} parameterisations of {names}'s cases that explain "
             f"the matches as well as the form have implausible parameters (the best: "
             f"{implausible(phys(fitting[0]), *sizes)}); parameters not recovered",
             "cases_tried": tried,
@@ -423,12 +440,26 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     best = reported_case(plausible)
     return {
         "case": best.label,
+        "case_form": of_form[id(best)],
         "case_description": describe(parse_case(best.label)),
         "cases_tried": tried,
         "raw": raw_parameters(best),
         "matrix_px": _case_matrix_px(an, best.M),
         **phys(best),
     }
+
+
+def _indistinguishable(an: Analysis, c: Candidate, margin: float) -> list[Candidate]:
+    """The general form of the selected one's kind (the general H or F), polished like the
+    selected one, if its criterion is within ``margin`` of it: a general motion that nearly
+    satisfies one constraint of a pattern selects that pattern (a form one parameter short of
+    the general one), whose cases are other motions. Smaller forms are not concerned: the
+    general one is then more than a parameter's penalty away."""
+    general = max(bank(c.kind).forms.values(), key=lambda f: f.dof)
+    a, b = an.coordinates.to_internal(an.x1), an.coordinates.to_internal2(an.x2)
+    near = [r for r in an.ranking[1:] if r.form == general.id and r.form != c.form
+            and r.criterion <= c.criterion + margin][:1]  # fmt: skip
+    return [polish(r, general, a, b, an.sigma, an.input["criterion"]) for r in near]
 
 
 #: The best model must have this many times more inliers than the same estimator finds in
