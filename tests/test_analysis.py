@@ -398,3 +398,12 @@ def test_general_motion_near_a_pattern_recovers_its_motion(seed):
     assert np.degrees(np.linalg.norm(got - _rotation_vector(2.18, axis))) < 0.2
     assert np.linalg.norm(np.array(p["translation_direction"]["value"]) - t) < 0.03
     assert abs(p["focal_px"]["value"] - f) < 5 * p["focal_px"]["std"] + 5
+
+
+def test_affine_cases_are_not_judged_as_lenses():
+    """An orthographic case's scale is not a focal length: it is not judged implausible."""
+    from motionforms.interpretation.choice import implausible
+
+    p = {"focal_px": {"value": 3.0, "std": 0.1}}
+    assert implausible(p, (800, 600)) is not None
+    assert implausible(p, (800, 600), perspective=False) is None

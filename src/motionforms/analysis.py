@@ -385,8 +385,11 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
 
     sizes = an.input["image_size"], an.input.get("image_size_2")
 
+    def why(f) -> str | None:
+        return implausible(phys(f), *sizes, perspective=f.semantics.intrinsics.p == 3)
+
     def accept(f) -> bool:
-        return implausible(phys(f), *sizes) is None
+        return why(f) is None
 
     crit = an.input["criterion"]
     # the forms the data cannot tell from the selected one (within a parameter's penalty)
@@ -434,7 +437,7 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
             "case": None,
             "reason": f"the {len(fitting)} parameterisations of {names}'s cases that explain "
             f"the matches as well as the form have implausible parameters (the best: "
-            f"{implausible(phys(fitting[0]), *sizes)}); parameters not recovered",
+            f"{why(fitting[0])}); parameters not recovered",
             "cases_tried": tried,
         }
     best = reported_case(plausible)

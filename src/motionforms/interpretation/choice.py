@@ -13,13 +13,15 @@ PLAUSIBLE_CENTRE = 1.0
 PLAUSIBLE_FOCAL = (0.05, 100.0)
 
 
-def implausible(p: dict, size, size2=None) -> str | None:
+def implausible(p: dict, size, size2=None, perspective: bool = True) -> str | None:
     """Why a case's physical parameters are not a real camera's, or None: a determined
     principal point far outside the image (the cases of a general F include some that fit with
     one thousands of pixels away) or a determined focal length out of any lens's range.
     Undetermined values (the common scale of a zoom's focal lengths, principal points of which
     only a combination enters the matrix) are not judged: they are arbitrary, and reported as
-    not determined."""
+    not determined. Only perspective cases are judged."""
+    if not perspective:  # an affine camera's scale and centre are not a lens's
+        return None
     for key in ("principal_point_px", "principal_point_1_px", "principal_point_2_px"):
         w, h = size2 if key == "principal_point_2_px" and size2 is not None else size
         if key in p and not _undetermined(p[key]["std"]):
