@@ -407,3 +407,25 @@ def test_affine_cases_are_not_judged_as_lenses():
     p = {"focal_px": {"value": 3.0, "std": 0.1}}
     assert implausible(p, (800, 600)) is not None
     assert implausible(p, (800, 600), perspective=False) is None
+
+
+def test_focal_is_estimated_not_assumed_when_not_given():
+    """With no focal given, a focal "known" (f1) means the internal scale (W + H) / 2. A
+    general motion filmed with exactly that focal is explained by the f1 case; its sibling with
+    an unknown constant focal is reported instead, with the focal estimated."""
+    from motionforms.interpretation import _rodrigues
+
+    w, h = 1920, 1080
+    f = (w + h) / 2
+    K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
+    R, t = _rodrigues(np.array([0.2, 1, 0.1]) / np.linalg.norm([0.2, 1, 0.1]), 8.0), np.array(
+        [0.8, 0.1, 0.3])  # fmt: skip
+    rng = np.random.default_rng(7)
+    X = np.c_[rng.uniform(-8, 8, 4000), rng.uniform(-5, 5, 4000), rng.uniform(8, 30, 4000)]
+    p1, p2 = X @ K.T, (X @ R.T + t) @ K.T
+    p1, p2 = p1[:, :2] / p1[:, 2:], p2[:, :2] / p2[:, 2:]
+    inside = (p1 > 0).all(1) & (p1 < [w, h]).all(1) & (p2 > 0).all(1) & (p2 < [w, h]).all(1)
+    p1 = p1[inside][:600] + rng.normal(0, 0.5, (600, 2))
+    p2 = p2[inside][:600] + rng.normal(0, 0.5, (600, 2))
+    p = analyze(p1, p2, image_size=(w, h), seed=1).to_dict()["parameters"]
+    assert "f2" in p["case"] and abs(p["focal_px"]["value"] - f) < 5 * p["focal_px"]["std"] + 5

@@ -406,9 +406,11 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
         fits += bt.fits
         screened += bt.screened
         of_form.update({id(f): cand.form for f in bt.fits})
-    # cases of all those forms ranked by the same criterion; ties keep the simpler
+    # cases of all those forms ranked by the same criterion; ties keep the simpler, then the
+    # order tried (the selected form first, each form's simplest first: perspective first)
+    tried_at = {id(f): i for i, f in enumerate(fits)}
     fits.sort(key=lambda f: (f.criterion, len(f.symbols)))
-    fits = prefer_simpler(fits, lambda f: f.criterion, lambda f: len(f.symbols))
+    fits = prefer_simpler(fits, lambda f: f.criterion, lambda f: (len(f.symbols), tried_at[id(f)]))
     tried = [
         {
             "case": f.label,
@@ -441,6 +443,8 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
             "cases_tried": tried,
         }
     best = reported_case(plausible)
+    if not an.coordinates.focal_given:
+        best = _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed)
     return {
         "case": best.label,
         "case_form": of_form[id(best)],
@@ -450,6 +454,32 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
         "matrix_px": _case_matrix_px(an, best.M),
         **phys(best),
     }
+
+
+def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed):
+    """Without a given focal, a perspective case with the focal known (f1) means a focal of
+    the internal scale, (W + H) / 2 px: an assumption the user did not make. Its sibling with a
+    constant unknown focal (f2) is fitted, and reported instead where it explains the matches
+    too and determines the focal (where it does not, the focal does not enter the matrix, as
+    for a rotation about the optical axis, and the simpler case stands)."""
+    import re
+
+    from .interpretation import fit_case
+
+    sem = best.semantics.intrinsics
+    if sem.p != 3 or sem.f != 1 or sem.s != "equal":
+        return best
+    label = re.sub(r"f1(?=s)", "f2", best.label)
+    cand, inl = next((c, i) for c, i in forms if c.form == of_form[id(best)])
+    sibling = fit_case(catalog.form(cand.form), label, cand.M, a, b, inl, an.sigma,
+                       an.input["criterion"], seed)  # fmt: skip
+    if sibling is None or sibling.residual > good or not accept(sibling):
+        return best
+    focal = phys(sibling).get("focal_px")
+    if focal is None or focal["std"] is None or not np.isfinite(focal["std"]):
+        return best
+    of_form[id(sibling)] = cand.form
+    return sibling
 
 
 def _indistinguishable(an: Analysis, c: Candidate, margin: float) -> list[Candidate]:

@@ -34,7 +34,7 @@ from ..estimation.geometry import (
 )
 from ..selection.criteria import criterion_penalty, criterion_value, prefer_simpler
 
-__all__ = ["CaseFit", "interpret", "physical_parameters"]
+__all__ = ["CaseFit", "fit_case", "interpret", "physical_parameters"]
 
 MAX_PARAMETERISATIONS = 8
 MAX_CANDIDATE_CASES = 2000
@@ -419,6 +419,34 @@ def _order(form_id: str) -> list[tuple[Semantics, list[Case]]]:
             kv[1][0].values,
         ),
     )
+
+
+def fit_case(
+    form: catalog.Form,
+    label: str,
+    M_hat: np.ndarray,
+    x1: np.ndarray,
+    x2: np.ndarray,
+    inliers: np.ndarray,
+    sigma: float,
+    criterion: str,
+    seed: int = 0,
+) -> CaseFit | None:
+    """One case of ``form`` (by label) fitted as :func:`interpret` fits its parameterisations;
+    None if the label is not one of the form's cases."""
+    from ..cases.labels import complete, parse_case
+
+    info = catalog.case(label)
+    if form.id not in info.forms:
+        return None
+    reading = _candidates(form.id)[0]
+    case = parse_case(info.label)
+    sem = semantics(complete(case), form.kind, reading)
+    a, b = x1[inliers], x2[inliers]
+    sym, Mf = _compile(sem)
+    th, _ = _screen(Mf, len(sym), linearised(form.kind, M_hat, a, b, sigma), M_hat,
+                    np.random.default_rng(seed))  # fmt: skip
+    return _fit_group(sem, [case], form, th, x1, x2, a, b, sigma, criterion)
 
 
 @dataclass
