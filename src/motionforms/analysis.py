@@ -392,8 +392,8 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
         return why(f) is None
 
     crit = an.input["criterion"]
-    # the forms the data cannot tell from the selected one (within a parameter's penalty)
-    # with more parameters are backtracked too: a general motion that nearly satisfies a
+    # the general form, if the data cannot tell it from the selected one (within a
+    # parameter's penalty), is backtracked too: a general motion that nearly satisfies a
     # pattern's constraint selects the pattern, whose cases are other motions
     forms = [(c, inliers)] + [
         (r, r.residuals < CHI2_99[r.kind] * an.sigma**2)
