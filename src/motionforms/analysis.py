@@ -482,16 +482,23 @@ def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed):
     return sibling
 
 
+#: The general form's cases are backtracked too for a selected form at most this many
+#: parameters short of it (see _indistinguishable).
+ALTERNATIVE_SHORT = 2
+
+
 def _indistinguishable(an: Analysis, c: Candidate, margin: float) -> list[Candidate]:
     """The general form of the selected one's kind (the general H or F), polished like the
-    selected one, if its criterion is within ``margin`` of it: a general motion that nearly
-    satisfies one constraint of a pattern selects that pattern (a form one parameter short of
-    the general one), whose cases are other motions. Smaller forms are not concerned: the
-    general one is then more than a parameter's penalty away."""
+    selected one, if its criterion is within ``margin`` per missing parameter of it: a general
+    motion that nearly satisfies a constraint or two of a pattern selects that pattern (a form
+    one or two parameters short of the general one), whose cases are other motions."""
     general = max(bank(c.kind).forms.values(), key=lambda f: f.dof)
+    short = general.dof - c.dof  # parameters the selected form is short of the general one
+    if not 1 <= short <= ALTERNATIVE_SHORT:
+        return []
     a, b = an.coordinates.to_internal(an.x1), an.coordinates.to_internal2(an.x2)
-    near = [r for r in an.ranking[1:] if r.form == general.id and r.form != c.form
-            and r.criterion <= c.criterion + margin][:1]  # fmt: skip
+    near = [r for r in an.ranking[1:] if r.form == general.id
+            and r.criterion <= c.criterion + short * margin][:1]  # fmt: skip
     return [polish(r, general, a, b, an.sigma, an.input["criterion"]) for r in near]
 
 
