@@ -617,6 +617,11 @@ def _in_front(R: np.ndarray, t: np.ndarray, r1: np.ndarray, r2: np.ndarray) -> i
     return int(((l1 > 0) & (l2 > 0)).sum())
 
 
+def _half_turn(t: np.ndarray) -> np.ndarray:
+    """The rotation by half a turn about the direction t."""
+    return 2 * np.outer(t, t) / (t @ t) - np.eye(3)
+
+
 def _rays(M: np.ndarray, x: np.ndarray) -> np.ndarray:
     r = np.c_[x, np.ones(len(x))] @ M.T
     z = r[:, 2:]
@@ -698,30 +703,36 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
         return np.array([float(sp.sympify(e).subs(env)) for e in exprs])
 
     # the displacement of the same F that puts the matches in front of both cameras
+    free_angle = d.R != 1 and "th" in idx and d.a == "free"
+    if free_angle:
+
+        def axis(th):
+            return vec(u_expr, th)
+
+        def angle(th):
+            r = th[idx["th"]] * np.linalg.norm(axis(th))
+            return np.degrees(r if d.R in (2, 3) else 2 * np.arctan(r / 2))
+
+        def unit_axis(th):
+            return np.sign(th[idx["th"]]) * axis(th) / np.linalg.norm(axis(th))
+
+    # the displacement of the same F that puts the matches in front of both cameras
     sign, twist = 1.0, False
-    rot_raw = None
-    if d.R == 4 and "th" in idx and d.a == "free":
-
-        def rot_raw(th):
-            ax = vec(u_expr, th)
-            r = th[idx["th"]] * np.linalg.norm(ax)
-            return _rodrigues(np.sign(th[idx["th"]]) * ax / np.linalg.norm(ax),
-                              abs(np.degrees(2 * np.arctan(r / 2))))  # fmt: skip
-
     if fit.semantics.kind == "F" and d.t and d.a != "quarter" and points is not None:
         P, Q = _intrinsic_factors(fit.semantics)(x)
         r1, r2 = _rays(Q, points[0]), _rays(P.T, points[1])
-        R0 = rot_raw(x) if rot_raw is not None else np.eye(3)
-        if d.R in (2, 3) and "th" in idx:  # the expansion's matrix, for the depths only
-            k = np.cross(np.eye(3), x[idx["th"]] * vec(u_expr, x))  # [r]x
+        R0 = np.eye(3)
+        if free_angle and d.R == 4:
+            R0 = _rodrigues(unit_axis(x), abs(angle(x)))
+        elif free_angle:  # the expansion's matrix, for the depths only
+            k = np.cross(np.eye(3), x[idx["th"]] * axis(x))  # [r]x
             R0 = np.eye(3) + k + (k @ k / 2 if d.R == 3 else 0.0)
         t0 = vec(t_expr, x)
-        tn = t0 / np.linalg.norm(t0)
-        half = 2 * np.outer(tn, tn) - np.eye(3)
         options = [(1.0, False), (-1.0, False)]
-        if rot_raw is not None:
+        if free_angle and d.R == 4:
             options += [(1.0, True), (-1.0, True)]
-        counts = [_in_front(half @ R0 if tw else R0, sg * t0, r1, r2) for sg, tw in options]
+        counts = [_in_front(_half_turn(t0) @ R0 if tw else R0, sg * t0, r1, r2)
+                  for sg, tw in options]  # fmt: skip
         sign, twist = options[int(np.argmax(counts))]
 
     if d.t and d.a != "quarter":
@@ -731,34 +742,19 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
             return t / np.linalg.norm(t) + 0.0  # no negative zeros
 
         put("translation_direction", direction)
-    if d.R != 1:
+    if free_angle and d.R == 4:  # exact: R = S2 R' S1 (a half turn about z if they differ)
 
-        def axis(th):
-            return vec(u_expr, th)
+        def rotation(th):
+            R = _rodrigues(unit_axis(th), abs(angle(th)))
+            if twist:  # half a turn about the translation: the same F
+                R = _half_turn(vec(t_expr, th)) @ R
+            return S_of(th, 2) @ R @ S_of(th, 1)
 
-        if "th" in idx and d.a == "free":
-
-            def angle(th):
-                r = th[idx["th"]] * np.linalg.norm(axis(th))
-                return np.degrees(r if d.R in (2, 3) else 2 * np.arctan(r / 2))
-
-            def unit_axis(th):
-                return np.sign(th[idx["th"]]) * axis(th) / np.linalg.norm(axis(th))
-
-            if d.R == 4:  # exact rotations: R = S2 R' S1 (a half turn about z if they differ)
-
-                def rotation(th):
-                    R = _rodrigues(unit_axis(th), abs(angle(th)))
-                    if twist:  # half a turn about the translation: the same F
-                        t = vec(t_expr, th)
-                        R = (2 * np.outer(t, t) / (t @ t) - np.eye(3)) @ R
-                    return S_of(th, 2) @ R @ S_of(th, 1)
-
-                put("rotation_angle_deg", lambda th: _angle_axis(rotation(th))[0])
-                put("rotation_axis", lambda th: _angle_axis(rotation(th))[1])
-            else:
-                put("rotation_angle_deg", lambda th: np.sign(th[idx["th"]]) * abs(angle(th)))
-                put("rotation_axis", lambda th: S_of(th, 2) @ unit_axis(th))
-        elif d.a == "quarter":
-            out["rotation_angle_deg"] = {"value": 90.0, "std": 0.0}
+        put("rotation_angle_deg", lambda th: _angle_axis(rotation(th))[0])
+        put("rotation_axis", lambda th: _angle_axis(rotation(th))[1])
+    elif free_angle:
+        put("rotation_angle_deg", lambda th: np.sign(th[idx["th"]]) * abs(angle(th)))
+        put("rotation_axis", lambda th: S_of(th, 2) @ unit_axis(th))
+    elif d.R != 1 and d.a == "quarter":
+        out["rotation_angle_deg"] = {"value": 90.0, "std": 0.0}
     return out
