@@ -20,7 +20,7 @@ from .estimation.pipeline import (
     moved_general,
     polish,
 )
-from .selection.criteria import CAP, CHI2_99, CRITERIA, criterion_penalty, prefer_simpler
+from .selection.criteria import CAP, CRITERIA, criterion_penalty, prefer_simpler
 from .selection.kinds import choose_kind
 
 __all__ = ["Analysis", "analyze", "analyze_images", "MIN_MATCHES", "DEFAULT_CRITERION"]
@@ -290,7 +290,7 @@ def analyze(
                 min_sigma=min_noise_px / coords.scale)  # fmt: skip
     res = fit_forms(a, b, np.random.default_rng(seed), **opts)
     if principal_point is None:
-        res, coords, a, b = _centre_convention(res, x1, x2, coords, sizes, opts)
+        res, coords, a, b = _centre_convention(res, x1, x2, a, b, coords, sizes, opts)
     # candidates within noise of the best go to the one with fewer dof
     ranking = prefer_simpler(res.candidates, lambda c: c.criterion, lambda c: (c.dof, c.criterion))
     ranking, h_vs_f = choose_kind(ranking, res.sigma, criterion)
@@ -314,15 +314,15 @@ def analyze(
 CENTRE_MARGIN = 0.75
 
 
-def _centre_convention(res: FitResult, x1, x2, coords: Coordinates, sizes, opts: dict):
+def _centre_convention(res: FitResult, x1, x2, a, b, coords: Coordinates, sizes, opts: dict):
     """The image centre, the default principal point, is ((W - 1) / 2, (H - 1) / 2) where pixel
     centres are integers (OpenCV's keypoints) and (W / 2, H / 2) where pixel corners are (many
     a synthetic generator); with accurate matches the half pixel decides whether a form with
     the principal point known fits. The other centre is tried cheaply (the forms of the best's
     kind re-fitted linearly, no sampling) and adopted if it explains the matches better by
     CENTRE_MARGIN of a parameter's penalty (re-fits alone move the criterion by a few units).
-    Only where the best model is an H: an F's epipole is not located to half a pixel."""
-    a, b = coords.to_internal(x1), coords.to_internal2(x2)
+    Only where the best model is an H: an F's epipole is not located to half a pixel. ``a``,
+    ``b``: the matches in ``coords``; returns the fit, its coordinates and matches in them."""
     if not res.candidates or res.candidates[0].kind != "H":
         return res, coords, a, b
     (w, h), (w2, h2) = sizes
@@ -369,7 +369,7 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     c = an.selected
     # the inliers as the final estimate of the form sees them (99 % gate): a tighter gate
     # truncates the noise distribution and costs the few-parameter fits their accuracy
-    inliers = c.residuals < CHI2_99[c.kind] * an.sigma**2
+    inliers = c.final_inliers(an.sigma)
     # a case explains the data only if its residuals are about those of its form (within one
     # parameter's penalty): otherwise the cases tried do not fit (e.g. a general form's
     # simplest cases). Residual terms, not criteria: a case's symbols can include directions
@@ -396,8 +396,7 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     # parameter's penalty), is backtracked too: a general motion that nearly satisfies a
     # pattern's constraint selects the pattern, whose cases are other motions
     forms = [(c, inliers)] + [
-        (r, r.residuals < CHI2_99[r.kind] * an.sigma**2)
-        for r in _indistinguishable(an, c, np.log(4 * n))
+        (r, r.final_inliers(an.sigma)) for r in _indistinguishable(an, c, a, b, np.log(4 * n))
     ]
     fits, screened, of_form = [], 0, {}
     for cand, inl in forms:
@@ -465,6 +464,7 @@ def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed):
     import re
 
     from .interpretation import fit_case
+    from .interpretation.choice import undetermined
 
     sem = best.semantics.intrinsics
     if sem.p != 3 or sem.f != 1 or sem.s != "equal":
@@ -476,7 +476,7 @@ def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed):
     if sibling is None or sibling.residual > good or not accept(sibling):
         return best
     focal = phys(sibling).get("focal_px")
-    if focal is None or focal["std"] is None or not np.isfinite(focal["std"]):
+    if focal is None or undetermined(focal["std"]):
         return best
     of_form[id(sibling)] = cand.form
     return sibling
@@ -487,7 +487,7 @@ def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed):
 ALTERNATIVE_SHORT = 2
 
 
-def _indistinguishable(an: Analysis, c: Candidate, margin: float) -> list[Candidate]:
+def _indistinguishable(an: Analysis, c: Candidate, a, b, margin: float) -> list[Candidate]:
     """The general form of the selected one's kind (the general H or F), polished like the
     selected one, if its criterion is within ``margin`` per missing parameter of it: a general
     motion that nearly satisfies a constraint or two of a pattern selects that pattern (a form
@@ -496,7 +496,6 @@ def _indistinguishable(an: Analysis, c: Candidate, margin: float) -> list[Candid
     short = general.dof - c.dof  # parameters the selected form is short of the general one
     if not 1 <= short <= ALTERNATIVE_SHORT:
         return []
-    a, b = an.coordinates.to_internal(an.x1), an.coordinates.to_internal2(an.x2)
     near = [r for r in an.ranking[1:] if r.form == general.id
             and r.criterion <= c.criterion + short * margin][:1]  # fmt: skip
     return [polish(r, general, a, b, an.sigma, an.input["criterion"]) for r in near]

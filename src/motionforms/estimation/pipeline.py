@@ -57,6 +57,11 @@ class Candidate:
     def inliers(self, sigma: float) -> np.ndarray:
         return self.residuals < CAP * sigma**2
 
+    def final_inliers(self, sigma: float) -> np.ndarray:
+        """The inliers of a final estimate: the 99 % chi-square gate (CAP would truncate the
+        noise distribution)."""
+        return self.residuals < CHI2_99[self.kind] * sigma**2
+
 
 @dataclass
 class FitResult:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["PLAUSIBLE_CENTRE", "PLAUSIBLE_FOCAL", "implausible", "reported_case"]
+__all__ = ["PLAUSIBLE_CENTRE", "PLAUSIBLE_FOCAL", "implausible", "reported_case", "undetermined"]
 
 #: A recovered principal point more than this many image sizes from the image centre, or a
 #: determined focal length outside this range of image sizes, is not a camera's.
@@ -24,7 +24,7 @@ def implausible(p: dict, size, size2=None, perspective: bool = True) -> str | No
         return None
     for key in ("principal_point_px", "principal_point_1_px", "principal_point_2_px"):
         w, h = size2 if key == "principal_point_2_px" and size2 is not None else size
-        if key in p and not _undetermined(p[key]["std"]):
+        if key in p and not undetermined(p[key]["std"]):
             x, y = p[key]["value"]
             if abs(x - (w - 1) / 2) > PLAUSIBLE_CENTRE * w or abs(y - (h - 1) / 2) > (
                 PLAUSIBLE_CENTRE * h
@@ -33,14 +33,14 @@ def implausible(p: dict, size, size2=None, perspective: bool = True) -> str | No
     w, h = size
     s = (w + h) / 2
     for key in ("focal_px", "focal_1_px", "focal_2_px"):
-        if key in p and not _undetermined(p[key]["std"]):
+        if key in p and not undetermined(p[key]["std"]):
             f = p[key]["value"]
             if not PLAUSIBLE_FOCAL[0] * s <= f <= PLAUSIBLE_FOCAL[1] * s:
                 return f"focal length {f:.4g} px, the image being {w:g} x {h:g}"
     return None
 
 
-def _undetermined(std) -> bool:
+def undetermined(std) -> bool:
     """Not (wholly) determined by the data: None or infinite, in any component."""
     if isinstance(std, (list, tuple, np.ndarray)):
         return any(x is None or not np.isfinite(x) for x in std)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from .criteria import CHI2_99, cross_kind_value
+from .criteria import cross_kind_value
 
 if TYPE_CHECKING:
     from ..estimation.pipeline import Candidate
@@ -31,8 +31,7 @@ def choose_kind(
     h, f = hs[0], fs[0]
     eh = float(cross_kind_value(criterion, h.residuals, sigma, "H", h.dof))
     ef = float(cross_kind_value(criterion, f.residuals, sigma, "F", f.dof))
-    f_in = f.residuals < CHI2_99["F"] * sigma**2
-    h_in = h.residuals < CHI2_99["H"] * sigma**2
+    f_in, h_in = f.final_inliers(sigma), h.final_inliers(sigma)
     share = float((f_in & h_in).sum() / max(int(f_in.sum()), 1))
     first, why = (f, "criterion") if ef < eh else (h, "criterion")
     if first is f and share >= PLANAR_SHARE:
