@@ -106,15 +106,7 @@ class Analysis:
                 "ranking": [self._summary(c) for c in self.ranking[:RANKING_SIZE]],
                 "h_vs_f": self.h_vs_f,
                 "noise_px": round(self.sigma * self.coordinates.scale, 4),
-                "coordinates": {
-                    "origin": list(self.coordinates.origin),
-                    "scale": self.coordinates.scale,
-                    **(
-                        {"origin_2": list(self.coordinates.origin2)}
-                        if self.coordinates.origin2 is not None
-                        else {}
-                    ),
-                },
+                "coordinates": self.coordinates.to_dict(),
                 "input": self.input,
             }
         )

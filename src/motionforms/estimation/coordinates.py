@@ -88,7 +88,9 @@ class Coordinates:
         return Fp / np.linalg.norm(Fp)
 
     def to_dict(self) -> dict:
-        d = {"origin": list(self.origin), "scale": self.scale, "focal_given": self.focal_given}
+        """The analysis JSON's ``coordinates``: origin (and the second view's, where it
+        differs) in pixels, scale in pixels per internal unit."""
+        d = {"origin": list(self.origin), "scale": self.scale}
         if self.origin2 is not None:
             d["origin_2"] = list(self.origin2)
         return d
