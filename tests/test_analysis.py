@@ -429,3 +429,28 @@ def test_focal_is_estimated_not_assumed_when_not_given():
     p2 = p2[inside][:600] + rng.normal(0, 0.5, (600, 2))
     p = analyze(p1, p2, image_size=(w, h), seed=1).to_dict()["parameters"]
     assert "f2" in p["case"] and abs(p["focal_px"]["value"] - f) < 5 * p["focal_px"]["std"] + 5
+
+
+def test_focal_sibling_of_another_form():
+    """A pan filmed at exactly the internal scale's focal selects the focal-known pan form
+    (H23); the constant-focal sibling belongs to another form (H148), is fitted there and
+    reported with the focal estimated, and ``case_form`` names that form."""
+    from motionforms.interpretation import _rodrigues
+
+    w, h = 1280, 720
+    f = (w + h) / 2
+    K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
+    R = _rodrigues(np.array([0.0, 1.0, 0.0]), 5.0)
+    rng = np.random.default_rng(3)
+    X = np.c_[rng.uniform(-8, 8, 3000), rng.uniform(-5, 5, 3000), rng.uniform(8, 30, 3000)]
+    p1, p2 = X @ K.T, X @ R.T @ K.T
+    p1, p2 = p1[:, :2] / p1[:, 2:], p2[:, :2] / p2[:, 2:]
+    inside = (p1 > 0).all(1) & (p1 < [w, h]).all(1) & (p2 > 0).all(1) & (p2 < [w, h]).all(1)
+    p1 = p1[inside][:600] + rng.normal(0, 0.5, (600, 2))
+    p2 = p2[inside][:600] + rng.normal(0, 0.5, (600, 2))
+    d = analyze(p1, p2, image_size=(w, h)).to_dict()
+    p = d["parameters"]
+    assert d["selected"]["form"] == "H23"
+    assert "f2" in p["case"] and p["case_form"] == "H148"
+    assert abs(p["focal_px"]["value"] - f) < 4 * p["focal_px"]["std"] + 2
+    assert abs(p["rotation_angle_deg"]["value"] - 5.0) < 0.05

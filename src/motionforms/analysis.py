@@ -450,9 +450,10 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
 def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed):
     """Without a given focal, a perspective case with the focal known (f1) means a focal of
     the internal scale, (W + H) / 2 px: an assumption the user did not make. Its sibling with a
-    constant unknown focal (f2) is fitted, and reported instead where it explains the matches
-    too and determines the focal (where it does not, the focal does not enter the matrix, as
-    for a rotation about the optical axis, and the simpler case stands)."""
+    constant unknown focal (f2) is fitted (in its own form where that is another one: a pan
+    with the focal known is H23, with a constant focal H148), and reported instead where it
+    explains the matches too and determines the focal (where it does not, the focal does not
+    enter the matrix, as for a rotation about the optical axis, and the simpler case stands)."""
     import re
 
     from .interpretation import fit_case
@@ -470,7 +471,9 @@ def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed):
     focal = phys(sibling).get("focal_px")
     if focal is None or undetermined(focal["std"]):
         return best
-    of_form[id(sibling)] = cand.form
+    of_form[id(sibling)] = next(
+        f for f in catalog.case(label).forms if catalog.form(f).kind == cand.kind
+    )
     return sibling
 
 

@@ -432,13 +432,18 @@ def fit_case(
     criterion: str,
     seed: int = 0,
 ) -> CaseFit | None:
-    """One case of ``form`` (by label) fitted as :func:`interpret` fits its parameterisations;
-    None if the label is not one of the form's cases."""
+    """One case (by label) fitted as :func:`interpret` fits its parameterisations, from the
+    estimate ``M_hat`` of ``form``; a case of another form of the same kind (a sibling that
+    contains ``form``'s matrices) is fitted in its own form. None if the label has no form of
+    that kind."""
     from ..cases.labels import complete, parse_case
 
     info = catalog.case(label)
     if form.id not in info.forms:
-        return None
+        own = [f for f in info.forms if catalog.form(f).kind == form.kind]
+        if not own:
+            return None
+        form = catalog.form(own[0])
     reading = _candidates(form.id)[0]
     case = parse_case(info.label)
     sem = semantics(complete(case), form.kind, reading)
