@@ -32,7 +32,7 @@ from ..estimation.geometry import (
     sampson,
     sampson_residuals,
 )
-from ..selection.criteria import criterion_penalty, criterion_value, prefer_simpler
+from ..selection.criteria import CHI2_99, criterion_penalty, criterion_value, prefer_simpler
 
 __all__ = ["CaseFit", "fit_case", "interpret", "physical_parameters"]
 
@@ -48,6 +48,18 @@ MAX_COMMON = 16
 #: A parameterisation is fitted geometrically only if its fit to the linearised data comes
 #: within this many parameter penalties (ln 4n) of the form's.
 SCREEN_MARGIN = 4
+
+#: A case is refitted without the form's inliers it cannot explain, if they are at most
+#: MAX_REGATED of them (more means the case does not fit, and its criterion says so): an
+#: outlier that the form's extra freedom absorbed. Such a match lies beyond GROSS times the
+#: 99 % gate (4.5 sigma for F), where no Gaussian inlier of the case is (p < 1e-5).
+MAX_REGATED = 0.05
+GROSS = 3.0
+
+#: A screened parameterisation between one and SUBSET_RANGE screening margins above the form
+#: is refitted on SUBSETS random thirds of the inliers (one outlier: missed with p = 0.2).
+SUBSET_RANGE = 10
+SUBSETS = 4
 #: At most this many parameterisations are screened, and this many fitted, for one form.
 MAX_SCREEN = 96
 MAX_FITS = 24
@@ -160,6 +172,20 @@ class Linearised:
 
     L: np.ndarray  # (9, 9)
     form_cost: float  # the same at the form's estimate
+    rows: np.ndarray  # (matches, rows per match, 9): L's rows before reduction
+    gate: float  # squared distance (sigma^2 units) beyond which a match is a gross outlier
+
+    def per_match(self, m: np.ndarray) -> np.ndarray:
+        """Each match's linearised squared Sampson distance (sigma^2 units) at matrix m."""
+        return np.sum((self.rows @ m) ** 2, axis=1)
+
+    def without(self, drop: np.ndarray) -> Linearised:
+        """The same without the matches ``drop`` (a mask)."""
+        rows = self.rows[~drop]
+        L = np.linalg.qr(rows.reshape(-1, 9), mode="r")
+        if L.shape[0] < 9:
+            L = np.vstack([L, np.zeros((9 - L.shape[0], 9))])
+        return Linearised(L, self.form_cost, rows, self.gate)
 
 
 def linearised(kind: str, M_hat: np.ndarray, a: np.ndarray, b: np.ndarray, sigma: float):
@@ -180,18 +206,23 @@ def linearised(kind: str, M_hat: np.ndarray, a: np.ndarray, b: np.ndarray, sigma
         l21 = a12 / l11
         l22 = np.sqrt(np.maximum(a22 - l21**2, 1e-300))
         r1 = A1 / l11[:, None]
-        rows = np.concatenate([r1, (A2 - l21[:, None] * r1) / l22[:, None]])
-    L = np.linalg.qr(rows / sigma, mode="r")
+        rows = np.stack([r1, (A2 - l21[:, None] * r1) / l22[:, None]], axis=1)
+    rows = rows.reshape(len(a), -1, 9) / sigma
+    L = np.linalg.qr(rows.reshape(-1, 9), mode="r")
     if L.shape[0] < 9:
         L = np.vstack([L, np.zeros((9 - L.shape[0], 9))])
-    return Linearised(L, float(np.sum((L @ M.ravel()) ** 2)))
+    return Linearised(L, float(np.sum((L @ M.ravel()) ** 2)), rows, GROSS * CHI2_99[kind])
 
 
-def _screen(Mf, k: int, lin: Linearised, M_hat: np.ndarray, rng) -> tuple[np.ndarray, float]:
+def _screen(
+    Mf, k: int, lin: Linearised, M_hat: np.ndarray, rng, margin: float | None = None
+) -> tuple[np.ndarray, float]:
     """A parameterisation fitted cheaply (nine residuals; the matrices of a finite-difference
     Jacobian evaluated in one call): to the form's estimate from a few starts (well
-    conditioned), then from the best to the linearised data. Its parameters and linearised
-    cost."""
+    conditioned), then from the best to the linearised data, without the matches it cannot
+    explain (gross outliers of it). Its parameters and linearised cost (truncated). If the
+    cost is more than ``margin`` above the form's, but not far more, it is refitted on subsets
+    too."""
     if k == 0:
         m = _unit(Mf(np.zeros(0))).ravel()
         return np.zeros(0), float(np.sum((lin.L @ m) ** 2))
@@ -211,10 +242,7 @@ def _screen(Mf, k: int, lin: Linearised, M_hat: np.ndarray, rng) -> tuple[np.nda
         m, J = units(th)
         return m - target, J
 
-    def data(th):
-        m, J = units(th)
-        return lin.L @ m, lin.L @ J
-
+    data = _on(lin, units)
     best_th, best = None, np.inf
     for i in range(STARTS):
         th = rng.normal(0, 1, k) * (0.3 if i else 0.05)
@@ -225,7 +253,36 @@ def _screen(Mf, k: int, lin: Linearised, M_hat: np.ndarray, rng) -> tuple[np.nda
             break
     if best_th is None or not np.isfinite(best):
         return np.zeros(k), np.inf
-    return _levenberg_marquardt(data, best_th, 30 * (k + 1))
+    th, cost = _levenberg_marquardt(data, best_th, 30 * (k + 1))
+    starts = [th]
+    if margin is not None and margin < cost - lin.form_cost <= SUBSET_RANGE * margin:
+        # an outlier that the form's extra freedom absorbed pulls the whole fit (no single
+        # residual stands out): refitted on random thirds of the matches, some without it
+        for _ in range(SUBSETS):
+            part = lin.without(rng.random(len(lin.rows)) > 1 / 3)
+            starts.append(_levenberg_marquardt(_on(part, units), th, 30 * (k + 1))[0])
+    best_th, best = th, cost
+    for th0 in starts:
+        # the matches the parameterisation cannot explain (see GROSS) dropped, at the cost of
+        # the gate: a truncated cost
+        drop = lin.per_match(units(th0)[0]) > lin.gate
+        if not drop.any() or drop.sum() > MAX_REGATED * len(drop):
+            continue
+        th2, cost2 = _levenberg_marquardt(_on(lin.without(drop), units), th0, 30 * (k + 1))
+        cost2 += lin.gate * drop.sum()
+        if cost2 < best:
+            best_th, best = th2, cost2
+    return best_th, best
+
+
+def _on(lin: Linearised, units):
+    """The residuals and Jacobian of the linearised data at a parameter vector."""
+
+    def rj(th):
+        m, J = units(th)
+        return lin.L @ m, lin.L @ J
+
+    return rj
 
 
 def _levenberg_marquardt(rj, th, iters: int, rtol: float = 1e-5):
@@ -280,7 +337,15 @@ def _fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion) -> CaseFit:
     matches."""
     sym, Mf = _compile(sem)
     k = len(sym)
-    th, M = _fit_case(Mf, form.kind, a, b, sigma, th0)
+    th, M = th0, _unit(Mf(th0))
+    for i in range(3):  # without the form's inliers the case cannot explain (see GROSS)
+        out = sampson(form.kind, M, a, b) > GROSS * CHI2_99[form.kind] * sigma**2
+        if out.sum() > MAX_REGATED * len(a) or len(a) - out.sum() <= k:
+            out[:] = False
+        if i and not out.any():
+            break
+        a, b = a[~out], b[~out]
+        th, M = _fit_case(Mf, form.kind, a, b, sigma, th)
     e2 = sampson(form.kind, M, a, b)
     # covariance from the Jacobian of the normalised residuals at the optimum
     cov, null = np.zeros((k, k)), np.zeros((k, 0))
@@ -522,7 +587,7 @@ def interpret(
             seen.add(sem)
             screened += 1
             sym, Mf = _compile(sem)
-            th, cost = _screen(Mf, len(sym), lin, M_hat, rng)
+            th, cost = _screen(Mf, len(sym), lin, M_hat, rng, margin)
             if good_enough is not None and not cost - lin.form_cost <= margin:
                 continue
             fits.append(_fit_group(sem, cs, form, th, x1, x2, a, b, sigma, criterion))
