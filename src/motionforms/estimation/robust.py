@@ -21,6 +21,9 @@ __all__ = ["RobustFit", "robust_general", "CHI2_MEDIAN", "sigma_from_median"]
 CHI2_MEDIAN = {"F": 0.454936, "H": 1.386294}
 #: The 4-point homography and the 7-point fundamental matrix (up to 3 solutions a sample).
 MIN_SAMPLE = {"H": 4, "F": 7}
+#: LO-RANSAC's inner sampling: this many subsets of INNER_SIZE minimal samples' matches.
+INNER_SUBSETS = 8
+INNER_SIZE = 7
 
 
 @dataclass
@@ -91,6 +94,43 @@ def _local_optimisation(kind, M, x1, x2, m, t, iters: int = 3):
     return best[1], best[2]
 
 
+def _inner_optimisation(kind, M, r, x1, x2, s1, s2, m, t, rng, subsets: int = INNER_SUBSETS):
+    """LO-RANSAC's inner sampling (Chum et al.): least-squares fits on random subsets of the
+    inliers (batched), scored on the pre-emptive matches (s1, s2); the best, if it beats M
+    there, is refitted on all (:func:`_local_optimisation`) and kept if its truncated cost is
+    lower. An outlier near a poorly determined model is absorbed by every refit on all the
+    inliers (the refits converge to that compromise); a subset without it is not."""
+    inl = np.flatnonzero(r < t**2)
+    size = min(INNER_SIZE * m, len(inl) // 2)
+    if size < 2 * m or subsets == 0:
+        return M, r
+    order = np.concatenate([rng.permutation(inl) for _ in range(-(-subsets * size // len(inl)))])
+    P = packed(x1, x2)
+    flat = np.ascontiguousarray(M, dtype=np.float64).ravel()
+    G = np.stack([
+        kernels.weighted_gram(kernels.KIND[kind], flat, P[:, order[i * size:(i + 1) * size]],
+                              np.inf)[0]
+        for i in range(subsets)
+    ])  # fmt: skip
+    _, V = np.linalg.eigh(G)
+    Ms = V[:, :, 0].reshape(-1, 3, 3)
+    if kind == "F":
+        u, sv, vt = np.linalg.svd(Ms)
+        Ms = u @ (sv[:, :, None] * np.array([1.0, 1.0, 0.0])[:, None] * vt)
+    Ms = Ms / np.linalg.norm(Ms, axis=(1, 2), keepdims=True)
+    Ms = Ms[np.isfinite(Ms).all(axis=(1, 2))]
+    if len(Ms) == 0:
+        return M, r
+    costs = capped_sums(kind, np.concatenate([M[None], Ms]), s1, s2, t**2)
+    j = int(np.argmin(costs))
+    if j == 0:
+        return M, r
+    M2, r2 = _local_optimisation(kind, Ms[j - 1], x1, x2, m, t)
+    if np.minimum(r2, t**2).sum() < np.minimum(r, t**2).sum():
+        return M2, r2
+    return M, r
+
+
 def robust_general(
     kind: str,
     x1: np.ndarray,
@@ -157,6 +197,7 @@ def robust_general(
     best = None
     for j in np.argsort(cost, kind="stable")[:local_optimisations]:
         M, r = _local_optimisation(kind, Ms[j], x1, x2, m, t)
+        M, r = _inner_optimisation(kind, M, r, x1, x2, s1, s2, m, t, rng)
         c = float(np.minimum(r, t**2).sum())
         if best is None or c < best[0]:
             best = (c, M, r)
