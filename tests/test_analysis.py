@@ -454,3 +454,26 @@ def test_focal_sibling_of_another_form():
     assert "f2" in p["case"] and p["case_form"] == "H148"
     assert abs(p["focal_px"]["value"] - f) < 4 * p["focal_px"]["std"] + 2
     assert abs(p["rotation_angle_deg"]["value"] - 5.0) < 0.05
+
+
+@pytest.mark.parametrize("axis, deg", [((1, 0, 0), -1.25), ((1, 0, 0), 1.25), ((0, 1, 0), -0.8),
+                                       ((0.5, 0.6, 0.6), -1.5)])  # fmt: skip
+def test_first_order_rotation_keeps_its_sign(axis, deg):
+    """A small rotation selects a first-order form (I + [r]x); the reported angle times axis
+    is the true rotation vector, whichever its sign (it had been reported negated)."""
+    from motionforms.interpretation import _rodrigues
+
+    w, h, f = 640, 480, 1700.0
+    rng = np.random.default_rng(5)
+    K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
+    u = np.array(axis, float) / np.linalg.norm(axis)
+    R = _rodrigues(u, deg)
+    X = np.c_[rng.uniform(-8, 8, 4000), rng.uniform(-5, 5, 4000), rng.uniform(8, 30, 4000)]
+    p1, p2 = X @ K.T, X @ R.T @ K.T
+    p1, p2 = p1[:, :2] / p1[:, 2:], p2[:, :2] / p2[:, 2:]
+    inside = (p1 > 0).all(1) & (p1 < [w, h]).all(1) & (p2 > 0).all(1) & (p2 < [w, h]).all(1)
+    p1 = p1[inside][:500] + rng.normal(0, 0.5, (500, 2))
+    p2 = p2[inside][:500] + rng.normal(0, 0.5, (500, 2))
+    p = analyze(p1, p2, image_size=(w, h), focal=f).to_dict()["parameters"]
+    got = _rotation_vector(p["rotation_angle_deg"]["value"], p["rotation_axis"]["value"])
+    assert np.degrees(np.linalg.norm(got - np.radians(deg) * u)) < 0.1 * abs(deg)

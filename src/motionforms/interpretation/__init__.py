@@ -822,8 +822,8 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
 
         put("rotation_angle_deg", lambda th: _angle_axis(rotation(th))[0])
         put("rotation_axis", lambda th: _angle_axis(rotation(th))[1])
-    elif free_angle:
-        put("rotation_angle_deg", lambda th: np.sign(th[idx["th"]]) * abs(angle(th)))
+    elif free_angle:  # the expansion's rotation vector th * u: angle >= 0, axis signed
+        put("rotation_angle_deg", lambda th: abs(angle(th)))
         put("rotation_axis", lambda th: S_of(th, 2) @ unit_axis(th))
     elif d.R != 1 and d.a == "quarter":
         out["rotation_angle_deg"] = {"value": 90.0, "std": 0.0}
