@@ -477,3 +477,46 @@ def test_first_order_rotation_keeps_its_sign(axis, deg):
     p = analyze(p1, p2, image_size=(w, h), focal=f).to_dict()["parameters"]
     got = _rotation_vector(p["rotation_angle_deg"]["value"], p["rotation_axis"]["value"])
     assert np.degrees(np.linalg.norm(got - np.radians(deg) * u)) < 0.1 * abs(deg)
+
+
+def test_mirrored_parameterisation_reports_the_true_rotation(monkeypatch):
+    """A case can explain the matches with an image axis's scale negative (K D, D a
+    reflection such as diag(1, -1, 1) where alpha_u = 1 and alpha_v = f < 0); its rotation is
+    then D R D, a rotation vector -D r. The same matrix read either way reports the true
+    rotation (the negative scale had been undone as diag(-1, -1, 1), two components negated)."""
+    from dataclasses import replace
+
+    import motionforms.interpretation as interpretation
+    from motionforms.interpretation import _rodrigues
+
+    seen = []
+    original = interpretation.physical_parameters
+
+    def keep(fit, coords, points=None):
+        seen.append((fit, coords, points))
+        return original(fit, coords, points)
+
+    monkeypatch.setattr(interpretation, "physical_parameters", keep)
+    w, h, f = 640, 480, 560.0
+    rng = np.random.default_rng(3)
+    K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
+    r = np.radians([2.117, 2.571, 2.346])
+    R = _rodrigues(r / np.linalg.norm(r), np.degrees(np.linalg.norm(r)))
+    X = np.c_[rng.uniform(-8, 8, 4000), rng.uniform(-6, 6, 4000), rng.uniform(6, 30, 4000)]
+    p1, p2 = X @ K.T, X @ R.T @ K.T
+    p1, p2 = p1[:, :2] / p1[:, 2:], p2[:, :2] / p2[:, 2:]
+    inside = (p1 > 0).all(1) & (p1 < [w, h]).all(1) & (p2 > 0).all(1) & (p2 < [w, h]).all(1)
+    p1 = p1[inside][:560] + rng.normal(0, 0.46, (560, 2))
+    p2 = p2[inside][:560] + rng.normal(0, 0.46, (560, 2))
+    p2[:168] = np.c_[rng.uniform(0, w, 168), rng.uniform(0, h, 168)]
+    p = analyze(p1, p2, image_size=(w, h)).to_dict()["parameters"]
+    fit, coords, points = next(x for x in seen if x[0].label == p["case"])
+    assert fit.semantics.intrinsics.s == "one" and fit.symbols == ("f", "th", "ux", "uz")
+    # the same matrix with alpha_v negative: f -> -f, r -> -D r (uy = 1 kept, th kept)
+    mirrored = replace(fit, values=fit.values * np.array([-1.0, 1.0, -1.0, -1.0]))
+    Mf = interpretation._compile(fit.semantics)[1]
+    a, b = interpretation._unit(Mf(mirrored.values)), interpretation._unit(Mf(fit.values))
+    assert np.allclose(a * np.sign(np.vdot(a, b)), b)  # matrices are defined up to scale
+    for q in (p, original(mirrored, coords, points)):
+        got = _rotation_vector(q["rotation_angle_deg"]["value"], q["rotation_axis"]["value"])
+        assert np.degrees(np.linalg.norm(got - r)) < 0.2

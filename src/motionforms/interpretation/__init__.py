@@ -713,6 +713,7 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
     x, cov = fit.values, fit.cov  # in units of the normalised residuals' variance
     idx = {s: i for i, s in enumerate(sym)}
     d = fit.semantics.displacement
+    intr = fit.semantics.intrinsics
     s = coords.scale
     out: dict = {}
 
@@ -746,17 +747,27 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
             put(label, lambda th, p=pre, o=o: np.array(o)
                 + s * np.array([val("u0" + p, 0.0, th), val("v0" + p, 0.0, th)]))  # fmt: skip
 
-    # K and K S, S = diag(-1, -1, 1), give the same matrices up to S acting on the
-    # displacement (K S R S K^-1 = K R(S u) K^-1): a negative focal is reported as the
-    # positive one with the skew, the rotation and the translation transformed by S
-    def flip(th, frame):
-        name = "f" if "f" in idx else f"f_{frame}"
-        return np.sign(th[idx[name]]) if name in idx and th[idx[name]] != 0 else 1.0
+    # K and K D, D = diag(+-1, +-1, 1), give the same matrices up to D acting on the
+    # displacement (K D R D K^-1 = K R' K^-1, R' = D R D a rotation): the scale of each image
+    # axis (alpha_u, alpha_v) is reported positive, with the skew, the rotation and the
+    # translation transformed by D (for a reflection, D [r]x D = -[D r]x)
+    def scales(th, frame):  # (alpha_u, alpha_v) of a frame
+        av = val("f", 1.0, th) if intr.f == 2 else val(f"f_{frame}", 1.0, th)
+        if intr.s == "equal":
+            return av, av
+        if intr.s == "one":
+            return 1.0, av
+        if intr.s == "ratio":
+            return val("k", 1.0, th) * av, av
+        return val(f"fu_{frame}", 1.0, th), av
 
-    S = np.diag([-1.0, -1.0, 1.0])
+    def flip(th, frame):  # the sign of alpha_v
+        av = scales(th, frame)[1]
+        return np.sign(av) if av else 1.0
 
     def S_of(th, frame):
-        return S if flip(th, frame) < 0 else np.eye(3)
+        au, av = scales(th, frame)
+        return np.diag([np.sign(au) if au else 1.0, np.sign(av) if av else 1.0, 1.0])
 
     for name in ("g", "g_1", "g_2"):
         if name in idx:
@@ -824,7 +835,7 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
         put("rotation_axis", lambda th: _angle_axis(rotation(th))[1])
     elif free_angle:  # the expansion's rotation vector th * u: angle >= 0, axis signed
         put("rotation_angle_deg", lambda th: abs(angle(th)))
-        put("rotation_axis", lambda th: S_of(th, 2) @ unit_axis(th))
+        put("rotation_axis", lambda th: np.linalg.det(S_of(th, 2)) * S_of(th, 2) @ unit_axis(th))
     elif d.R != 1 and d.a == "quarter":
         out["rotation_angle_deg"] = {"value": 90.0, "std": 0.0}
     return out
