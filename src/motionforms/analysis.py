@@ -390,13 +390,26 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     forms = [(c, inliers)] + [
         (r, r.final_inliers(an.sigma)) for r in _indistinguishable(an, c, a, b, np.log(4 * n))
     ]
-    fits, screened, of_form = [], 0, {}
-    for cand, inl in forms:
+    fits, screened, of_form, good_of = [], 0, {}, {}
+
+    def backtrack(cand, inl, threshold):
+        nonlocal screened
         form = catalog.form(cand.form)
-        bt = interpret(form, cand.M, a, b, inl, an.sigma, crit, seed, good, accept=accept)
-        fits += bt.fits
+        bt = interpret(form, cand.M, a, b, inl, an.sigma, crit, seed, threshold, accept=accept)
+        fits.extend(bt.fits)
         screened += bt.screened
         of_form.update({id(f): cand.form for f in bt.fits})
+        good_of.update({id(f): threshold for f in bt.fits})
+
+    for cand, inl in forms:
+        backtrack(cand, inl, good)
+    if not any(f.residual <= good and accept(f) for f in fits):
+        # none explains the matches: the next forms that the data hardly tell from the
+        # selected one (within a parameter's penalty), each judged against its own residuals
+        for r in _runners_up(an, c, a, b, np.log(4 * n)):
+            forms.append((r, r.final_inliers(an.sigma)))
+            pen = criterion_penalty(an.input["criterion"], n, r.kind, r.dof)
+            backtrack(r, forms[-1][1], r.criterion - pen + np.log(4 * n))
     # cases of all those forms ranked by the same criterion; ties keep the simpler, then the
     # order tried (the selected form first, each form's simplest first: perspective first)
     tried_at = {id(f): i for i, f in enumerate(fits)}
@@ -413,7 +426,7 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
         }
         for f in fits
     ]
-    fitting = [f for f in fits if f.residual <= good]  # best first, as ranked
+    fitting = [f for f in fits if f.residual <= good_of[id(f)]]  # best first, as ranked
     names = " and ".join(cand.form for cand, _ in forms)
     if not fitting:
         return {
@@ -435,7 +448,8 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
         }
     best = reported_case(plausible)
     if not an.coordinates.focal_given:
-        best = _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed)
+        best = _estimated_focal(an, best, of_form, forms, a, b, good_of[id(best)], phys, accept,
+                                seed)  # fmt: skip
     return {
         "case": best.label,
         "case_form": of_form[id(best)],
@@ -494,6 +508,21 @@ def _indistinguishable(an: Analysis, c: Candidate, a, b, margin: float) -> list[
     near = [r for r in an.ranking[1:] if r.form == general.id
             and r.criterion <= c.criterion + short * margin][:1]  # fmt: skip
     return [polish(r, general, a, b, an.sigma, an.input["criterion"]) for r in near]
+
+
+#: At most this many runners-up are backtracked when the selected form's cases do not
+#: explain the matches (see _runners_up).
+RUNNERS_UP = 2
+
+
+def _runners_up(an: Analysis, c: Candidate, a, b, margin: float) -> list[Candidate]:
+    """The next-ranked forms of the selected one's kind, with no more degrees of freedom and a
+    criterion within ``margin`` of it, polished like it: a form one parameter richer can win
+    by a fluctuation of the noise, and its cases be none of the scene's (a roll of 3.5
+    degrees selecting a 3-dof form over the roll's 2-dof H24 by 1.2)."""
+    near = [r for r in an.ranking[1:] if r.kind == c.kind and r.dof <= c.dof
+            and r.criterion <= c.criterion + margin][:RUNNERS_UP]  # fmt: skip
+    return [polish(r, catalog.form(r.form), a, b, an.sigma, an.input["criterion"]) for r in near]
 
 
 #: The best model must have this many times more inliers than the same estimator finds in
