@@ -520,3 +520,36 @@ def test_mirrored_parameterisation_reports_the_true_rotation(monkeypatch):
     for q in (p, original(mirrored, coords, points)):
         got = _rotation_vector(q["rotation_angle_deg"]["value"], q["rotation_axis"]["value"])
         assert np.degrees(np.linalg.norm(got - r)) < 0.2
+
+
+def test_undetermined_values_are_not_reported():
+    """A zoom determines the ratio of its focal lengths, not the focal lengths: their values
+    are null (they are arbitrary along the undetermined direction), the ratio is reported with
+    its standard error."""
+    sc = scene("p3g1f3b1B1c1T1t13R1u4Z3a2", np.random.default_rng(4), n=500, noise=0.5,
+               outliers=0.2)  # fmt: skip
+    p = analyze(sc.x1, sc.x2, image_size=sc.image_size).to_dict()["parameters"]
+    truth = sc.K2[0, 0] / sc.K1[0, 0]
+    assert p["focal_1_px"]["value"] is None and p["focal_2_px"]["value"] is None
+    ratio = p["focal_ratio"]
+    assert ratio["std"] is not None and abs(ratio["value"] - truth) < 5 * ratio["std"] + 1e-4
+
+
+def test_runner_up_form_backtracked_when_the_selected_has_no_case():
+    """A roll of 3.5 degrees (independent generator, bench/particular.py, roll trial 4) selects
+    a 3-dof form over the roll's H24 by a fluctuation of 1.2; none of its cases explains the
+    matches, so the runners-up within a parameter's penalty are backtracked: the roll."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parents[1] / "bench"))
+    import particular
+
+    gi = list(particular.SCENARIOS).index("roll")
+    rng = np.random.default_rng([0, gi, 4])
+    cfg = particular.make_config(rng, "roll", 4, gi)
+    x1, x2 = particular.make_scene(rng, cfg)
+    d = analyze(x1, x2, image_size=tuple(cfg["size"]), seed=1009 * gi + 4).to_dict()
+    p = d["parameters"]
+    assert d["selected"]["form"] != "H24" and p["case_form"] == "H24"
+    assert abs(p["rotation_angle_deg"]["value"] - abs(cfg["rotvec_deg"][2])) < 0.02

@@ -45,12 +45,12 @@ _PHYSICAL = [
 
 def _value_text(v, std, unit: str) -> str:
     def one(x, s):
-        if s is None:
-            return f"{x:.6g}{unit} (not determined by the data)"
+        if s is None or x is None:
+            return "not determined by the data"
         return f"{x:.6g} ± {s:.2g}{unit}"
 
     if isinstance(v, list):
-        vals = ", ".join(f"{x:.4g}" for x in v)
+        vals = ", ".join("not determined" if x is None else f"{x:.4g}" for x in v)
         stds = None if std is None or any(s is None for s in std) else max(std)
         return f"({vals})" + ("" if stds is None else f" ± {stds:.2g}") + unit
     return one(v, std)

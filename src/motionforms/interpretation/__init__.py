@@ -350,16 +350,14 @@ def _fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion) -> CaseFit:
     # covariance from the Jacobian of the normalised residuals at the optimum
     cov, null = np.zeros((k, k)), np.zeros((k, 0))
     if k:
-        h = 1e-6
+        h = 1e-6 * np.maximum(np.abs(th), 1e-3)  # steps relative to the parameters
         r0 = sampson_residuals(form.kind, M, a, b) / sigma
-        J = np.stack(
-            [
-                (sampson_residuals(form.kind, _unit(Mf(th + h * np.eye(k)[j])), a, b) / sigma - r0)
-                / h
-                for j in range(k)
-            ],
-            axis=1,
-        )
+
+        def moved(j):  # the residuals' signs follow the matrix's, kept near M's
+            Mj = _unit(Mf(th + h[j] * np.eye(k)[j]))
+            return sampson_residuals(form.kind, Mj * np.sign(np.vdot(Mj, M)), a, b) / sigma
+
+        J = np.stack([(moved(j) - r0) / h[j] for j in range(k)], axis=1)
         cov, null = _covariance(J)
     e2_all = sampson(form.kind, M, x1, x2)
     crit = float(criterion_value(criterion, e2_all, sigma, form.kind, k))
@@ -720,16 +718,18 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
     def put(name, fn):
         v = fn(x)
         g = np.zeros((np.size(v), len(x)))
-        for j in range(len(x)):
+        for j in range(len(x)):  # central differences, steps relative to the parameter
             e = np.zeros(len(x))
-            e[j] = 1e-7
-            g[:, j] = (np.atleast_1d(fn(x + e)) - np.atleast_1d(v)) / 1e-7
+            e[j] = 1e-6 * max(abs(x[j]), 1e-3)
+            g[:, j] = (np.atleast_1d(fn(x + e)) - np.atleast_1d(fn(x - e))) / (2 * e[j])
         var = np.array([_variance(gi, cov, fit.null) if np.any(gi) else 0.0 for gi in g])
         std = np.sqrt(np.maximum(var, 0))
+        # a value the data do not determine (infinite std) is arbitrary: not reported
+        vals = [float(u) if np.isfinite(e) else None for u, e in zip(np.ravel(v), std)]
         if np.ndim(v) == 0:
-            out[name] = {"value": float(v), "std": float(std[0])}
+            out[name] = {"value": vals[0], "std": float(std[0])}
         else:
-            out[name] = {"value": np.asarray(v).tolist(), "std": std.tolist()}
+            out[name] = {"value": vals, "std": std.tolist()}
 
     def val(name, default, th):
         return th[idx[name]] if name in idx else default
