@@ -61,7 +61,7 @@ def main() -> None:
                "case_form": p.get("case_form")}  # fmt: skip
         done += 1
         if p.get("case") and "rotation_axis" in p:
-            rv = np.radians(p["rotation_angle_deg"]["value"]) * np.array(
+            rv = np.radians(p["rotation_angle_deg"]["value"] or np.nan) * np.array(
                 p["rotation_axis"]["value"]
             )
             row["rotation_error_deg"] = round(

@@ -553,3 +553,21 @@ def test_runner_up_form_backtracked_when_the_selected_has_no_case():
     p = d["parameters"]
     assert d["selected"]["form"] != "H24" and p["case_form"] == "H24"
     assert abs(p["rotation_angle_deg"]["value"] - abs(cfg["rotvec_deg"][2])) < 0.02
+
+
+def test_outliers_absorbed_by_the_form_do_not_bias_the_case():
+    """Two outliers near the epipolar lines of a general motion (bench/uncertainty.py, general
+    motion, trial 17) are inliers of the general F but carry most of the weight of the focal
+    in the case's fit (leverage 0.66 and 0.80, where inliers have at most 0.08): dropped, the
+    focal is within its standard error of the truth (it was 7 standard errors off)."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parents[1] / "bench"))
+    import uncertainty
+
+    f, axis, deg, t, f2 = uncertainty.SCENARIOS["general motion"]
+    x1, x2 = uncertainty.matches(np.random.default_rng(1017), f, axis, deg, t, f2, 500, 0.5, 0.2)
+    p = analyze(x1, x2, image_size=(uncertainty.W, uncertainty.H), seed=17).to_dict()["parameters"]
+    assert abs(p["focal_px"]["value"] - f) < 3 * p["focal_px"]["std"]
+    assert abs(p["rotation_angle_deg"]["value"] - deg) < 3 * p["rotation_angle_deg"]["std"]

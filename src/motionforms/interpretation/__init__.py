@@ -55,6 +55,7 @@ SCREEN_MARGIN = 4
 #: 99 % gate (4.5 sigma for F), where no Gaussian inlier of the case is (p < 1e-5).
 MAX_REGATED = 0.05
 GROSS = 3.0
+MAX_LEVERAGE = 0.5
 
 #: A screened parameterisation between one and SUBSET_RANGE screening margins above the form
 #: is refitted on SUBSETS random thirds of the inliers (one outlier: missed with p = 0.2).
@@ -332,6 +333,12 @@ def _fit_case(Mf, kind, a, b, sigma, th0):
     return r.x, _unit(Mf(r.x))
 
 
+def _moved(kind, Mf, th, step, M, a, b):
+    """The Sampson residuals at th + step, the matrix's sign kept near M's."""
+    Mj = _unit(Mf(th + step))
+    return sampson_residuals(kind, Mj * np.sign(np.vdot(Mj, M)), a, b)
+
+
 def _fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion) -> CaseFit:
     """One parameterisation fitted to the inliers (a, b) from ``th0`` and scored on all
     matches."""
@@ -346,19 +353,30 @@ def _fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion) -> CaseFit:
             break
         a, b = a[~out], b[~out]
         th, M = _fit_case(Mf, form.kind, a, b, sigma, th)
-    e2 = sampson(form.kind, M, a, b)
     # covariance from the Jacobian of the normalised residuals at the optimum
     cov, null = np.zeros((k, k)), np.zeros((k, 0))
-    if k:
+    for _ in range(3 if k else 0):
         h = 1e-6 * np.maximum(np.abs(th), 1e-3)  # steps relative to the parameters
         r0 = sampson_residuals(form.kind, M, a, b) / sigma
 
-        def moved(j):  # the residuals' signs follow the matrix's, kept near M's
-            Mj = _unit(Mf(th + h[j] * np.eye(k)[j]))
-            return sampson_residuals(form.kind, Mj * np.sign(np.vdot(Mj, M)), a, b) / sigma
-
-        J = np.stack([(moved(j) - r0) / h[j] for j in range(k)], axis=1)
+        J = np.stack(
+            [(_moved(form.kind, Mf, th, h[j] * np.eye(k)[j], M, a, b) / sigma - r0) / h[j]
+             for j in range(k)],
+            axis=1,
+        )  # fmt: skip
         cov, null = _covariance(J)
+        # an outlier the fit absorbed has a small residual but a large deleted one (its
+        # residual under the fit without it, r / (1 - leverage)), or alone carries as much
+        # weight as all the others in some direction (leverage above MAX_LEVERAGE, where
+        # inliers have about k / n): dropped, and refitted
+        lev = np.minimum(np.einsum("ij,jk,ik->i", J, cov, J), 1 - 1e-9).reshape(-1, len(a))
+        out = ((r0.reshape(-1, len(a)) ** 2 / (1 - lev)).sum(axis=0)
+               > GROSS * CHI2_99[form.kind]) | (lev.max(axis=0) > MAX_LEVERAGE)  # fmt: skip
+        if not out.any() or out.sum() > MAX_REGATED * len(a) or len(a) - out.sum() <= k:
+            break
+        a, b = a[~out], b[~out]
+        th, M = _fit_case(Mf, form.kind, a, b, sigma, th)
+    e2 = sampson(form.kind, M, a, b)
     e2_all = sampson(form.kind, M, x1, x2)
     crit = float(criterion_value(criterion, e2_all, sigma, form.kind, k))
     return CaseFit(
