@@ -28,6 +28,11 @@ def rotation_vector(R: np.ndarray) -> np.ndarray:
     return angle * w / max(np.linalg.norm(w), 1e-12)
 
 
+def _num(v) -> np.ndarray:
+    """A reported value as floats, NaN where the data do not determine it (null)."""
+    return np.array([np.nan if x is None else x for x in np.ravel([v]).tolist()], float).squeeze()
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--trials", type=int, default=12)
@@ -61,16 +66,16 @@ def main() -> None:
                "case_form": p.get("case_form")}  # fmt: skip
         done += 1
         if p.get("case") and "rotation_axis" in p:
-            rv = np.radians(p["rotation_angle_deg"]["value"] or np.nan) * np.array(
+            rv = np.radians(_num(p["rotation_angle_deg"]["value"])) * _num(
                 p["rotation_axis"]["value"]
             )
             row["rotation_error_deg"] = round(
                 float(np.degrees(np.linalg.norm(rv - rotation_vector(R)))), 3
             )
             row["direction_error"] = round(
-                float(np.linalg.norm(np.array(p["translation_direction"]["value"]) - t)), 4
+                float(np.linalg.norm(_num(p["translation_direction"]["value"]) - t)), 4
             )
-            row["focal_px"] = round(p["focal_px"]["value"], 1) if "focal_px" in p else None
+            row["focal_px"] = p["focal_px"]["value"] if "focal_px" in p else None
             right += row["rotation_error_deg"] < 0.5 and row["direction_error"] < 0.05
         print(json.dumps(row))
     print(json.dumps({"trials": done, "right": right, "settings": vars(args)}))

@@ -571,3 +571,19 @@ def test_outliers_absorbed_by_the_form_do_not_bias_the_case():
     p = analyze(x1, x2, image_size=(uncertainty.W, uncertainty.H), seed=17).to_dict()["parameters"]
     assert abs(p["focal_px"]["value"] - f) < 3 * p["focal_px"]["std"]
     assert abs(p["rotation_angle_deg"]["value"] - deg) < 3 * p["rotation_angle_deg"]["std"]
+
+
+def test_poorly_scaled_parameters_are_not_called_undetermined():
+    """The directions the data do not determine are found on relative changes of the
+    parameters: an angle of 0.001 with axis components of 100 (an axis normalised on a small
+    component) is poorly scaled, not undetermined; a true null direction still is."""
+    from motionforms.interpretation import _covariance, _variance
+
+    x = np.array([1e-3, 100.0, 100.0])
+    J = np.random.default_rng(0).normal(size=(200, 3)) / x  # well conditioned in x's scale
+    cov, null = _covariance(J, np.maximum(np.abs(x), 1e-3))
+    assert null.shape[1] == 0 and np.isfinite(_variance(np.ones(3), cov, null))
+    assert _covariance(J)[1].shape[1] >= 1  # absolute scaling: spurious null directions
+    J2 = np.c_[J, 2 * J[:, 1]]  # the last parameter only ever moves with the second
+    cov2, null2 = _covariance(J2, np.r_[x, 50.0])
+    assert null2.shape[1] == 1 and np.isinf(_variance(np.array([0, 1.0, 0, 0]), cov2, null2))

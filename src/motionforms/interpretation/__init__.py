@@ -141,14 +141,18 @@ def _compile(sem: Semantics):
     return tuple(str(s) for s in syms), M
 
 
-def _covariance(J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _covariance(J: np.ndarray, scale: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(J'J)^+ (units of sigma^2) and the basis of the directions the data do not determine
-    (e.g. a common scale of both focal lengths when only their ratio is observable)."""
-    A = J.T @ J
-    w, V = np.linalg.eigh(A)
+    (e.g. a common scale of both focal lengths when only their ratio is observable). With
+    ``scale`` (the parameters' magnitudes) the test is on relative changes: a parameterisation
+    with an angle of 0.006 and axis components of 17 is poorly scaled, not undetermined."""
+    D = np.ones(J.shape[1]) if scale is None else np.asarray(scale, float)
+    w, V = np.linalg.eigh(D[:, None] * (J.T @ J) * D[None, :])
     tiny = w <= 1e-9 * max(w.max(), 1e-300)
     inv = np.where(tiny, 0.0, 1.0 / np.where(tiny, 1.0, w))
-    return (V * inv) @ V.T, V[:, tiny]
+    null = D[:, None] * V[:, tiny]
+    null = null / np.maximum(np.linalg.norm(null, axis=0, keepdims=True), 1e-300)
+    return D[:, None] * ((V * inv) @ V.T) * D[None, :], null
 
 
 def _variance(g: np.ndarray, cov: np.ndarray, null: np.ndarray) -> float:
@@ -364,7 +368,7 @@ def _fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion) -> CaseFit:
              for j in range(k)],
             axis=1,
         )  # fmt: skip
-        cov, null = _covariance(J)
+        cov, null = _covariance(J, np.maximum(np.abs(th), 1e-3))
         # an outlier the fit absorbed has a small residual but a large deleted one (its
         # residual under the fit without it, r / (1 - leverage)), or alone carries as much
         # weight as all the others in some direction (leverage above MAX_LEVERAGE, where
