@@ -59,6 +59,7 @@ def main() -> None:
         row = {"form": fid, "recovered": p.get("case") is not None, "same_label": False}
         if row["recovered"]:
             row["same_label"] = catalog.case(p["case"]).label == catalog.case(label).label
+            row["own_form"] = p.get("case_form", fid) == fid
             Mc = np.array(p["matrix_px"])
             if sc.kind == "H":
                 ef, ec = h_error(a.matrix_px(), sc.M_px, sc.image_size), h_error(
@@ -83,6 +84,17 @@ def main() -> None:
                     "share_below_1.05": round(float(np.mean(ratios < 1.05)), 4)
                     if len(ratios)
                     else None,
+                    # a case of another form: the constant-focal sibling of a focal-known
+                    # case (the focal estimated, one parameter more), or a runner-up's
+                    "of_another_form": sum(not r["own_form"] for r in rec),
+                    "share_below_1.05_own_form": round(
+                        float(
+                            np.mean(
+                                [r["case_over_form_error"] < 1.05 for r in rec if r["own_form"]]
+                            )
+                        ),
+                        4,
+                    ),
                 },
                 "seconds_per_analysis": {
                     "median": round(float(np.median(secs)), 3),

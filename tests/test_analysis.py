@@ -264,14 +264,21 @@ def test_an_exact_rotation_is_reported_before_an_expansion():
 
     from motionforms.interpretation.choice import reported_case
 
-    def fit(R, k):
-        return SimpleNamespace(semantics=SimpleNamespace(displacement=SimpleNamespace(R=R)),
-                               symbols=("x",) * k)  # fmt: skip
+    def fit(R, k, c=1, criterion=0.0):
+        return SimpleNamespace(
+            semantics=SimpleNamespace(displacement=SimpleNamespace(R=R),
+                                      intrinsics=SimpleNamespace(c=c)),
+            symbols=("x",) * k, criterion=criterion)  # fmt: skip
 
     second, exact, bigger = fit(3, 1), fit(4, 1), fit(4, 2)
     assert reported_case([second, bigger, exact]) is exact
     assert reported_case([second, bigger]) is second
     assert reported_case([bigger, second]) is bigger
+    # tied cases (a displaced principal point or a varying focal explain an F equally): the
+    # principal point at the centre goes first; a clear difference keeps the order
+    moved, centred = fit(4, 7, c=2, criterion=10.0), fit(4, 7, c=1, criterion=10.0)
+    assert reported_case([moved, centred]) is centred
+    assert reported_case([moved, fit(4, 7, c=1, criterion=15.0)]) is moved
 
 
 def test_implausible_camera_parameters():

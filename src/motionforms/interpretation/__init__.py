@@ -337,10 +337,50 @@ def _fit_case(Mf, kind, a, b, sigma, th0):
     return r.x, _unit(Mf(r.x))
 
 
+#: The general axes' labels: u-n normalised on component k with sign s (Table 2).
+GENERAL_AXES = {4: (1, 1), 8: (1, -1), 12: (2, 1), 16: (2, -1), 20: (0, 1), 24: (0, -1)}
+#: A fitted axis whose largest component is this many times its normalised one is refitted
+#: normalised on the largest (an axis normalised on a near-zero component is ill-conditioned:
+#: angle 1e-5, components 1e4).
+RENORMALISE = 2.0
+
+
+def _renormalised_axis(sem: Semantics, sym, th: np.ndarray, label: str):
+    """The same rotation with the general axis normalised on its largest component: (the
+    semantics, its parameters, its label), or None if the axis is already."""
+    import re
+    from dataclasses import replace
+
+    d = sem.displacement
+    if d.R == 1 or d.a != "free" or d.u not in GENERAL_AXES or "th" not in sym:
+        return None
+    idx = {n: i for i, n in enumerate(sym)}
+    k0, s0 = GENERAL_AXES[d.u]
+    axis = np.array([s0 if i == k0 else th[idx["u" + "xyz"[i]]] for i in range(3)], float)
+    k = int(np.argmax(np.abs(axis)))
+    if abs(axis[k]) <= RENORMALISE:
+        return None
+    sign = 1 if axis[k] > 0 else -1
+    u = next(n for n, ks in GENERAL_AXES.items() if ks == (k, sign))
+    new = replace(sem, displacement=replace(d, u=u))
+    new_sym, _ = _compile(new)
+    values = {n: th[i] for n, i in idx.items()}
+    values["th"] = th[idx["th"]] * abs(axis[k])  # th u is the rotation vector
+    values.update({"u" + "xyz"[i]: axis[i] / abs(axis[k]) for i in range(3)})
+    return new, np.array([values[n] for n in new_sym]), re.sub(r"u\d+", f"u{u}", label, count=1)
+
+
 def _moved(kind, Mf, th, step, M, a, b):
     """The Sampson residuals at th + step, the matrix's sign kept near M's."""
     Mj = _unit(Mf(th + step))
     return sampson_residuals(kind, Mj * np.sign(np.vdot(Mj, M)), a, b)
+
+
+def _forms_of(label: str) -> tuple[str, ...]:
+    try:
+        return catalog.case(label).forms
+    except (KeyError, ValueError):
+        return ()
 
 
 def _fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion) -> CaseFit:
@@ -356,6 +396,12 @@ def _fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion) -> CaseFit:
         if i and not out.any():
             break
         a, b = a[~out], b[~out]
+        th, M = _fit_case(Mf, form.kind, a, b, sigma, th)
+    label = cs[0].label
+    other = _renormalised_axis(sem, sym, th, label)
+    if other is not None and form.id in _forms_of(other[2]):
+        sem, th, label = other
+        sym, Mf = _compile(sem)
         th, M = _fit_case(Mf, form.kind, a, b, sigma, th)
     # covariance from the Jacobian of the normalised residuals at the optimum
     cov, null = np.zeros((k, k)), np.zeros((k, 0))
@@ -384,7 +430,7 @@ def _fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion) -> CaseFit:
     e2_all = sampson(form.kind, M, x1, x2)
     crit = float(criterion_value(criterion, e2_all, sigma, form.kind, k))
     return CaseFit(
-        label=cs[0].label,
+        label=label,
         count=len(cs),
         symbols=sym,
         values=th,

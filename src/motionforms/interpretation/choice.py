@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..selection.criteria import TIE
+
 __all__ = ["PLAUSIBLE_CENTRE", "PLAUSIBLE_FOCAL", "implausible", "reported_case", "undetermined"]
 
 #: A recovered principal point more than this many image sizes from the image centre, or a
@@ -50,10 +52,20 @@ def undetermined(std) -> bool:
 def reported_case(fitting: list):
     """The case to report among those that explain the data (best first): the best, except
     that a first- or second-order rotation (R2, R3) is an approximation, so an exact rotation
-    with no more parameters that explains the matches too is reported instead."""
+    with no more parameters that explains the matches too is reported instead, and that of
+    cases tied (as many parameters, criteria within TIE) one with the principal point known
+    goes first."""
     best = fitting[0]
     if best.semantics.displacement.R in (2, 3):
         exact = [f for f in fitting if f.semantics.displacement.R == 4
                  and len(f.symbols) <= len(best.symbols)]  # fmt: skip
         best = exact[0] if exact else best
+    # cases the data cannot tell apart (as many parameters, criteria within noise): the one
+    # with the principal point at the image centre, the usual prior (a varying focal explains
+    # some general F exactly as well as a displaced principal point does)
+    ties = [f for f in fitting if len(f.symbols) == len(best.symbols)
+            and f.semantics.displacement.R == best.semantics.displacement.R
+            and abs(f.criterion - best.criterion) < TIE]  # fmt: skip
+    if best.semantics.intrinsics.c != 1:
+        best = next((f for f in ties if f.semantics.intrinsics.c == 1), best)
     return best
