@@ -69,7 +69,7 @@ def main() -> None:
             x1, x2 = matches(rng, f, axis, deg, t, f2, args.n, args.noise, args.outliers)
             p = analyze(x1, x2, image_size=(W, H), seed=trial).to_dict()["parameters"]
             for k, v in truth.items():
-                if k in p and p[k]["value"] is not None and p[k]["std"] > 0:
+                if k in p and p[k]["value"] is not None and (p[k]["std"] or 0) > 0:
                     value = abs(p[k]["value"]) if k == "rotation_angle_deg" else p[k]["value"]
                     z[k].append((value - v) / p[k]["std"])
         for k, zs in z.items():

@@ -197,7 +197,8 @@ def robust_general(
     best = None
     for j in np.argsort(cost, kind="stable")[:local_optimisations]:
         M, r = _local_optimisation(kind, Ms[j], x1, x2, m, t)
-        M, r = _inner_optimisation(kind, M, r, x1, x2, s1, s2, m, t, rng)
+        if np.mean(r < t**2) >= ratio_floor:  # below it the model is not needed (see above)
+            M, r = _inner_optimisation(kind, M, r, x1, x2, s1, s2, m, t, rng)
         c = float(np.minimum(r, t**2).sum())
         if best is None or c < best[0]:
             best = (c, M, r)

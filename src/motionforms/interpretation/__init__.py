@@ -356,6 +356,8 @@ def _renormalised_axis(sem: Semantics, sym, th: np.ndarray, label: str):
         return None
     idx = {n: i for i, n in enumerate(sym)}
     k0, s0 = GENERAL_AXES[d.u]
+    if any("u" + "xyz"[i] not in idx for i in range(3) if i != k0):  # a constrained axis
+        return None
     axis = np.array([s0 if i == k0 else th[idx["u" + "xyz"[i]]] for i in range(3)], float)
     k = int(np.argmax(np.abs(axis)))
     if abs(axis[k]) <= RENORMALISE:
