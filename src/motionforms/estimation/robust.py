@@ -22,7 +22,7 @@ CHI2_MEDIAN = {"F": 0.454936, "H": 1.386294}
 #: The 4-point homography and the 7-point fundamental matrix (up to 3 solutions a sample).
 MIN_SAMPLE = {"H": 4, "F": 7}
 #: LO-RANSAC's inner sampling: this many subsets of INNER_SIZE minimal samples' matches.
-INNER_SUBSETS = 8
+INNER_SUBSETS = 4
 INNER_SIZE = 7
 
 
