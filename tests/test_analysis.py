@@ -296,6 +296,9 @@ def test_implausible_camera_parameters():
     assert implausible({"principal_point_px": q([350, 280], [2, 2])}, size) is None
     assert "focal" in implausible({"focal_px": q(3.0, 0.1)}, size)
     assert "focal" in implausible({"focal_px": q(1e6, 10.0)}, size)
+    # a skew of a sizeable share of the focal is not a camera's
+    assert "skew" in implausible({"focal_px": q(2800, 17), "skew_px": q(-1751, 11)}, size)
+    assert implausible({"focal_px": q(2800, 17), "skew_px": q(3.0, 2.0)}, size) is None
     # a zoom: the focal lengths are not determined, their ratio is
     zoom = {"focal_1_px": q(1e7, np.inf), "focal_2_px": q(1.2e7, None), "focal_ratio": q(1.2, 1e-4)}
     assert implausible(zoom, size) is None
@@ -594,3 +597,25 @@ def test_poorly_scaled_parameters_are_not_called_undetermined():
     J2 = np.c_[J, 2 * J[:, 1]]  # the last parameter only ever moves with the second
     cov2, null2 = _covariance(J2, np.r_[x, 50.0])
     assert null2.shape[1] == 1 and np.isinf(_variance(np.array([0, 1.0, 0, 0]), cov2, null2))
+
+
+@pytest.mark.parametrize("seed, trial", [(0, 5), (1, 3)])
+def test_a_plane_seen_from_a_general_motion_has_no_case(seed, trial):
+    """The papers' perspective H cases are rotations: a plane seen from a general motion
+    (bench/particular.py's planar scenes) selects the general H and reports no case, not a
+    rotation whose parameters explain any H (as many effective parameters as the general H,
+    or a skew of 0.6 focal lengths, or a runner-up form's case)."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parents[1] / "bench"))
+    import particular
+
+    gi = list(particular.SCENARIOS).index("planar_scene")
+    rng = np.random.default_rng([seed, gi, trial])
+    cfg = particular.make_config(rng, "planar_scene", trial, gi)
+    x1, x2 = particular.make_scene(rng, cfg)
+    focal = cfg["f1"] if cfg["focal_mode"] == "given" else None
+    d = analyze(x1, x2, image_size=tuple(cfg["size"]), focal=focal,
+                seed=seed * 100003 + 1009 * gi + trial).to_dict()  # fmt: skip
+    assert d["selected"]["form"] == "H108" and d["parameters"]["case"] is None

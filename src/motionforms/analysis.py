@@ -377,7 +377,13 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
 
     sizes = an.input["image_size"], an.input.get("image_size_2")
 
+    h_dof = max(f.dof for f in bank("H").forms.values())
+
     def why(f) -> str | None:
+        if f.semantics.kind == "H" and len(f.symbols) - f.null.shape[1] >= h_dof:
+            # any homography is such a rotation (as it is a plane seen from a general
+            # motion): no evidence of the case
+            return f"{h_dof} effective parameters, as many as a general homography"
         return implausible(phys(f), *sizes, perspective=f.semantics.intrinsics.p == 3)
 
     def accept(f) -> bool:
@@ -519,7 +525,10 @@ def _runners_up(an: Analysis, c: Candidate, a, b, margin: float) -> list[Candida
     """The next-ranked forms of the selected one's kind, with no more degrees of freedom and a
     criterion within ``margin`` of it, polished like it: a form one parameter richer can win
     by a fluctuation of the noise, and its cases be none of the scene's (a roll of 3.5
-    degrees selecting a 3-dof form over the roll's 2-dof H24 by 1.2)."""
+    degrees selecting a 3-dof form over the roll's 2-dof H24 by 1.2). Not for the general
+    form, whose having no case is an answer (a plane seen from a general motion)."""
+    if c.dof == max(f.dof for f in bank(c.kind).forms.values()):
+        return []  # the general H or F without a case: a plane, or an uncalibrated motion
     near = [r for r in an.ranking[1:] if r.kind == c.kind and r.dof <= c.dof
             and r.criterion <= c.criterion + margin][:RUNNERS_UP]  # fmt: skip
     return [polish(r, catalog.form(r.form), a, b, an.sigma, an.input["criterion"]) for r in near]

@@ -410,7 +410,6 @@ def _fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion) -> CaseFit:
     for _ in range(3 if k else 0):
         h = 1e-6 * np.maximum(np.abs(th), 1e-3)  # steps relative to the parameters
         r0 = sampson_residuals(form.kind, M, a, b) / sigma
-
         J = np.stack(
             [(_moved(form.kind, Mf, th, h[j] * np.eye(k)[j], M, a, b) / sigma - r0) / h[j]
              for j in range(k)],

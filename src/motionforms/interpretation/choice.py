@@ -7,18 +7,30 @@ import numpy as np
 
 from ..selection.criteria import TIE
 
-__all__ = ["PLAUSIBLE_CENTRE", "PLAUSIBLE_FOCAL", "implausible", "reported_case", "undetermined"]
+__all__ = [
+    "PLAUSIBLE_CENTRE",
+    "PLAUSIBLE_FOCAL",
+    "PLAUSIBLE_SKEW",
+    "implausible",
+    "reported_case",
+    "undetermined",
+]
 
 #: A recovered principal point more than this many image sizes from the image centre, or a
 #: determined focal length outside this range of image sizes, is not a camera's.
 PLAUSIBLE_CENTRE = 1.0
 PLAUSIBLE_FOCAL = (0.05, 100.0)
+#: A determined skew beyond this share of the focal length (of the image size where the focal
+#: is not determined) is not a camera's (real pixels are square to a part in a thousand).
+PLAUSIBLE_SKEW = 0.1
 
 
 def implausible(p: dict, size, size2=None, perspective: bool = True) -> str | None:
     """Why a case's physical parameters are not a real camera's, or None: a determined
     principal point far outside the image (the cases of a general F include some that fit with
-    one thousands of pixels away) or a determined focal length out of any lens's range.
+    one thousands of pixels away), a determined focal length out of any lens's range, or a
+    determined skew of a sizeable share of the focal (a plane's H fits a rotation with a skew of
+    0.6 focal lengths).
     Undetermined values (the common scale of a zoom's focal lengths, principal points of which
     only a combination enters the matrix) are not judged: they are arbitrary, and reported as
     not determined. Only perspective cases are judged."""
@@ -34,11 +46,17 @@ def implausible(p: dict, size, size2=None, perspective: bool = True) -> str | No
                 return f"principal point at ({x:.0f}, {y:.0f}) px, the image being {w:g} x {h:g}"
     w, h = size
     s = (w + h) / 2
+    focal = s
     for key in ("focal_px", "focal_1_px", "focal_2_px"):
         if key in p and not undetermined(p[key]["std"]):
-            f = p[key]["value"]
+            f = focal = p[key]["value"]
             if not PLAUSIBLE_FOCAL[0] * s <= f <= PLAUSIBLE_FOCAL[1] * s:
                 return f"focal length {f:.4g} px, the image being {w:g} x {h:g}"
+    for key in ("skew_px", "skew_1_px", "skew_2_px"):
+        if key in p and not undetermined(p[key]["std"]):
+            g = p[key]["value"]
+            if abs(g) > PLAUSIBLE_SKEW * focal:
+                return f"skew {g:.4g} px for a focal length of {focal:.4g} px"
     return None
 
 
