@@ -450,7 +450,8 @@ def _preferred_components(kind: str, M: np.ndarray) -> tuple[int, int]:
     """Which component of the rotation axis and of the translation to normalise to 1 (the
     largest, for conditioning), estimated from the form's matrix in internal coordinates
     (focal about 1, principal point about 0): the axis of H ~ K R K^-1 is its real
-    eigenvector; the translation of F is the epipole of the second image."""
+    eigenvector; the translation of F is the epipole of the second image, its axis that of the
+    smaller rotation of F read as an essential matrix."""
     axis = 1
     trans = 2
     if kind == "H":
@@ -459,8 +460,17 @@ def _preferred_components(kind: str, M: np.ndarray) -> tuple[int, int]:
         if np.abs(w.imag).max() > 1e-9:  # a rotation: one real eigenvalue
             axis = int(np.argmax(np.abs(V[:, j].real)))
     else:
-        e2 = np.linalg.svd(M)[0][:, -1]
-        trans = int(np.argmax(np.abs(e2)))
+        U, _, Vt = np.linalg.svd(M)
+        trans = int(np.argmax(np.abs(U[:, -1])))
+        # the rotation of M read as an essential matrix (focal about 1): the smaller of the
+        # two (the twisted pair) is the likelier; its axis's largest component
+        W = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+        Rs = [U @ Wk @ Vt for Wk in (W, W.T)]
+        Rs = [R * np.sign(np.linalg.det(R)) for R in Rs]
+        R = max(Rs, key=np.trace)
+        w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+        if np.linalg.norm(w) > 1e-9:
+            axis = int(np.argmax(np.abs(w)))
     return axis, trans
 
 
@@ -765,6 +775,17 @@ def _rays(M: np.ndarray, x: np.ndarray) -> np.ndarray:
     return r / np.where(np.abs(z) > 1e-12, z, 1e-12)
 
 
+@lru_cache(maxsize=256)
+def _vector_function(exprs: tuple[str, ...], names: tuple[str, ...]):
+    """The expressions (of the parameters ``names``) as one compiled function of the parameter
+    vector; cached (the standard errors evaluate them a few dozen times)."""
+    import sympy as sp
+
+    symbols = [sp.Symbol(n) for n in names]
+    f = sp.lambdify([symbols], [sp.sympify(e) for e in exprs], modules="numpy")
+    return lambda th: np.array(f(list(th)), dtype=float)
+
+
 def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
     """The case's parameters in physical units, each ``{"value", "std"}``.
 
@@ -847,10 +868,7 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
     u_expr, t_expr, t_den = displacement_branches(d.R, d.u, d.t, d.Z)[0]
 
     def vec(exprs, th):
-        import sympy as sp
-
-        env = {sp.Symbol(k): th[i] for k, i in idx.items()}
-        return np.array([float(sp.sympify(e).subs(env)) for e in exprs])
+        return _vector_function(tuple(str(e) for e in exprs), tuple(sym))(th)
 
     # the displacement of the same F that puts the matches in front of both cameras
     free_angle = d.R != 1 and "th" in idx and d.a == "free"
