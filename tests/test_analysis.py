@@ -97,6 +97,19 @@ def _rotation_vector(angle_deg, axis):
     return np.radians(angle_deg) * np.asarray(axis, float)
 
 
+def _camera_matches(rng, K, R, t=None, n=500, noise=0.5, depth=(8, 30), height=5):
+    """n noisy matches of random points of a box in front of a camera K moved by (R, t), both
+    projections inside the image (its size from K's principal point)."""
+    w, h = 2 * K[0, 2] + 1, 2 * K[1, 2] + 1
+    m = 8 * n
+    X = np.c_[rng.uniform(-8, 8, m), rng.uniform(-height, height, m), rng.uniform(*depth, m)]
+    p1, p2 = X @ K.T, (X @ R.T + (0 if t is None else t)) @ K.T
+    p1, p2 = p1[:, :2] / p1[:, 2:], p2[:, :2] / p2[:, 2:]
+    inside = (p1 > 0).all(1) & (p1 < [w, h]).all(1) & (p2 > 0).all(1) & (p2 < [w, h]).all(1)
+    p1, p2 = p1[inside][:n], p2[inside][:n]
+    return p1 + rng.normal(0, noise, p1.shape), p2 + rng.normal(0, noise, p2.shape)
+
+
 @pytest.mark.parametrize(
     "label",
     [
@@ -430,13 +443,7 @@ def test_focal_is_estimated_not_assumed_when_not_given():
     K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
     R, t = _rodrigues(np.array([0.2, 1, 0.1]) / np.linalg.norm([0.2, 1, 0.1]), 8.0), np.array(
         [0.8, 0.1, 0.3])  # fmt: skip
-    rng = np.random.default_rng(7)
-    X = np.c_[rng.uniform(-8, 8, 4000), rng.uniform(-5, 5, 4000), rng.uniform(8, 30, 4000)]
-    p1, p2 = X @ K.T, (X @ R.T + t) @ K.T
-    p1, p2 = p1[:, :2] / p1[:, 2:], p2[:, :2] / p2[:, 2:]
-    inside = (p1 > 0).all(1) & (p1 < [w, h]).all(1) & (p2 > 0).all(1) & (p2 < [w, h]).all(1)
-    p1 = p1[inside][:600] + rng.normal(0, 0.5, (600, 2))
-    p2 = p2[inside][:600] + rng.normal(0, 0.5, (600, 2))
+    p1, p2 = _camera_matches(np.random.default_rng(7), K, R, t, n=600)
     p = analyze(p1, p2, image_size=(w, h), seed=1).to_dict()["parameters"]
     assert "f2" in p["case"] and abs(p["focal_px"]["value"] - f) < 5 * p["focal_px"]["std"] + 5
 
@@ -451,13 +458,7 @@ def test_focal_sibling_of_another_form():
     f = (w + h) / 2
     K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
     R = _rodrigues(np.array([0.0, 1.0, 0.0]), 5.0)
-    rng = np.random.default_rng(3)
-    X = np.c_[rng.uniform(-8, 8, 3000), rng.uniform(-5, 5, 3000), rng.uniform(8, 30, 3000)]
-    p1, p2 = X @ K.T, X @ R.T @ K.T
-    p1, p2 = p1[:, :2] / p1[:, 2:], p2[:, :2] / p2[:, 2:]
-    inside = (p1 > 0).all(1) & (p1 < [w, h]).all(1) & (p2 > 0).all(1) & (p2 < [w, h]).all(1)
-    p1 = p1[inside][:600] + rng.normal(0, 0.5, (600, 2))
-    p2 = p2[inside][:600] + rng.normal(0, 0.5, (600, 2))
+    p1, p2 = _camera_matches(np.random.default_rng(3), K, R, n=600)
     d = analyze(p1, p2, image_size=(w, h)).to_dict()
     p = d["parameters"]
     assert d["selected"]["form"] == "H23"
@@ -474,16 +475,9 @@ def test_first_order_rotation_keeps_its_sign(axis, deg):
     from motionforms.interpretation import _rodrigues
 
     w, h, f = 640, 480, 1700.0
-    rng = np.random.default_rng(5)
     K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
     u = np.array(axis, float) / np.linalg.norm(axis)
-    R = _rodrigues(u, deg)
-    X = np.c_[rng.uniform(-8, 8, 4000), rng.uniform(-5, 5, 4000), rng.uniform(8, 30, 4000)]
-    p1, p2 = X @ K.T, X @ R.T @ K.T
-    p1, p2 = p1[:, :2] / p1[:, 2:], p2[:, :2] / p2[:, 2:]
-    inside = (p1 > 0).all(1) & (p1 < [w, h]).all(1) & (p2 > 0).all(1) & (p2 < [w, h]).all(1)
-    p1 = p1[inside][:500] + rng.normal(0, 0.5, (500, 2))
-    p2 = p2[inside][:500] + rng.normal(0, 0.5, (500, 2))
+    p1, p2 = _camera_matches(np.random.default_rng(5), K, _rodrigues(u, deg))
     p = analyze(p1, p2, image_size=(w, h), focal=f).to_dict()["parameters"]
     got = _rotation_vector(p["rotation_angle_deg"]["value"], p["rotation_axis"]["value"])
     assert np.degrees(np.linalg.norm(got - np.radians(deg) * u)) < 0.1 * abs(deg)
@@ -512,12 +506,7 @@ def test_mirrored_parameterisation_reports_the_true_rotation(monkeypatch):
     K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
     r = np.radians([2.117, 2.571, 2.346])
     R = _rodrigues(r / np.linalg.norm(r), np.degrees(np.linalg.norm(r)))
-    X = np.c_[rng.uniform(-8, 8, 4000), rng.uniform(-6, 6, 4000), rng.uniform(6, 30, 4000)]
-    p1, p2 = X @ K.T, X @ R.T @ K.T
-    p1, p2 = p1[:, :2] / p1[:, 2:], p2[:, :2] / p2[:, 2:]
-    inside = (p1 > 0).all(1) & (p1 < [w, h]).all(1) & (p2 > 0).all(1) & (p2 < [w, h]).all(1)
-    p1 = p1[inside][:560] + rng.normal(0, 0.46, (560, 2))
-    p2 = p2[inside][:560] + rng.normal(0, 0.46, (560, 2))
+    p1, p2 = _camera_matches(rng, K, R, n=560, noise=0.46, depth=(6, 30), height=6)
     p2[:168] = np.c_[rng.uniform(0, w, 168), rng.uniform(0, h, 168)]
     p = analyze(p1, p2, image_size=(w, h)).to_dict()["parameters"]
     fit, coords, points = next(x for x in seen if x[0].label == p["case"])
