@@ -608,3 +608,20 @@ def test_a_plane_seen_from_a_general_motion_has_no_case(seed, trial):
     d = analyze(x1, x2, image_size=tuple(cfg["size"]), focal=focal,
                 seed=seed * 100003 + 1009 * gi + trial).to_dict()  # fmt: skip
     assert d["selected"]["form"] == "H108" and d["parameters"]["case"] is None
+
+
+def test_assumptions_of_the_reported_case_are_said():
+    """A case that takes the focal or the principal point as known, where the user gave
+    neither, says what it assumed (the internal scale, the image centre); given, nothing is
+    assumed."""
+    sc = scene("g1f2s1c1t1R1u24Z3a2", np.random.default_rng(0))  # rectified stereo
+    p = analyze(sc.x1, sc.x2, image_size=sc.image_size).to_dict()["parameters"]
+    w, h = sc.image_size
+    assert "f1" in p["case"] and "c1" in p["case"]
+    assert p["assumed"] == {
+        "focal_px": (w + h) / 2,
+        "principal_point_px": [(w - 1) / 2, (h - 1) / 2],
+    }
+    given = analyze(sc.x1, sc.x2, image_size=sc.image_size, focal=(w + h) / 2,
+                    principal_point=((w - 1) / 2, (h - 1) / 2)).to_dict()["parameters"]  # fmt: skip
+    assert "assumed" not in given

@@ -456,7 +456,7 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     if not an.coordinates.focal_given:
         best = _estimated_focal(an, best, of_form, forms, a, b, good_of[id(best)], phys, accept,
                                 seed)  # fmt: skip
-    return {
+    out = {
         "case": best.label,
         "case_form": of_form[id(best)],
         "case_description": describe(parse_case(best.label)),
@@ -465,6 +465,23 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
         "matrix_px": _case_matrix_px(an, best.M),
         **phys(best),
     }
+    assumed = _assumed(an, best)
+    if assumed:
+        out["assumed"] = assumed
+    return out
+
+
+def _assumed(an: Analysis, fit) -> dict:
+    """What the reported case takes as known that the user did not give: a focal of the
+    internal scale ("focal known" without a focal) and the principal point at the image
+    centre ("principal point known" without one). The reported values hold under these."""
+    intr = fit.semantics.intrinsics
+    out = {}
+    if intr.p == 3 and intr.f == 1 and not an.coordinates.focal_given:
+        out["focal_px"] = an.coordinates.scale
+    if intr.c == 1 and an.input.get("principal_point") is None:
+        out["principal_point_px"] = list(an.coordinates.origin)
+    return out
 
 
 def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed):

@@ -71,6 +71,12 @@ def _parameters_text(p: dict) -> str:
     for key, v in p.items():  # any other physical parameter (e.g. skew)
         if key not in shown and isinstance(v, dict) and "value" in v and key != "raw":
             lines.append(f"  {key}: {_value_text(v['value'], v['std'], '')}")
+    assumed = p.get("assumed", {})
+    if "focal_px" in assumed:
+        lines.append(f"  assumed, not given: focal {assumed['focal_px']:.6g} px")
+    if "principal_point_px" in assumed:
+        cx, cy = assumed["principal_point_px"]
+        lines.append(f"  assumed, not given: principal point ({cx:.6g}, {cy:.6g}) px")
     return "\n".join(lines)
 
 
