@@ -345,9 +345,10 @@ GENERAL_AXES = {4: (1, 1), 8: (1, -1), 12: (2, 1), 16: (2, -1), 20: (0, 1), 24: 
 RENORMALISE = 2.0
 
 
-def _renormalised_axis(sem: Semantics, sym, th: np.ndarray, label: str):
+def _renormalised_axis(sem: Semantics, sym, th: np.ndarray, label: str, form_id: str):
     """The same rotation with the general axis normalised on its largest component: (the
-    semantics, its parameters, its label), or None if the axis is already."""
+    semantics, its parameters, its label), or None if the axis is already, or if that label
+    is not a case of the form."""
     import re
     from dataclasses import replace
 
@@ -364,12 +365,15 @@ def _renormalised_axis(sem: Semantics, sym, th: np.ndarray, label: str):
         return None
     sign = 1 if axis[k] > 0 else -1
     u = next(n for n, ks in GENERAL_AXES.items() if ks == (k, sign))
+    new_label = re.sub(r"u\d+", f"u{u}", label, count=1)
+    if form_id not in _forms_of(new_label):
+        return None
     new = replace(sem, displacement=replace(d, u=u))
     new_sym, _ = _compile(new)
     values = {n: th[i] for n, i in idx.items()}
     values["th"] = th[idx["th"]] * abs(axis[k])  # th u is the rotation vector
     values.update({"u" + "xyz"[i]: axis[i] / abs(axis[k]) for i in range(3)})
-    return new, np.array([values[n] for n in new_sym]), re.sub(r"u\d+", f"u{u}", label, count=1)
+    return new, np.array([values[n] for n in new_sym]), new_label
 
 
 def _moved(kind, Mf, th, step, M, a, b):
@@ -400,8 +404,8 @@ def _fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion) -> CaseFit:
         a, b = a[~out], b[~out]
         th, M = _fit_case(Mf, form.kind, a, b, sigma, th)
     label = cs[0].label
-    other = _renormalised_axis(sem, sym, th, label)
-    if other is not None and form.id in _forms_of(other[2]):
+    other = _renormalised_axis(sem, sym, th, label, form.id)
+    if other is not None:
         sem, th, label = other
         sym, Mf = _compile(sem)
         th, M = _fit_case(Mf, form.kind, a, b, sigma, th)
