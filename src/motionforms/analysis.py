@@ -367,7 +367,12 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     # simplest cases). Residual terms, not criteria: a case's symbols can include directions
     # the data do not determine (the common scale of two focal lengths of a zoom)
     n = len(a)
-    good = c.criterion - criterion_penalty(an.input["criterion"], n, c.kind, c.dof) + np.log(4 * n)
+
+    def explained_below(cand) -> float:
+        return cand.criterion - criterion_penalty(an.input["criterion"], n, cand.kind,
+                                                  cand.dof) + np.log(4 * n)  # fmt: skip
+
+    good = explained_below(c)
     physical: dict[int, dict] = {}
 
     def phys(f) -> dict:
@@ -377,7 +382,7 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
 
     sizes = an.input["image_size"], an.input.get("image_size_2")
 
-    h_dof = max(f.dof for f in bank("H").forms.values())
+    h_dof = bank("H").general.dof
 
     def why(f) -> str | None:
         if f.semantics.kind == "H" and len(f.symbols) - f.null.shape[1] >= h_dof:
@@ -414,8 +419,7 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
         # selected one (within a parameter's penalty), each judged against its own residuals
         for r in _runners_up(an, c, a, b, np.log(4 * n)):
             forms.append((r, r.final_inliers(an.sigma)))
-            pen = criterion_penalty(an.input["criterion"], n, r.kind, r.dof)
-            backtrack(r, forms[-1][1], r.criterion - pen + np.log(4 * n))
+            backtrack(r, forms[-1][1], explained_below(r))
     # cases of all those forms ranked by the same criterion; ties keep the simpler, then the
     # order tried (the selected form first, each form's simplest first: perspective first)
     tried_at = {id(f): i for i, f in enumerate(fits)}
@@ -493,7 +497,7 @@ def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed):
     enter the matrix, as for a rotation about the optical axis, and the simpler case stands)."""
     import re
 
-    from .interpretation import fit_case
+    from .interpretation import fit_case, form_of_kind
     from .interpretation.choice import undetermined
 
     sem = best.semantics.intrinsics
@@ -508,9 +512,7 @@ def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed):
     focal = phys(sibling).get("focal_px")
     if focal is None or undetermined(focal["std"]):
         return best
-    of_form[id(sibling)] = next(
-        f for f in catalog.case(label).forms if catalog.form(f).kind == cand.kind
-    )
+    of_form[id(sibling)] = form_of_kind(label, cand.kind)
     return sibling
 
 
@@ -524,7 +526,7 @@ def _indistinguishable(an: Analysis, c: Candidate, a, b, margin: float) -> list[
     selected one, if its criterion is within ``margin`` per missing parameter of it: a general
     motion that nearly satisfies a constraint or two of a pattern selects that pattern (a form
     one or two parameters short of the general one), whose cases are other motions."""
-    general = max(bank(c.kind).forms.values(), key=lambda f: f.dof)
+    general = bank(c.kind).general
     short = general.dof - c.dof  # parameters the selected form is short of the general one
     if not 1 <= short <= ALTERNATIVE_SHORT:
         return []
@@ -544,7 +546,7 @@ def _runners_up(an: Analysis, c: Candidate, a, b, margin: float) -> list[Candida
     by a fluctuation of the noise, and its cases be none of the scene's (a roll of 3.5
     degrees selecting a 3-dof form over the roll's 2-dof H24 by 1.2). Not for the general
     form, whose having no case is an answer (a plane seen from a general motion)."""
-    if c.dof == max(f.dof for f in bank(c.kind).forms.values()):
+    if c.dof == bank(c.kind).general.dof:
         return []  # the general H or F without a case: a plane, or an uncalibrated motion
     near = [r for r in an.ranking[1:] if r.kind == c.kind and r.dof <= c.dof
             and r.criterion <= c.criterion + margin][:RUNNERS_UP]  # fmt: skip

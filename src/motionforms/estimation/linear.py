@@ -10,7 +10,7 @@ arrays (entry -> parameter, sign, scale) and fitted in one compiled loop
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -49,6 +49,11 @@ class FormBank:
                 self.sign[k, i] = B[i, j]
                 self.dinv[k, i] = 1.0 / np.sqrt(count[j])
             self.nparams[k] = B.shape[1]
+
+    @cached_property
+    def general(self):
+        """The form of most degrees of freedom: the general H (8) or F (7)."""
+        return max(self.forms.values(), key=lambda f: f.dof)
 
     def _fit(self, rows, G: np.ndarray, start: np.ndarray | None, exact: bool = True):
         """``exact=False``: forms whose algebraic cost is provably above EXACT_FACTOR times the

@@ -567,6 +567,11 @@ def _order(form_id: str) -> list[tuple[Semantics, list[Case]]]:
     )
 
 
+def form_of_kind(label: str, kind: str) -> str | None:
+    """The (first) form of that kind that the case generates, or None."""
+    return next((f for f in catalog.case(label).forms if catalog.form(f).kind == kind), None)
+
+
 def fit_case(
     form: catalog.Form,
     label: str,
@@ -586,10 +591,10 @@ def fit_case(
 
     info = catalog.case(label)
     if form.id not in info.forms:
-        own = [f for f in info.forms if catalog.form(f).kind == form.kind]
-        if not own:
+        own = form_of_kind(label, form.kind)
+        if own is None:
             return None
-        form = catalog.form(own[0])
+        form = catalog.form(own)
     reading = _candidates(form.id)[0]
     case = parse_case(info.label)
     sem = semantics(complete(case), form.kind, reading)
