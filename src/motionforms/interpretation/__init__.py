@@ -389,6 +389,12 @@ def _forms_of(label: str) -> tuple[str, ...]:
         return ()
 
 
+def _may_drop(out: np.ndarray, k: int) -> bool:
+    """Whether the inliers marked ``out`` may be dropped from a k-parameter fit: some, at most
+    MAX_REGATED of them, and more than k left."""
+    return bool(out.any()) and out.sum() <= MAX_REGATED * len(out) and len(out) - out.sum() > k
+
+
 def _fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion) -> CaseFit:
     """One parameterisation fitted to the inliers (a, b) from ``th0`` and scored on all
     matches."""
@@ -397,7 +403,7 @@ def _fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion) -> CaseFit:
     th, M = th0, _unit(Mf(th0))
     for i in range(3):  # without the form's inliers the case cannot explain (see GROSS)
         out = sampson(form.kind, M, a, b) > GROSS * CHI2_99[form.kind] * sigma**2
-        if out.sum() > MAX_REGATED * len(a) or len(a) - out.sum() <= k:
+        if not _may_drop(out, k):
             out[:] = False
         if i and not out.any():
             break
@@ -427,7 +433,7 @@ def _fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion) -> CaseFit:
         lev = np.minimum(np.einsum("ij,jk,ik->i", J, cov, J), 1 - 1e-9).reshape(-1, len(a))
         out = ((r0.reshape(-1, len(a)) ** 2 / (1 - lev)).sum(axis=0)
                > GROSS * CHI2_99[form.kind]) | (lev.max(axis=0) > MAX_LEVERAGE)  # fmt: skip
-        if not out.any() or out.sum() > MAX_REGATED * len(a) or len(a) - out.sum() <= k:
+        if not _may_drop(out, k):
             break
         a, b = a[~out], b[~out]
         th, M = _fit_case(Mf, form.kind, a, b, sigma, th)
