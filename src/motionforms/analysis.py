@@ -356,7 +356,7 @@ def analyze_images(
 def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     """Backtrack to the selected form's cases; the best case's parameters with std errors."""
     from .interpretation import interpret, physical_parameters, raw_parameters
-    from .interpretation.choice import implausible, reported_case
+    from .interpretation.choice import implausible, no_evidence, reported_case
 
     c = an.selected
     # the inliers as the final estimate of the form sees them (99 % gate): a tighter gate
@@ -385,11 +385,9 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     h_dof = bank("H").general.dof
 
     def why(f) -> str | None:
-        if f.semantics.kind == "H" and len(f.symbols) - f.null.shape[1] >= h_dof:
-            # any homography is such a rotation (as it is a plane seen from a general
-            # motion): no evidence of the case
-            return f"{h_dof} effective parameters, as many as a general homography"
-        return implausible(phys(f), *sizes, perspective=f.semantics.intrinsics.p == 3)
+        return no_evidence(f, h_dof) or implausible(
+            phys(f), *sizes, perspective=f.semantics.intrinsics.p == 3
+        )
 
     def accept(f) -> bool:
         return why(f) is None

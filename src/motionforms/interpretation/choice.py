@@ -12,6 +12,7 @@ __all__ = [
     "PLAUSIBLE_FOCAL",
     "PLAUSIBLE_SKEW",
     "implausible",
+    "no_evidence",
     "reported_case",
     "undetermined",
 ]
@@ -57,6 +58,15 @@ def implausible(p: dict, size, size2=None, perspective: bool = True) -> str | No
             g = p[key]["value"]
             if abs(g) > PLAUSIBLE_SKEW * focal:
                 return f"skew {g:.4g} px for a focal length of {focal:.4g} px"
+    return None
+
+
+def no_evidence(fit, general_h_dof: int) -> str | None:
+    """Why a case that explains the matches is no evidence of itself, or None: an H case with
+    as many effective parameters (symbols less undetermined directions) as the general H
+    explains any homography, as a plane seen from a general motion does."""
+    if fit.semantics.kind == "H" and len(fit.symbols) - fit.null.shape[1] >= general_h_dof:
+        return f"{general_h_dof} effective parameters, as many as a general homography"
     return None
 
 
