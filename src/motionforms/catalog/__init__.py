@@ -15,8 +15,9 @@ from __future__ import annotations
 
 import json
 import sqlite3
+from collections.abc import Callable
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +41,7 @@ __all__ = [
     "cases_of",
     "stats",
     "use",
+    "register_cache",
 ]
 
 
@@ -58,12 +60,35 @@ _PATH: Path | None = None
 _CON: sqlite3.Connection | None = None
 
 
+#: The caches of values computed from the catalog (each with ``cache_clear``): :func:`use`
+#: clears them all, so that nothing computed from the previous catalog file survives.
+_CACHES: list = []
+
+
+def register_cache(fn: Callable) -> Callable:
+    """Register a cache of values computed from the catalog, to be cleared by :func:`use`;
+    returns ``fn``. Use it as a decorator above ``functools.lru_cache`` / ``cache``::
+
+        @catalog.register_cache
+        @lru_cache(maxsize=32)
+        def _candidates(form_id): ...
+    """
+    if not callable(getattr(fn, "cache_clear", None)):
+        raise TypeError(f"{fn!r} has no cache_clear(): register an lru_cache'd function")
+    if fn not in _CACHES:
+        _CACHES.append(fn)
+    return fn
+
+
 def use(path: str | Path | None) -> None:
-    """Point the API at another catalog file (None: the shipped one)."""
+    """Point the API at another catalog file (None: the shipped one); every registered cache
+    (:func:`register_cache`) is cleared."""
     global _PATH, _CON
     if _CON is not None:
         _CON.close()
     _PATH, _CON = (Path(path) if path else None), None
+    for fn in _CACHES:
+        fn.cache_clear()
 
 
 def _con() -> sqlite3.Connection:
@@ -176,8 +201,11 @@ def forms(kind: str | None = None) -> list[Form]:
     return [_form_from_row(r) for r in _con().execute(q, (kind,) if kind else ())]
 
 
+@register_cache
+@lru_cache(maxsize=1024)
 def form(form_id: str) -> Form:
-    """One form by id, e.g. ``"F59"`` or ``"H51"``."""
+    """One form by id, e.g. ``"F59"`` or ``"H51"`` (cached: the same object for the same id,
+    until :func:`use` switches catalog)."""
     fid = str(form_id).strip().upper()
     r = _con().execute("SELECT * FROM forms WHERE id = ?", (fid,)).fetchone()
     if r is None:
