@@ -172,3 +172,48 @@ def test_bundled_example_runs_the_pipeline(capsys, tmp_path):
     d = json.loads(out)
     assert code == 0 and d["selected"]["form"] == "F1" and d["input"]["matches"] > 1000
     assert (tmp_path / "r" / "index.html").exists() and "report:" in err
+
+
+class _FakeBuild:
+    """Stands in for catalog.build.build (the derivation takes a minute): records the path."""
+
+    def __init__(self):
+        self.paths = []
+
+    def __call__(self, path, **kw):
+        from motionforms.catalog.build import CatalogData
+
+        self.paths.append(path)
+        return CatalogData({}, [], [], 0.0)
+
+
+def test_catalog_build_needs_an_output(capsys, monkeypatch):
+    from motionforms.catalog import build, store
+
+    fake = _FakeBuild()
+    monkeypatch.setattr(build, "build", fake)
+    code, out, err = run(capsys, "catalog", "build")
+    assert code == 2 and not out and not fake.paths
+    assert err.count("\n") == 1 and "--output PATH" in err and "--in-package" in err
+    code, _, err = run(capsys, "catalog", "build", "--output", "x.sqlite", "--in-package")
+    assert code == 2 and "not both" in err and not fake.paths
+    code, _, err = run(capsys, "catalog", "build", "--check", "--in-package")
+    assert code == 2 and "--check writes nothing" in err
+    monkeypatch.undo()
+    with pytest.raises(ValueError, match="shipped_path"):
+        build.build(None)  # the API refuses too, before deriving anything
+    assert store.shipped_path().exists()
+
+
+def test_catalog_build_output_and_in_package(capsys, monkeypatch, tmp_path):
+    from motionforms.catalog import build, store
+
+    fake = _FakeBuild()
+    monkeypatch.setattr(build, "build", fake)
+    code, out, err = run(capsys, "catalog", "build", "--output", str(tmp_path / "c.sqlite"))
+    assert code == 0 and fake.paths == [str(tmp_path / "c.sqlite")] and "WARNING" not in err
+    assert str(tmp_path / "c.sqlite") in out
+    code, out, err = run(capsys, "catalog", "build", "--in-package")
+    assert code == 0 and fake.paths[-1] == store.shipped_path()
+    assert "WARNING: overwriting the catalog shipped in the package" in err
+    assert str(store.shipped_path()) in err

@@ -189,19 +189,36 @@ def _cmd_case(args) -> int:
 
 def _cmd_build(args) -> int:
     from .catalog import build as b
+    from .catalog import store
     from .progress import progress_bar
 
-    bar = progress_bar("confirming")
+    shipped = store.shipped_path()
     if args.check:
+        if args.in_package:
+            raise CLIError("--check writes nothing: leave out --in-package")
+        bar = progress_bar("confirming")
         data, problems = b.check(args.output, workers=args.workers, progress=bar)
         status = "differs" if problems else "matches"
         print(f"re-derived {len(data.cases)} cases, {len(data.forms)} forms in "
-              f"{data.seconds:.1f} s: the catalog {status}")  # fmt: skip
+              f"{data.seconds:.1f} s: the catalog {args.output or shipped} {status}")  # fmt: skip
         for p in problems:
             print("  " + p)
         return 1 if problems else 0
-    data = b.build(args.output, workers=args.workers, symbolic=not args.no_symbolic, progress=bar)
-    print(f"derived {len(data.cases)} cases, {len(data.forms)} forms in {data.seconds:.1f} s")
+    if args.output and args.in_package:
+        raise CLIError("give either --output PATH or --in-package, not both")
+    if not args.output and not args.in_package:
+        raise CLIError(
+            "give the catalog file to write with --output PATH (or --in-package to overwrite "
+            f"the catalog shipped in the package, {shipped}; --check verifies without writing)"
+        )
+    out = shipped if args.in_package else args.output
+    if args.in_package:
+        print(f"motionforms: WARNING: overwriting the catalog shipped in the package: {shipped} "
+              "(every use of this installation reads it)", file=sys.stderr)  # fmt: skip
+    bar = progress_bar("confirming")
+    data = b.build(out, workers=args.workers, symbolic=not args.no_symbolic, progress=bar)
+    print(f"derived {len(data.cases)} cases, {len(data.forms)} forms in {data.seconds:.1f} s: "
+          f"wrote {out}")  # fmt: skip
     return 0
 
 
@@ -372,9 +389,19 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=_cmd_video)
 
-    s = csub.add_parser("build", help="derive the whole catalog (or --check the shipped one)")
+    s = csub.add_parser(
+        "build", help="derive the whole catalog into --output PATH (or --check the shipped one)"
+    )
     s.add_argument("--check", action="store_true", help="re-derive and compare, write nothing")
-    s.add_argument("--output", help="catalog file (default: the one shipped in the package)")
+    s.add_argument(
+        "--output", metavar="PATH",
+        help="the catalog file to write (required unless --in-package; with --check: the file "
+        "to verify, default the one shipped in the package)",
+    )  # fmt: skip
+    s.add_argument(
+        "--in-package", action="store_true",
+        help="overwrite the catalog shipped in the installed package",
+    )  # fmt: skip
     s.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     s.add_argument("--no-symbolic", action="store_true", help="skip the symbolic confirmation")
     s.set_defaults(func=_cmd_build)

@@ -8,7 +8,8 @@
 'F59'
 
 The catalog is shipped as SQLite (:func:`motionforms.catalog.store.shipped_path`); it is built
-by ``motionforms catalog build`` and verified by ``motionforms catalog build --check``.
+by ``motionforms catalog build --output PATH`` (``--in-package`` overwrites the shipped one) and
+verified by ``motionforms catalog build --check``.
 """
 
 from __future__ import annotations

@@ -191,12 +191,18 @@ def derive_catalog(
     )
 
 
-def build(path: str | Path | None = None, **kw) -> CatalogData:
-    """Derive everything and write the catalog (the shipped location by default)."""
+def build(path: str | Path, **kw) -> CatalogData:
+    """Derive everything and write the catalog to ``path`` (required: the catalog shipped in
+    the package is overwritten only when ``path`` is :func:`store.shipped_path` itself)."""
+    if path is None or str(path) == "":
+        raise ValueError(
+            "build() needs the catalog file to write; pass store.shipped_path() explicitly to "
+            "overwrite the catalog shipped in the package"
+        )
     data = derive_catalog(**kw)
     if data.failed:
         raise RuntimeError(f"symbolic confirmation failed for {len(data.failed)} semantics")
-    store.write(path or store.shipped_path(), data.meta, data.forms, data.cases)
+    store.write(path, data.meta, data.forms, data.cases)
     return data
 
 

@@ -97,7 +97,9 @@ def connect(path: str | Path | None = None) -> sqlite3.Connection:
     """Open the catalog read-only (the shipped one by default)."""
     path = Path(path) if path else shipped_path()
     if not path.exists():
-        raise FileNotFoundError(f"no catalog at {path}; build it with `motionforms catalog build`")
+        raise FileNotFoundError(
+            f"no catalog at {path}; build it with `motionforms catalog build --output {path}`"
+        )
     con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
     con.row_factory = sqlite3.Row
     return con
