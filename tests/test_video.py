@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from motionforms.cli import main
-from motionforms.video import VideoError, analyze_video
+from motionforms.video import TooFewFramesError, VideoError, analyze_video
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
 PHOTO = DATA / "cmp_kusvod2_F" / "bookshA.png"
@@ -82,3 +82,23 @@ def test_truncated_video_keeps_the_frames_that_decode(phases_video, tmp_path):
 def test_video_step_and_max_frames(phases_video):
     v = analyze_video(phases_video, step=2, max_frames=4, cases=False, progress=False)
     assert [p["frames"] for p in v.pairs] == [[0, 2], [2, 4], [4, 6]]
+
+
+def test_a_single_image_is_not_a_video(tmp_path, capsys):
+    """OpenCV reads a still image as a one-frame video: an error, not "1 frames read"."""
+    cv2 = pytest.importorskip("cv2")
+    png = tmp_path / "one.png"
+    cv2.imwrite(str(png), np.full((120, 160, 3), 128, np.uint8))
+    with pytest.raises(TooFewFramesError, match="only 1 frame could be read.*needs 2"):
+        analyze_video(png, progress=False)
+    assert main(["video", str(png)]) == 2
+    out, err = capsys.readouterr()
+    assert not out and err.count("\n") == 1 and "a pair needs 2" in err
+    assert issubclass(TooFewFramesError, VideoError)
+
+
+def test_video_step_leaving_one_frame(phases_video):
+    with pytest.raises(TooFewFramesError, match="step 20 keeps only 1 of the 16 frames"):
+        analyze_video(phases_video, step=20, cases=False, progress=False)
+    with pytest.raises(VideoError, match="max_frames must be at least 2"):
+        analyze_video(phases_video, max_frames=1, cases=False, progress=False)

@@ -1,6 +1,13 @@
 """Exceptions of the public API: each says what is wrong and what to do."""
 
-__all__ = ["MotionformsError", "InvalidInputError", "TooFewMatchesError", "MatchesFileError"]
+__all__ = [
+    "MotionformsError",
+    "InvalidInputError",
+    "TooFewMatchesError",
+    "MatchesFileError",
+    "VideoError",
+    "TooFewFramesError",
+]
 
 
 class MotionformsError(ValueError):
@@ -17,3 +24,11 @@ class TooFewMatchesError(InvalidInputError):
 
 class MatchesFileError(MotionformsError):
     """A matches file that is missing, empty, ragged or not numeric."""
+
+
+class VideoError(MotionformsError):
+    """A video that cannot be opened or decoded, or arguments of the video analysis."""
+
+
+class TooFewFramesError(VideoError):
+    """A video of which fewer than the two frames a pair needs can be read (or are kept)."""

@@ -17,15 +17,11 @@ import numpy as np
 
 from . import catalog
 from .analysis import FEATURE_MIN_NOISE_PX, MIN_MATCHES, analyze
-from .errors import MotionformsError
+from .errors import TooFewFramesError, VideoError
 from .io.files import existing_file
 from .progress import progress_bar
 
-__all__ = ["VideoError", "VideoAnalysis", "analyze_video"]
-
-
-class VideoError(MotionformsError):
-    """A video that cannot be opened or decoded."""
+__all__ = ["VideoError", "TooFewFramesError", "VideoAnalysis", "analyze_video"]
 
 
 @dataclass
@@ -116,6 +112,8 @@ def analyze_video(
         raise VideoError(f"pairs must be consecutive, first-last or both, not {pairs!r}")
     if step < 1:
         raise VideoError(f"step must be at least 1, got {step}")
+    if max_frames is not None and max_frames < 2:
+        raise VideoError(f"max_frames must be at least 2 (a pair of frames), got {max_frames}")
     path = existing_file(path, "video", VideoError)
     cap = cv2.VideoCapture(str(path))
     if not cap.isOpened():
@@ -152,6 +150,21 @@ def analyze_video(
     cap.release()
     if not kept:
         raise VideoError(f"{path}: no frame could be decoded")
+    if len(kept) < 2:
+        if read >= 2 and step > 1:  # the step left one frame
+            raise TooFewFramesError(
+                f"{path}: step {step} keeps only 1 of the {read} frames read, and a pair needs "
+                "2: give a smaller step"
+            )
+        if read >= 2:
+            raise TooFewFramesError(
+                f"{path}: only 1 of the {read} frames read has the first frame's size, and a "
+                "pair needs 2 of the same size"
+            )
+        raise TooFewFramesError(
+            f"{path}: only {read} frame could be read, and a pair needs 2: give a video of at "
+            "least two frames (for two still images use `motionforms analyze IMAGE1 IMAGE2`)"
+        )
     todo = []
     if pairs in ("consecutive", "both"):
         todo += [(kept[i], kept[i + 1], "consecutive") for i in range(len(kept) - 1)]
