@@ -217,3 +217,45 @@ def test_catalog_build_output_and_in_package(capsys, monkeypatch, tmp_path):
     assert code == 0 and fake.paths[-1] == store.shipped_path()
     assert "WARNING: overwriting the catalog shipped in the package" in err
     assert str(store.shipped_path()) in err
+
+
+@pytest.mark.parametrize(
+    "argv, type_name, part",
+    [
+        (["catalog", "form", "F9999", "--json"], "UnknownFormError", "F9999"),
+        (["catalog", "case", "g1f1Q1", "--json"], "LabelError", "'Q'"),
+        (["catalog", "case", "g1f1s1c1t1R1u99Z3a2", "--json"], "LabelError", "u99"),
+        (["analyze", "--matches", "nope.csv", "--json"], "CLIError", "--image-size"),
+        (["analyze", "--matches", "nope.csv", "--image-size", "8", "6", "--json"],
+         "MatchesFileError", "no such matches file"),
+        (["catalog", "forms", "--kind", "Q", "--json"], "UsageError", "invalid choice"),
+    ],
+)  # fmt: skip
+def test_json_errors(capsys, argv, type_name, part):
+    """With --json an error is also a JSON object on stdout; stderr keeps its line."""
+    code, out, err = run(capsys, *argv)
+    assert code == 2
+    e = json.loads(out)["error"]
+    assert set(e) == {"type", "message"} and e["type"] == type_name and part in e["message"]
+    assert e["message"] in err.splitlines()[-1] and err.splitlines()[-1].startswith("motionforms")
+    assert "Traceback" not in err
+
+
+def test_json_error_of_a_missing_catalog(capsys, monkeypatch, tmp_path):
+    from motionforms import catalog
+
+    previous = catalog._PATH
+    catalog.use(tmp_path / "none.sqlite")
+    try:
+        code, out, err = run(capsys, "catalog", "stats", "--json")
+    finally:
+        catalog.use(previous)
+    assert code == 1 and json.loads(out)["error"]["type"] == "FileNotFoundError"
+    assert err.count("\n") == 1 and "catalog build --output" in err
+
+
+def test_help_documents_exit_codes(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["--help"])
+    out = capsys.readouterr().out
+    assert e.value.code == 0 and "exit codes: 0 success" in out and '"error"' in out

@@ -1,4 +1,9 @@
-"""The ``motionforms`` command: a thin layer over the Python API."""
+"""The ``motionforms`` command: a thin layer over the Python API.
+
+Exit codes: 0 success; 1 ``catalog build --check`` found differences, or the catalog file is
+missing; 2 bad input or arguments (one line on stderr; with ``--json`` also
+``{"error": {"type": ..., "message": ...}}`` on stdout).
+"""
 
 from __future__ import annotations
 
@@ -14,7 +19,33 @@ __all__ = ["main"]
 
 
 class CLIError(Exception):
-    """An error reported as one line on stderr."""
+    """An error reported as one line on stderr; ``type_name`` is the error's type in the JSON
+    report (the library's exception a command turned into a CLIError, by default CLIError)."""
+
+    def __init__(self, message: str, type_name: str | None = None):
+        super().__init__(message)
+        self.type_name = type_name or type(self).__name__
+
+
+class UsageError(CLIError):
+    """Arguments that the command line parser rejects."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, with its errors raised (for main to report them, in JSON too) not exited."""
+
+    def error(self, message: str):
+        exc = UsageError(message)
+        exc.prog, exc.usage = self.prog, self.format_usage()
+        raise exc
+
+
+_EXIT_CODES = (
+    "exit codes: 0 success; 1 `catalog build --check` found differences, or the catalog file "
+    "is missing; 2 bad input or arguments. Errors are one line on stderr (a usage error after "
+    "the usage); with --json, also "
+    '{"error": {"type": ..., "message": ...}} on stdout.'
+)
 
 
 def _print_json(obj) -> None:
@@ -141,7 +172,7 @@ def _cmd_form(args) -> int:
     try:
         f = catalog.form(args.id)
     except catalog.UnknownFormError as exc:
-        raise CLIError(str(exc)) from None
+        raise CLIError(str(exc), type(exc).__name__) from None
     if args.json:
         d = f.to_dict()
         d["description"] = f.description
@@ -170,7 +201,7 @@ def _cmd_case(args) -> int:
         try:
             info = catalog.case(label, paper=args.paper)
         except (catalog.LabelError, catalog.CaseNotInCatalogError) as exc:
-            raise CLIError(str(exc)) from None
+            raise CLIError(str(exc), type(exc).__name__) from None
         out.append(info)
     if args.json:
         _print_json([i.to_dict() for i in out])
@@ -326,7 +357,11 @@ def _cmd_video(args) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="motionforms", description=__doc__)
+    p = _Parser(
+        prog="motionforms",
+        description=__doc__.split("\n\n")[0],
+        epilog=_EXIT_CODES,
+    )
     p.add_argument("--version", action="version", version=f"motionforms {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     cat = sub.add_parser("catalog", help="the case catalog: forms and cases")
@@ -417,19 +452,34 @@ def _note_compilation(args) -> None:
                   file=sys.stderr)  # fmt: skip
 
 
+def _report_error(exc: BaseException, as_json: bool, type_name: str | None = None) -> None:
+    """One line on stderr; with ``--json`` also the error as a JSON object on stdout."""
+    message = str(exc)
+    line = f"{getattr(exc, 'prog', 'motionforms')}: error: {message}"
+    print(line, file=sys.stderr)
+    if as_json:
+        name = type_name or getattr(exc, "type_name", None) or type(exc).__name__
+        _print_json({"error": {"type": name, "message": message}})
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = _parser()
+    try:
+        args = parser.parse_args(argv)
+    except UsageError as exc:
+        sys.stderr.write(getattr(exc, "usage", ""))  # as argparse does
+        _report_error(exc, "--json" in argv)
+        return 2
+    as_json = bool(getattr(args, "json", False))
     try:
         _note_compilation(args)
         return args.func(args)
-    except CLIError as exc:
-        print(f"motionforms: error: {exc}", file=sys.stderr)
-        return 2
-    except MotionformsError as exc:
-        print(f"motionforms: error: {exc}", file=sys.stderr)
+    except (CLIError, MotionformsError) as exc:
+        _report_error(exc, as_json)
         return 2
     except FileNotFoundError as exc:
-        print(f"motionforms: error: {exc}", file=sys.stderr)
+        _report_error(exc, as_json)
         return 1
     except BrokenPipeError:  # pragma: no cover - e.g. piping into head
         return 0
