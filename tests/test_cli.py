@@ -55,6 +55,10 @@ def test_form(capsys):
     assert "first-order rotation" in " ".join(t["description"] for t in f["paper_cases"])
     code, out, _ = run(capsys, "catalog", "form", "F59")
     assert code == 0 and "F59" in out and "-x6" in out
+    code, out, _ = run(capsys, "catalog", "form", "H108", "--json")
+    h = json.loads(out)
+    assert h["description"].startswith("general homography") and "plane" in h["description"]
+    assert h["description"].endswith(h["common"]) and "no translation" in h["common"]
 
 
 def test_case_json(capsys):

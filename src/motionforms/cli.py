@@ -176,6 +176,7 @@ def _cmd_form(args) -> int:
     if args.json:
         d = f.to_dict()
         d["description"] = f.description
+        d["common"] = f.common
         d["cases"] = f.descriptions()
         d["paper_cases"] = f.descriptions(paper=True)
         d["basis"] = f.basis.tolist()
@@ -185,7 +186,7 @@ def _cmd_form(args) -> int:
     paper = f.paper_id if f.paper_id else "-"
     print(f"{f.id} ({f.kind}, paper #{paper}): {f.parameters} parameters, {f.dof} dof, det {det}")
     print(_matrix_text(list(f.pattern)))
-    print(f"common to all its cases: {f.description}")
+    print(f"description: {f.description}")
     for paper, n in ((False, f.case_count), (True, f.paper_case_count)):
         print(f"cases ({n}, {'the papers reading' if paper else 'Tables 1-2 as printed'}):")
         for t in f.descriptions(paper) or [{"cases": "-", "description": ""}]:

@@ -131,10 +131,19 @@ def describe(case: Case, reading: str = "printed", kind: str | None = None) -> s
 
 
 def describe_common(cases: CaseSet, reading: str = "printed", kind: str | None = None) -> str:
-    """What every case of a set has in common, in words (families that vary are left out)."""
+    """What every case of a set has in common, in words (families that vary are left out).
+
+    ``reading="paper"`` reads the H table's exchanged axis and translation labels as
+    :func:`describe` does (u2 is then an axis orthogonal to the z-axis, not to the x-axis)."""
+    mapping: dict[str, dict[int, int]] = {}
+    if reading == "paper" and kind == "H":
+        from ..derivation.semantics import H_PAPER_AXIS, H_PAPER_TRANSLATION
+
+        mapping = {"u": H_PAPER_AXIS, "t": H_PAPER_TRANSLATION}
     values: dict[str, set[int]] = {}
     for term in cases.terms:
         for f, s in zip(FAMILY_ORDER, term):
             if s is not None:
-                values.setdefault(f, set()).update(s)
+                m = mapping.get(f, {})
+                values.setdefault(f, set()).update(m.get(v, v) for v in s)
     return "; ".join(_phrases(values, reading, kind))

@@ -147,14 +147,39 @@ class Form:
         ]
 
     @property
-    def description(self) -> str:
-        """What all the form's cases (as printed, else under the papers' reading) share."""
+    def general(self) -> bool:
+        """The general form of its kind: nine independent entries (H108, F251)."""
+        return self.pattern == tuple(f"x{i}" for i in range(1, 10))
+
+    @property
+    def common(self) -> str:
+        """What all the form's cases (as printed, else under the papers' reading) share:
+        ``; ``-separated claims, each true of every case."""
         from ..cases.describe import describe_common
         from ..cases.labels import parse_set
 
         if self.cases:
             return describe_common(parse_set(self.cases), "printed", self.kind)
         return describe_common(parse_set(self.paper_cases), "paper", self.kind)
+
+    @property
+    def description(self) -> str:
+        """The form in words: what all its cases share (:attr:`common`), after what the general
+        form of its kind is.
+
+        The cases are the catalog's: camera models and motions for which the matrix relates
+        the views whatever the scene (a camera turning about its centre, affine cameras, and
+        for F any motion with a translation). A plane seen from two views is no case: it gives
+        a homography under any motion, the general H108 in general, so H108's description
+        says so (a plane under a particular motion can also give a particular form of H, which
+        the catalog does not list)."""
+        if not self.general:
+            return self.common
+        what = {
+            "H": "general homography (also a plane seen from two views under any motion)",
+            "F": "general fundamental matrix",
+        }[self.kind]
+        return f"{what}; its cases: {self.common}"
 
     @property
     def paper_only(self) -> bool:
