@@ -20,7 +20,13 @@ from .estimation.pipeline import (
     moved_general,
     polish,
 )
-from .selection.criteria import CAP, CRITERIA, criterion_penalty, prefer_simpler
+from .selection.criteria import (
+    CAP,
+    CRITERIA,
+    criterion_penalty,
+    parameter_penalty,
+    prefer_simpler,
+)
 from .selection.kinds import choose_kind
 
 __all__ = ["Analysis", "analyze", "analyze_images", "MIN_MATCHES", "DEFAULT_CRITERION"]
@@ -300,7 +306,7 @@ def analyze(
     return out
 
 
-#: The other image centre must win by this share of one parameter's penalty, ln 4n: on
+#: The other image centre must win by this share of one parameter's penalty (ln 4n for GRIC): on
 #: scenes made with it, a roll or a zoom wins by 7-14 (n = 600); on the identification
 #: benchmark's scenes, made with the default centre, re-fitting alone gave up to 4.
 CENTRE_MARGIN = 0.75
@@ -324,7 +330,7 @@ def _centre_convention(res: FitResult, x1, x2, a, b, coords: Coordinates, sizes,
     shift2 = (np.array(alt.second_origin) - np.array(coords.second_origin)) / coords.scale
     a2, b2 = alt.to_internal(x1), alt.to_internal2(x2)
     moved = linear_best_moved(res, a2, b2, (shift, shift2), "H", opts["criterion"])
-    margin = CENTRE_MARGIN * np.log(4 * len(x1))
+    margin = CENTRE_MARGIN * parameter_penalty(opts["criterion"], len(x1))
     if moved >= res.linear_best["H"] - margin:
         return res, coords, a, b
     moved_fits = moved_general(res.general, (shift, shift2))
@@ -367,10 +373,11 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     # simplest cases). Residual terms, not criteria: a case's symbols can include directions
     # the data do not determine (the common scale of two focal lengths of a zoom)
     n = len(a)
+    one = parameter_penalty(an.input["criterion"], n)  # one parameter's penalty
 
     def explained_below(cand) -> float:
         return cand.criterion - criterion_penalty(an.input["criterion"], n, cand.kind,
-                                                  cand.dof) + np.log(4 * n)  # fmt: skip
+                                                  cand.dof) + one  # fmt: skip
 
     good = explained_below(c)
     physical: dict[int, dict] = {}
@@ -397,7 +404,7 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     # parameter's penalty), is backtracked too: a general motion that nearly satisfies a
     # pattern's constraint selects the pattern, whose cases are other motions
     forms = [(c, inliers)] + [
-        (r, r.final_inliers(an.sigma)) for r in _indistinguishable(an, c, a, b, np.log(4 * n))
+        (r, r.final_inliers(an.sigma)) for r in _indistinguishable(an, c, a, b, one)
     ]
     fits, screened, of_form, good_of = [], 0, {}, {}
 
@@ -415,7 +422,7 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     if not any(f.residual <= good and accept(f) for f in fits):
         # none explains the matches: the next forms that the data hardly tell from the
         # selected one (within a parameter's penalty), each judged against its own residuals
-        for r in _runners_up(an, c, a, b, np.log(4 * n)):
+        for r in _runners_up(an, c, a, b, one):
             forms.append((r, r.final_inliers(an.sigma)))
             backtrack(r, forms[-1][1], explained_below(r))
     # cases of all those forms ranked by the same criterion; ties keep the simpler, then the

@@ -32,7 +32,13 @@ from ..estimation.geometry import (
     sampson,
     sampson_residuals,
 )
-from ..selection.criteria import CHI2_99, criterion_penalty, criterion_value, prefer_simpler
+from ..selection.criteria import (
+    CHI2_99,
+    criterion_penalty,
+    criterion_value,
+    parameter_penalty,
+    prefer_simpler,
+)
 
 __all__ = ["CaseFit", "fit_case", "interpret", "physical_parameters"]
 
@@ -46,7 +52,7 @@ ALGEBRAIC_TOL = 1e-6
 #: models are tried (see :func:`_common_key`).
 MAX_COMMON = 16
 #: A parameterisation is fitted geometrically only if its fit to the linearised data comes
-#: within this many parameter penalties (ln 4n) of the form's.
+#: within this many parameter penalties (ln 4n for GRIC) of the form's.
 SCREEN_MARGIN = 4
 
 #: A case is refitted without the form's inliers it cannot explain, if they are at most
@@ -514,6 +520,7 @@ def _common_key(case: Case) -> tuple[int, int] | None:
     return axis, trans
 
 
+@catalog.register_cache
 @lru_cache(maxsize=32)
 def _common_models(form_id: str) -> dict[tuple[int, int], list[tuple[Semantics, list[Case]]]]:
     """The form's common camera models (:func:`_common_key`) by normalised components, each a
@@ -531,6 +538,7 @@ def _common_models(form_id: str) -> dict[tuple[int, int], list[tuple[Semantics, 
     }
 
 
+@catalog.register_cache
 @lru_cache(maxsize=32)
 def _candidates(form_id: str) -> tuple[str, list[Case], list[Case]]:
     """(reading, all the form's cases, the simplest of them): per form, cached (a general F
@@ -552,6 +560,7 @@ def _candidates(form_id: str) -> tuple[str, list[Case], list[Case]]:
     return reading, all_cases, cases
 
 
+@catalog.register_cache
 @lru_cache(maxsize=32)
 def _order(form_id: str) -> list[tuple[Semantics, list[Case]]]:
     """The candidate cases of the form grouped by parameterisation, simplest first: fewest
@@ -649,7 +658,7 @@ def interpret(
     a, b = x1[inliers], x2[inliers]
     rng = np.random.default_rng(seed)
     lin = linearised(form.kind, M_hat, a, b, sigma)
-    margin = SCREEN_MARGIN * float(np.log(4 * len(x1)))  # parameter penalties
+    margin = SCREEN_MARGIN * parameter_penalty(criterion, len(x1))
     simplest = order[:MAX_PARAMETERISATIONS]
     if good_enough is None:
         phases = [simplest]

@@ -28,6 +28,7 @@ __all__ = [
     "criterion_value",
     "criterion_from_sum",
     "criterion_penalty",
+    "parameter_penalty",
     "cross_kind_value",
     "outlier_cap",
     "prefer_simpler",
@@ -106,6 +107,12 @@ def cross_kind_value(name: str, e2, sigma: float, kind: str, k: int):
 def criterion_penalty(name: str, n: int, kind: str, k):
     """The criterion's terms other than the residual sum (n matches, k parameters)."""
     return criterion_from_sum(name, 0.0, n, kind, k)
+
+
+def parameter_penalty(name: str, n: int) -> float:
+    """What one parameter more costs under the criterion with n matches (ln 4n for GRIC, 2
+    for the geometric AIC): the unit of the selection's margins."""
+    return float(criterion_penalty(name, n, "H", 1) - criterion_penalty(name, n, "H", 0))
 
 
 def criterion_from_sum(name: str, capped_sum, n: int, kind: str, k):
