@@ -80,6 +80,7 @@ class FormBank:
         return M[0].reshape(3, 3)
 
 
+@catalog.register_cache
 @lru_cache(maxsize=2)
 def bank(kind: str) -> FormBank:
     return FormBank(kind)
