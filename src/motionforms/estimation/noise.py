@@ -1,0 +1,78 @@
+"""The noise level of real matches: a mixture of Gaussian inliers and uniform outliers.
+
+Real feature matches are not a Gaussian core plus gross outliers: their localisation error has
+heavy tails (scale changes, blur, lens distortion), so a scale read off the best-fitting core
+(a median, or a truncated mean) is too small and makes differences between models that are
+below the matches' real accuracy look like evidence. The noise level here is the
+maximum-likelihood scale of Torr and Zisserman's MLESAC mixture, fitted by EM:
+
+* inliers: the residual (a 2-vector for H, a signed distance for F, whose squares are the
+  Sampson distances) is Gaussian with standard deviation sigma per coordinate;
+* outliers: uniform over the region the matches occupy (the bounding box of the second
+  view's points: its area for H, its diagonal for F), a density read from the data, not a
+  threshold.
+
+Heavy-tailed inliers widen sigma as far as the likelihood of the mixture asks, so the same rule
+holds for exact synthetic matches, hand-given matches and SIFT/ORB matches: there is no fixed
+floor to choose per source.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["CODIM", "outlier_density", "mixture_scale"]
+
+#: Codimension of each model's variety in the joint image space (the residual's dimension).
+CODIM = {"H": 2, "F": 1}
+
+
+def outlier_density(kind: str, x2: np.ndarray) -> float:
+    """The density of an outlier's residual: uniform over the second view's points' bounding
+    box (per unit area for H, per unit length of its diagonal for F), in the points' units."""
+    x2 = np.asarray(x2, dtype=float)
+    if len(x2) == 0:
+        return 1.0
+    ext = np.ptp(x2, axis=0)
+    ext = np.maximum(ext, 1e-12 + 1e-6 * float(ext.max(initial=0.0)))
+    if CODIM[kind] == 2:
+        return float(1.0 / (ext[0] * ext[1]))
+    return float(1.0 / np.hypot(*ext))
+
+
+def mixture_scale(
+    kind: str,
+    r: np.ndarray,
+    sigma0: float,
+    density: float,
+    iters: int = 50,
+    tol: float = 1e-6,
+) -> tuple[float, float]:
+    """The mixture's sigma and inlier share from squared residuals ``r`` (EM from ``sigma0``).
+
+    ``density``: the outlier density of :func:`outlier_density`. Returns ``(sigma, share)``;
+    ``sigma`` is ``sigma0`` where fewer than 3 residuals are finite."""
+    r = np.asarray(r, dtype=float)
+    r = r[np.isfinite(r)]
+    c = CODIM[kind]
+    if len(r) < 3 or not np.isfinite(sigma0) or sigma0 <= 0:
+        return float(sigma0), 1.0
+    s2, share = float(sigma0) ** 2, 0.5
+    norm = (2 * np.pi) ** (c / 2)
+    for _ in range(iters):
+        # the inlier density in logs: exact zeros (noise-free matches) must not underflow
+        log_in = -r / (2 * s2) - np.log(norm * s2 ** (c / 2))
+        log_out = np.log(density)
+        a = np.log(share) + log_in
+        b = np.log1p(-share) + log_out if share < 1 else np.full_like(r, -np.inf)
+        w = 1.0 / (1.0 + np.exp(np.clip(b - a, -700, 700)))
+        sw = float(w.sum())
+        if sw < 1e-9:
+            break
+        new = max(float((w * r).sum()) / (c * sw), 1e-24)
+        share = min(max(sw / len(r), 1e-6), 1 - 1e-9)
+        done = abs(new - s2) <= tol * s2
+        s2 = new
+        if done:
+            break
+    return float(np.sqrt(s2)), float(share)

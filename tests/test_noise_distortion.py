@@ -1,0 +1,72 @@
+"""The noise model of real matches and the radial lens distortion (issue 10): the library
+pieces, not yet wired into ``analyze`` (see docs/wip/issue10-integration.patch)."""
+
+import numpy as np
+
+from motionforms.estimation.distortion import (
+    distort,
+    fit_homography_division,
+    transfer_residuals,
+    undistort,
+)
+from motionforms.estimation.noise import mixture_scale, outlier_density
+
+
+def test_mixture_scale_recovers_the_noise_and_the_inlier_share():
+    """Gaussian residual vectors (sigma 0.01) mixed with 30 % outliers uniform over the box:
+    EM gives back sigma and the share, for H (2-vectors) and F (signed distances)."""
+    rng = np.random.default_rng(0)
+    box = rng.uniform(-1, 1, (4000, 2))
+    for kind, dim in (("H", 2), ("F", 1)):
+        inl = rng.normal(0, 0.01, (2800, dim))
+        out = rng.uniform(-1, 1, (1200, dim)) * (1 if dim == 2 else np.hypot(2, 2) / 2)
+        r = np.r_[(inl**2).sum(1), (out**2).sum(1)]
+        s, share = mixture_scale(kind, r, 0.05, outlier_density(kind, box))
+        assert abs(s - 0.01) < 0.0006 and abs(share - 0.7) < 0.03
+
+
+def test_mixture_scale_widens_with_heavy_tails():
+    """Inliers with a heavy tail (t with 3 degrees of freedom): the mixture's sigma is above
+    the median-based scale of the core (which the noise floors had to make up for), and below
+    the tail-dominated standard deviation (the far tail goes to the outliers)."""
+    rng = np.random.default_rng(1)
+    e = 0.01 * rng.standard_t(3, (3000, 2))
+    r = (e**2).sum(1)
+    s, _ = mixture_scale("H", r, 0.01, 0.25)
+    median_scale = np.sqrt(np.median(r) / 1.386294)
+    assert 1.1 * median_scale < s < 0.9 * float(np.sqrt((e**2).mean()))
+
+
+def test_division_model_round_trip():
+    x = np.random.default_rng(2).uniform(-0.7, 0.7, (100, 2))
+    for lam in (-0.3, 0.0, 0.2):
+        assert np.allclose(undistort(distort(x, lam), lam), x, atol=1e-12)
+
+
+def test_division_fit_recovers_the_lens_of_a_distorted_rotation():
+    """A camera turning about its centre seen through a barrel lens (12 px at the corners):
+    H with a division parameter, fitted from the undistorted truth's H with lambda 0, recovers
+    lambda, and its transfer residuals are the noise's; H alone cannot fit them."""
+    rng = np.random.default_rng(3)
+    w, h, f, s = 800, 600, 600.0, 700.0
+    c = np.array([(w - 1) / 2, (h - 1) / 2])
+    K = np.array([[f, 0, c[0]], [0, f, c[1]], [0, 0, 1]])
+    a_, b_ = np.radians(6.0), np.radians(3.0)
+    R = np.array([[np.cos(a_), 0, np.sin(a_)], [0, 1, 0], [-np.sin(a_), 0, np.cos(a_)]])
+    R = R @ np.array([[np.cos(b_), -np.sin(b_), 0], [np.sin(b_), np.cos(b_), 0], [0, 0, 1]])
+    Hp = K @ R @ np.linalg.inv(K)
+    u1 = np.c_[rng.uniform(0, w, 600), rng.uniform(0, h, 600)]
+    p = np.c_[u1, np.ones(600)] @ Hp.T
+    u2 = p[:, :2] / p[:, 2:]
+    T = np.array([[1 / s, 0, -c[0] / s], [0, 1 / s, -c[1] / s], [0, 0, 1]])
+    Hi = T @ Hp @ np.linalg.inv(T)  # the homography in internal units
+    lam = -2.0e-7 * s * s
+    a = distort((u1 - c) / s, lam) + rng.normal(0, 0.4 / s, (600, 2))
+    b = distort((u2 - c) / s, lam) + rng.normal(0, 0.4 / s, (600, 2))
+    H, got, std = fit_homography_division(Hi, a, b)
+    assert abs(got - lam) < 0.05 * abs(lam) and abs(got - lam) < 4 * std * 0.4 / s
+    rms = np.sqrt(2 * transfer_residuals(H, got, a, b).mean()) * s
+    H0, _, _ = fit_homography_division(Hi, a, b, free_lambda=False)
+    rms0 = np.sqrt(2 * transfer_residuals(H0, 0.0, a, b).mean()) * s
+    # the noise alone: 0.4 px in each view, a 2-D transfer error of rms 0.4 * 2 = 0.8 px
+    assert rms < 0.9 and rms0 > 1.1 * rms
