@@ -47,13 +47,17 @@ def test_general_fit_is_reproducible_with_a_seed():
 
 def test_criteria_formulas():
     """GRIC (Torr) and geometric AIC (Kanatani) by hand: 10 matches, residuals 1 sigma^2
-    each but one outlier capped at 4; H (d = 2) with k = 3, F (d = 3) with k = 7."""
+    each but one outlier, capped at 4 for H and lower for F by the difference of the per-match
+    term (ln 4 for GRIC, 2 for G-AIC), so that it costs both kinds alike; H (d = 2) with k = 3,
+    F (d = 3) with k = 7."""
     e2 = np.r_[np.ones(9), 100.0] * 0.25  # sigma = 0.5
-    r = 9 + 4
-    assert np.isclose(gric(e2, 0.5, "H", 3), r + np.log(4) * 2 * 10 + np.log(40) * 3)
-    assert np.isclose(gric(e2, 0.5, "F", 7), r + np.log(4) * 3 * 10 + np.log(40) * 7)
-    assert np.isclose(g_aic(e2, 0.5, "H", 3), r + 2 * (2 * 10 + 3))
-    assert np.isclose(g_aic(e2, 0.5, "F", 7), r + 2 * (3 * 10 + 7))
+    assert np.isclose(gric(e2, 0.5, "H", 3), 9 + 4 + np.log(4) * 2 * 10 + np.log(40) * 3)
+    f = 9 + 4 - np.log(4) + np.log(4) * 3 * 10 + np.log(40) * 7
+    assert np.isclose(gric(e2, 0.5, "F", 7), f)
+    assert np.isclose(g_aic(e2, 0.5, "H", 3), 9 + 4 + 2 * (2 * 10 + 3))
+    assert np.isclose(g_aic(e2, 0.5, "F", 7), 9 + 4 - 2 + 2 * (3 * 10 + 7))
+    # an outlier, per-match term included, costs H and F the same
+    assert np.isclose(gric(e2[-1:], 0.5, "F", 0), gric(e2[-1:], 0.5, "H", 0))
 
 
 @pytest.mark.parametrize(

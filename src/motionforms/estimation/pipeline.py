@@ -19,11 +19,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..selection.criteria import CAP, CHI2_99, criterion_from_sum, criterion_value
+from ..selection.criteria import CAP, CHI2_99, criterion_from_sum, criterion_value, outlier_cap
 from . import kernels
 from .geometry import capped_sums, packed, sampson, weighted_gram
 from .linear import bank
-from .robust import RobustFit, refine_sigma, robust_general
+from .noise import mixture_scale, outlier_density
+from .robust import RobustFit, robust_general
 
 __all__ = ["Candidate", "FitResult", "fit_forms", "moved_general", "linear_best_moved"]
 
@@ -83,7 +84,8 @@ def _shortlist(kind: str, g: RobustFit, x1, x2, sub, sigma: float, criterion: st
         return None
     ids, M, _ = fb.fit_all(weighted_gram(kind, g.M, x1[inl], x2[inl])[0], g.M, exact=False)
     dof = np.array([fb.forms[i].dof for i in ids])
-    sums = capped_sums(kind, M, x1[sub], x2[sub], CAP * sigma**2) / sigma**2
+    cap = outlier_cap(criterion, kind)
+    sums = capped_sums(kind, M, x1[sub], x2[sub], cap * sigma**2) / sigma**2
     quick = criterion_from_sum(criterion, sums, len(sub), kind, dof)
     keep = np.argsort(quick, kind="stable")[:shortlist]
     return [ids[j] for j in keep], M[keep], dof[keep]
@@ -128,7 +130,7 @@ def linear_best_moved(res: FitResult, x1m, x2m, shifts, kind: str, criterion: st
     if short is None:
         return np.inf
     _, M, dof = short
-    sums = capped_sums(kind, M, x1m, x2m, CAP * sigma**2) / sigma**2
+    sums = capped_sums(kind, M, x1m, x2m, outlier_cap(criterion, kind) * sigma**2) / sigma**2
     return float(np.min(criterion_from_sum(criterion, sums, len(x1m), kind, dof)))
 
 
@@ -275,7 +277,7 @@ def fit_forms(
     cands.sort(key=lambda c: c.criterion)
     # the best model's own noise level, if lower, re-scores every candidate alike
     best = cands[0]
-    s_best = refine_sigma(best.kind, best.residuals, sigma)
+    s_best = mixture_scale(best.kind, best.residuals, sigma, outlier_density(best.kind, x2))[0]
     if min_sigma <= s_best < sigma:
         sigma = s_best
         for kind in kinds:  # one batched call per kind

@@ -13,6 +13,7 @@ import numpy as np
 
 from . import kernels
 from .geometry import capped_sums, packed, sampson, weighted_gram
+from .noise import mixture_scale, outlier_density
 
 __all__ = ["RobustFit", "robust_general", "CHI2_MEDIAN", "sigma_from_median"]
 
@@ -204,10 +205,11 @@ def robust_general(
             best = (c, M, r)
     _, M, r = best
     inl0 = r < t**2
+    sig0 = t / 2.5
     if inl0.sum() >= 5:  # the median of the winner's inliers within the threshold
-        sig0 = sigma_from_median(kind, float(np.median(r[inl0])), int(inl0.sum()), dof)
-    else:
-        sig0 = t / 2.5
-    sig = max(refine_sigma(kind, r, sig0), 0.5 * sig0)
+        sig0 = sigma_from_median(kind, float(np.median(r[inl0])), int(inl0.sum()), dof) or sig0
+    # the mixture's scale, from the median's and not below half of it: a cluster of matches
+    # that the model fits exactly (its own sample) is not the noise
+    sig = max(mixture_scale(kind, r, sig0, outlier_density(kind, x2))[0], 0.5 * sig0)
     inl = r <= (2.5 * sig) ** 2  # <=: noise-free data has sigma 0
     return RobustFit(kind, M, r, inl, sig, int(drawn))

@@ -64,13 +64,16 @@ def _capped(e2: np.ndarray, sigma: float, cap: float = CAP) -> np.ndarray:
 
 
 def gric(e2: np.ndarray, sigma: float, kind: str, k) -> np.ndarray:
-    """GRIC of residuals ``e2`` (..., n) squared, in the same units as sigma."""
-    return gric_from_sum(_capped(e2, sigma).sum(axis=-1), np.shape(e2)[-1], kind, k)
+    """GRIC of residuals ``e2`` (..., n) squared, in the same units as sigma; a residual
+    counts at most :func:`outlier_cap` (an outlier costs every model alike)."""
+    capped = _capped(e2, sigma, outlier_cap("gric", kind)).sum(axis=-1)
+    return gric_from_sum(capped, np.shape(e2)[-1], kind, k)
 
 
 def g_aic(e2: np.ndarray, sigma: float, kind: str, k) -> np.ndarray:
     """Kanatani's geometric AIC (normalised by sigma^2), residuals capped as in GRIC."""
-    return g_aic_from_sum(_capped(e2, sigma).sum(axis=-1), np.shape(e2)[-1], kind, k)
+    capped = _capped(e2, sigma, outlier_cap("g-aic", kind)).sum(axis=-1)
+    return g_aic_from_sum(capped, np.shape(e2)[-1], kind, k)
 
 
 def gric_from_sum(capped_sum, n: int, kind: str, k):
