@@ -269,9 +269,12 @@ def evaluate(dataset: str, gt_kind: str, name: str, pair: dict, mode: str, seed:
     kind = sel["kind"] if sel else None
     M = an.matrix_px() if an.selected is not None else None
     vA, vB = pair["vA"], pair["vB"]
+    uA, uB = vA, vB  # ours in the frame of matrix_px: undistorted where a lens was adopted
+    if an.selected is not None and hasattr(an, "undistort_px"):
+        uA, uB = an.undistort_px(vA, 1), an.undistort_px(vB, 2)
     cvr = opencv_magsac(xA, xB, seed)
     cmr = colmap(xA, xB, sizes, seed)
-    err_own = error(kind, M, vA, vB)
+    err_own = error(kind, M, uA, uB)
     err = {
         "ours": err_own,
         "magsac_H": error("H", cvr["H"], vA, vB),

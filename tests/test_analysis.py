@@ -535,9 +535,11 @@ def test_undetermined_values_are_not_reported():
 
 
 def test_runner_up_form_backtracked_when_the_selected_has_no_case():
-    """A roll of 3.5 degrees (independent generator, bench/particular.py, roll trial 4) selects
-    a 3-dof form over the roll's H24 by a fluctuation of 1.2; none of its cases explains the
-    matches, so the runners-up within a parameter's penalty are backtracked: the roll."""
+    """A roll of 3.5 degrees (independent generator, bench/particular.py, roll trial 4) had
+    selected a 3-dof form over the roll's H24 by a fluctuation of 1.2 (only the selected form
+    was polished), and the runners-up within a parameter's penalty recovered the roll; with
+    every contender polished before the decision it selects H24 itself. Either way the
+    reported case is the roll, with its angle."""
     import sys
     from pathlib import Path
 
@@ -550,7 +552,7 @@ def test_runner_up_form_backtracked_when_the_selected_has_no_case():
     x1, x2 = particular.make_scene(rng, cfg)
     d = analyze(x1, x2, image_size=tuple(cfg["size"]), seed=1009 * gi + 4).to_dict()
     p = d["parameters"]
-    assert d["selected"]["form"] != "H24" and p["case_form"] == "H24"
+    assert p["case_form"] == "H24"
     assert abs(p["rotation_angle_deg"]["value"] - abs(cfg["rotvec_deg"][2])) < 0.02
 
 

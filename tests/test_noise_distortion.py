@@ -1,8 +1,8 @@
-"""The noise model of real matches and the radial lens distortion (issue 10): the library
-pieces, not yet wired into ``analyze`` (see docs/wip/issue10-integration.patch)."""
+"""The noise model of real matches, the radial lens distortion and repeated matches (issue 10)."""
 
 import numpy as np
 
+from motionforms.analysis import analyze
 from motionforms.estimation.distortion import (
     distort,
     fit_homography_division,
@@ -70,3 +70,55 @@ def test_division_fit_recovers_the_lens_of_a_distorted_rotation():
     rms0 = np.sqrt(2 * transfer_residuals(H0, 0.0, a, b).mean()) * s
     # the noise alone: 0.4 px in each view, a 2-D transfer error of rms 0.4 * 2 = 0.8 px
     assert rms < 0.9 and rms0 > 1.1 * rms
+
+
+def _rotation_scene(rng, lam_px2, n=400, w=800, h=600, f=600.0, noise=0.4):
+    """A camera turning about its centre (pan and roll) seen through a lens of division model
+    lam_px2 (per px^2) about the image centre: the truth is an H of the undistorted points."""
+    c = np.array([(w - 1) / 2, (h - 1) / 2])
+    K = np.array([[f, 0, c[0]], [0, f, c[1]], [0, 0, 1]])
+    a, b = np.radians(6.0), np.radians(3.0)
+    R = np.array([[np.cos(a), 0, np.sin(a)], [0, 1, 0], [-np.sin(a), 0, np.cos(a)]])
+    R = R @ np.array([[np.cos(b), -np.sin(b), 0], [np.sin(b), np.cos(b), 0], [0, 0, 1]])
+    H = K @ R @ np.linalg.inv(K)
+    u1 = np.c_[rng.uniform(0, w, 4 * n), rng.uniform(0, h, 4 * n)]
+    p = np.c_[u1, np.ones(len(u1))] @ H.T
+    u2 = p[:, :2] / p[:, 2:]
+    s = (w + h) / 2  # the internal scale: lambda per px^2 times s^2
+    x1 = c + s * distort((u1 - c) / s, lam_px2 * s * s)
+    x2 = c + s * distort((u2 - c) / s, lam_px2 * s * s)
+    keep = ((x1 > 0) & (x1 < [w, h]) & (x2 > 0) & (x2 < [w, h])).all(1)
+    x1, x2 = x1[keep][:n], x2[keep][:n]
+    x1 = x1 + rng.normal(0, noise, x1.shape)
+    x2 = x2 + rng.normal(0, noise, x2.shape)
+    return x1, x2, (w, h)
+
+
+def test_distorted_rotation_is_an_h_with_the_lens_recovered():
+    """Barrel distortion of 12 px at the corners turns a pure rotation into matches no
+    homography fits; the division model is adopted, its lambda recovered, and the kind is H."""
+    lam = -2.0e-7
+    x1, x2, size = _rotation_scene(np.random.default_rng(3), lam)
+    a = analyze(x1, x2, image_size=size, seed=0, cases=False)
+    d = a.to_dict()["distortion"]
+    assert d["adopted"] and a.selected.kind == "H"
+    assert abs(d["lambda_per_px2"] - lam) < 0.1 * abs(lam)
+    assert a.sigma * a.coordinates.scale < 0.6  # the 0.4 px noise, not the distortion
+
+
+def test_no_distortion_is_not_adopted():
+    """The same rotation without distortion: one parameter more does not pay its penalty."""
+    x1, x2, size = _rotation_scene(np.random.default_rng(4), 0.0)
+    a = analyze(x1, x2, image_size=size, seed=0, cases=False)
+    assert not a.to_dict()["distortion"]["adopted"] and a.selected.kind == "H"
+
+
+def test_repeated_matches_count_once():
+    """A match listed three times is one observation: the analysis of the repeated list is
+    that of the list without repeats."""
+    x1, x2, size = _rotation_scene(np.random.default_rng(5), 0.0, n=200)
+    rep1, rep2 = np.r_[x1, x1[:50], x1[:50]], np.r_[x2, x2[:50], x2[:50]]
+    a, b = analyze(rep1, rep2, image_size=size, cases=False), analyze(x1, x2, image_size=size,
+                                                                      cases=False)  # fmt: skip
+    assert a.to_dict()["input"]["duplicate_matches"] == 100
+    assert a.selected.form == b.selected.form and np.isclose(a.sigma, b.sigma)

@@ -207,6 +207,6 @@ def test_portrait_and_landscape_views_of_a_plane():
     G = np.linalg.inv(np.loadtxt(d / "WhiteBoard_model.txt"))  # A -> B, as analysed
     inl = a.selected.inliers(a.sigma)
     X = np.c_[a.x1[inl], np.ones(inl.sum())]
-    pg, pm = (G @ X.T).T, (a.matrix_px() @ X.T).T
-    err = np.linalg.norm(pg[:, :2] / pg[:, 2:] - pm[:, :2] / pm[:, 2:], axis=1)
+    pg = (G @ X.T).T
+    err = np.linalg.norm(pg[:, :2] / pg[:, 2:] - a.transfer_px(a.x1[inl]), axis=1)
     assert inl.sum() > 100 and np.median(err) < 2.0

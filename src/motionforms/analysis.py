@@ -11,6 +11,13 @@ from .cases.describe import describe
 from .cases.labels import parse_case
 from .errors import InvalidInputError, TooFewMatchesError
 from .estimation.coordinates import Coordinates
+from .estimation.distortion import (
+    Distortion,
+    distort,
+    fit_homography_division,
+    transfer_residuals,
+    undistort,
+)
 from .estimation.linear import bank
 from .estimation.pipeline import (
     Candidate,
@@ -23,7 +30,9 @@ from .estimation.pipeline import (
 from .selection.criteria import (
     CAP,
     CRITERIA,
+    TIE,
     criterion_penalty,
+    criterion_value,
     parameter_penalty,
     prefer_simpler,
 )
@@ -39,15 +48,18 @@ DEFAULT_CRITERION = "gric"
 #: MSAC threshold of the robust general fits (Sampson distance, pixels); the noise level is
 #: then estimated from the inliers, so the threshold only needs to be above the noise.
 DEFAULT_THRESHOLD_PX = 3.0
-#: Floor of the noise level (pixels): feature detectors do not localise keypoints better than a
-#: few tenths of a pixel, so differences between models below that are not evidence (a
-#: rectified pair whose SIFT matches agree to 0.07 px would otherwise be read as slightly
-#: rotated).
+#: Floor of the noise level (pixels), the same for every source of matches. The noise level
+#: itself is estimated from the data (:mod:`.estimation.noise`); the floor stands for what the
+#: residuals cannot show: detectors localise a feature with a systematic bias of a few tenths of
+#: a pixel across a change of scale or viewpoint (the pyramid level it is found at), which is
+#: not a model's evidence, and it stops the estimate collapsing onto matches that a model fits
+#: exactly (a group of synthetic or repeated points).
 DEFAULT_MIN_NOISE_PX = 0.25
-#: The floor for matches found by the image front end: SIFT / ORB keypoints localise to about a
-#: pixel under viewpoint changes (and lens distortion is not modelled), so model differences
-#: below 0.75 px are not evidence. With it the rectified Aloe pair selects F1 and the planar
-#: graffiti pair a general H (with 0.25 px: F28 and F249, see docs/benchmarks.md).
+#: The floor for matches found by the image front end (SIFT / ORB). NOT yet the same rule:
+#: with the mixture's noise level and a 0.25 px floor, the real graffiti wall still selects an
+#: F and the rectified Aloe pair F28 (a 0.2 px tilt of its rectification); at 0.75 px they
+#: select a general H and F1. Until the H-or-F test judges a plane's F by its parallax
+#: (issue 10, item 3), feature matches keep this floor.
 FEATURE_MIN_NOISE_PX = 0.75
 RANKING_SIZE = 10
 
@@ -65,10 +77,35 @@ class Analysis:
     h_vs_f: dict | None = None  # the choice between the best H and the best F
     x1: np.ndarray | None = None  # the matches, pixels
     x2: np.ndarray | None = None
+    why: str | None = None  # why the selected form was selected
+    distortion: dict | None = None  # the lens distortion test and, if adopted, its model
 
     @property
     def form(self) -> catalog.Form | None:
         return catalog.form(self.selected.form) if self.selected else None
+
+    def undistort_px(self, x: np.ndarray, view: int = 1) -> np.ndarray:
+        """Pixel points of ``view`` (1 or 2) in the frame of :meth:`matrix_px`: undistorted by
+        the adopted lens model (:attr:`distortion`), unchanged where none was adopted."""
+        x = np.asarray(x, dtype=float)
+        lam = (self.distortion or {}).get("lambda_per_px2")
+        if not lam:
+            return x
+        c = np.array(self.coordinates.origin if view == 1 else self.coordinates.second_origin)
+        return c + undistort(x - c, lam)
+
+    def transfer_px(self, x: np.ndarray) -> np.ndarray:
+        """First-view pixels mapped into the second view by the selected homography, through
+        the adopted lens model where there is one (undistorted, mapped, distorted again)."""
+        if self.selected is None or self.selected.kind != "H":
+            raise ValueError("transfer_px needs a selected homography")
+        p = np.c_[self.undistort_px(x, 1), np.ones(len(x))] @ self.matrix_px().T
+        p = p[:, :2] / p[:, 2:]
+        lam = (self.distortion or {}).get("lambda_per_px2")
+        if not lam:
+            return p
+        c = np.array(self.coordinates.second_origin)
+        return c + distort(p - c, lam)
 
     def matrix_px(self, cand: Candidate | None = None) -> np.ndarray:
         c = cand or self.selected
@@ -103,6 +140,7 @@ class Analysis:
                 "description": f.description,
             }
             sel["criterion_name"] = self.input["criterion"]
+            sel["why"] = self.why
         return _finite(
             {
                 "status": self.status,
@@ -111,6 +149,7 @@ class Analysis:
                 "parameters": self.parameters,
                 "ranking": [self._summary(c) for c in self.ranking[:RANKING_SIZE]],
                 "h_vs_f": self.h_vs_f,
+                "distortion": self.distortion,
                 "noise_px": round(self.sigma * self.coordinates.scale, 4),
                 "coordinates": self.coordinates.to_dict(),
                 "input": self.input,
@@ -223,6 +262,18 @@ def _per_view(value, name: str, form: str) -> tuple[tuple[float, float], tuple[f
     return (float(v[0, 0]), float(v[0, 1])), (float(v[1, 0]), float(v[1, 1]))
 
 
+def _unique_matches(x1: np.ndarray, x2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The matches with exact repeats removed (first occurrences, in order). A repeated match
+    (a keypoint detected twice with two orientations, a pair listed twice) is one observation:
+    counted twice it doubles its weight in every criterion, and a model through a few repeated
+    matches fits them exactly, which no noise level can describe."""
+    _, first = np.unique(np.hstack([x1, x2]), axis=0, return_index=True)
+    if len(first) == len(x1):
+        return x1, x2
+    keep = np.sort(first)
+    return x1[keep], x2[keep]
+
+
 def _degeneracy(x1: np.ndarray, x2: np.ndarray, scale: float) -> str | None:
     n = len(x1)
     if n < RELIABLE_MATCHES:
@@ -250,6 +301,7 @@ def analyze(
     threshold_px: float = DEFAULT_THRESHOLD_PX,
     min_noise_px: float = DEFAULT_MIN_NOISE_PX,
     cases: bool = True,
+    distortion: bool = True,
 ) -> Analysis:
     """Fit every form of the catalog to the matches ``x1 -> x2`` (pixels, shape (N, 2)) and
     select the best by an information criterion (``"gric"`` by default, or ``"g-aic"``).
@@ -258,7 +310,10 @@ def analyze(
     threshold; up to 50 % outliers); ``"msac"`` (default) the truncated cost at
     ``threshold_px``; ``min_noise_px`` is a floor of the noise level. With ``cases=True`` the
     selected form is backtracked to its cases and the best case's parameters are estimated
-    (``Analysis.parameters``). The same input and seed give the same output.
+    (``Analysis.parameters``). With ``distortion=True`` a radial lens distortion (division
+    model) is estimated with the general H and, where the criterion asks for it, the matches are
+    undistorted before every form is fitted (``Analysis.distortion``; matrices then map
+    undistorted pixels). The same input and seed give the same output.
     """
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
         raise InvalidInputError(f"seed must be an integer, got {seed!r}")
@@ -266,16 +321,20 @@ def analyze(
     if criterion not in CRITERIA:
         raise InvalidInputError(f"unknown criterion {criterion!r}; choose from {sorted(CRITERIA)}")
     x1, x2, sizes, pps = _validate(x1, x2, image_size, focal, principal_point)
+    n_given = len(x1)
+    x1, x2 = _unique_matches(x1, x2)
     size = sizes[0]
     coords = Coordinates.for_image(size, focal, pps[0], sizes[1], pps[1])
     inp = {
-        "matches": len(x1),
+        "matches": n_given,
         "image_size": list(size),
         "focal": focal,
         "principal_point": None if pps[0] is None else list(pps[0]),
         "seed": seed,
         "criterion": criterion,
     }
+    if len(x1) < n_given:
+        inp["duplicate_matches"] = n_given - len(x1)
     if sizes[1] != size:
         inp["image_size_2"] = list(sizes[1])
     if pps[1] is not None and pps[1] != pps[0]:
@@ -287,23 +346,137 @@ def analyze(
     opts = dict(criterion=criterion, scorer=scorer, threshold=threshold_px / coords.scale,
                 min_sigma=min_noise_px / coords.scale)  # fmt: skip
     res = fit_forms(a, b, np.random.default_rng(seed), **opts)
-    if principal_point is None:
+    lens, lens_evidence = _lens(res, a, b, criterion, coords.scale) if distortion else (None, None)
+    if lens is not None:  # every form fitted again to the undistorted matches
+        a, b = undistort(a, lens.lam), undistort(b, lens.lam)
+        res = fit_forms(a, b, np.random.default_rng(seed), **opts)
+    elif principal_point is None:
         res, coords, a, b = _centre_convention(res, x1, x2, a, b, coords, sizes, opts)
-    # candidates within noise of the best go to the one with fewer dof
-    ranking = prefer_simpler(res.candidates, lambda c: c.criterion, lambda c: (c.dof, c.criterion))
+    # every candidate that can still win gets its final estimate before the decision; then
+    # candidates within noise of the best go to the one with fewer dof, and the H-or-F test
+    ranking, final = _final_estimates(res.candidates, a, b, res.sigma, criterion)
+    ranking = prefer_simpler(ranking, lambda c: c.criterion, lambda c: (c.dof, c.criterion))
     ranking, h_vs_f = choose_kind(ranking, res.sigma, criterion)
-    ranking[0] = polish(ranking[0], bank(ranking[0].kind).forms[ranking[0].form], a, b,
-                        res.sigma, criterion)  # fmt: skip
     best = ranking[0]
+    why = _why_selected(ranking, h_vs_f)
     reason = _chance(a, b, best, res.sigma, seed, threshold_px / coords.scale)
     status = "degenerate" if reason else "ok"
     out = Analysis(
         status, reason, coords, res.sigma, None if reason else best, ranking, inp,
-        h_vs_f=h_vs_f, x1=x1, x2=x2,
+        h_vs_f=h_vs_f, x1=x1, x2=x2, why=why,
     )  # fmt: skip
+    if lens_evidence is not None:
+        corner = float(np.hypot(*size)) / 2
+        out.distortion = {**lens_evidence, **(lens.to_dict(corner) if lens else {})}
     if cases and out.selected is not None:
-        out.parameters = _parameters(out, a, b, seed)
+        ref = final.get(best.form) or polish(best, bank(best.kind).forms[best.form], a, b,
+                                             res.sigma, criterion)  # fmt: skip
+        out.parameters = _parameters(out, a, b, seed, ref)
+        _case_breaks_the_tie(out)
     return out
+
+
+def _case_breaks_the_tie(an: Analysis) -> None:
+    """Where the reported case is one of another form that the data cannot tell from the
+    selected one (a runner-up or the general form, backtracked because the selected form's
+    cases do not explain the matches), that form is selected: the case's evidence breaks the
+    tie, and the form, its description and its case then agree. The ranking's first and
+    ``why`` say so."""
+    cf = an.parameters.get("case_form")
+    sel = an.selected
+    if not cf or sel is None or cf == sel.form:
+        return
+    if cf not in an.parameters.get("forms_backtracked", []):
+        return  # the constant-focal sibling of the selected form's case: the same motion
+    alt = next((c for c in an.ranking if c.form == cf), None)
+    if alt is None:
+        return
+    an.ranking = [alt] + [c for c in an.ranking if c is not alt]
+    an.selected = alt
+    an.why = (f"the data hardly tell it from {sel.form} ({sel.criterion:.4f}), none of whose "
+              "cases explains the matches; its case does")  # fmt: skip
+
+
+def _lens(res: FitResult, a, b, criterion: str, scale: float):
+    """Radial distortion (:mod:`.estimation.distortion`): the general H with a division
+    parameter, fitted on the general H's inliers, is adopted where it beats by the criterion
+    (one parameter more) both the general H and the best F: a plane or a rotating camera seen
+    through a distorting lens, not a 3-D scene. Where the F wins, the scene has parallax, which
+    a division parameter fitted to a dominant plane could mimic (a dolly's radial flow): no
+    distortion is estimated. Returns (Distortion or None, the evidence)."""
+    g = res.general.get("H")
+    fs = [c for c in res.candidates if c.kind == "F"]
+    if g is None or g.inliers.sum() < 12:
+        return None, None
+    # both fitted and measured alike: transfer errors in the (distorted) second image
+    H, lam, std = fit_homography_division(g.M, a[g.inliers], b[g.inliers])
+    H0, _, _ = fit_homography_division(g.M, a[g.inliers], b[g.inliers], free_lambda=False)
+    sigma = res.sigma
+    k = bank("H").general.dof
+    e2, e2_0 = transfer_residuals(H, lam, a, b), transfer_residuals(H0, 0.0, a, b)
+    with_lam = float(criterion_value(criterion, e2, sigma, "H", k + 1))
+    without = float(criterion_value(criterion, e2_0, sigma, "H", k))
+    best_f = min((c.criterion for c in fs), default=np.inf)
+    adopted = with_lam < without and with_lam < best_f
+    evidence = {"h_criterion": round(without, 4), "h_division_criterion": round(with_lam, 4),
+                "best_f_criterion": round(best_f, 4) if np.isfinite(best_f) else None,
+                "adopted": bool(adopted)}  # fmt: skip
+    if not adopted:
+        return None, evidence
+    return Distortion(lam, std * sigma, scale), evidence
+
+
+#: Candidates of each kind given their final estimate first (the best by the criterion after
+#: the refinement of the fit); then any other that could still catch up (see _final_estimates).
+FINAL_PER_KIND = 3
+#: At most this many candidates are polished (each costs about a millisecond).
+MAX_POLISHED = 40
+
+
+def _final_estimates(
+    cands: list[Candidate], a, b, sigma: float, criterion: str
+) -> tuple[list[Candidate], dict[str, Candidate]]:
+    """The candidates that can still win polished (:func:`polish`), each keeping whichever of
+    its two estimates has the lower criterion (a refinement never makes the criterion worse
+    than the estimate it started from), all ranked by the criterion. "Can still win": the best
+    FINAL_PER_KIND of each kind, then, until none is left, every candidate whose estimate
+    before polishing is within TIE plus the largest gain a polish has given of the best, so
+    that no form wins by having been polished while a rival was not. Also returns each
+    polished form's polished estimate (by form id): the reference its cases are held to, fitted
+    as they are (on the 99 % inliers)."""
+    cands = sorted(cands, key=lambda c: c.criterion)
+    polished: set[int] = set()
+    final: dict[str, Candidate] = {}
+    gain = 0.0
+    first = []
+    for kind in ("H", "F"):
+        first += [i for i, c in enumerate(cands) if c.kind == kind][:FINAL_PER_KIND]
+    todo = first
+    while todo and len(polished) < MAX_POLISHED:
+        for i in todo[: MAX_POLISHED - len(polished)]:
+            c = cands[i]
+            p = final[c.form] = polish(c, bank(c.kind).forms[c.form], a, b, sigma, criterion)
+            gain = max(gain, c.criterion - p.criterion)
+            cands[i] = p if p.criterion <= c.criterion else c
+            polished.add(i)
+        best = min(c.criterion for c in cands)
+        todo = [i for i, c in enumerate(cands)
+                if i not in polished and c.criterion < best + gain + TIE]  # fmt: skip
+    return sorted(cands, key=lambda c: c.criterion), final
+
+
+def _why_selected(ranking: list[Candidate], h_vs_f: dict | None) -> str:
+    """Why ranking[0] is the selected form: the lowest criterion, or the rule that put it
+    before one with a lower criterion."""
+    sel = ranking[0]
+    low = min(ranking, key=lambda c: c.criterion)
+    if low is sel:
+        return "lowest criterion"
+    if h_vs_f and h_vs_f["why"] == "planar" and sel.kind == "H":
+        return (f"the best F ({h_vs_f['f']}) is a plane's degenerate F: its inliers are "
+                "explained by the H (planar test)")  # fmt: skip
+    return (f"within {TIE:g} of the lowest criterion ({low.form}, {low.criterion:.4f}) with "
+            f"fewer parameters ({sel.dof} against {low.dof})")  # fmt: skip
 
 
 #: The other image centre must win by this share of one parameter's penalty (ln 4n for GRIC): on
@@ -359,12 +532,17 @@ def analyze_images(
     return out
 
 
-def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
+def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int, ref: Candidate) -> dict:
     """Backtrack to the selected form's cases; the best case's parameters with std errors."""
     from .interpretation import interpret, physical_parameters, raw_parameters
-    from .interpretation.choice import implausible, no_evidence, reported_case
+    from .interpretation.choice import (
+        determines_nothing,
+        implausible,
+        no_evidence,
+        reported_case,
+    )
 
-    c = an.selected
+    c = ref  # the selected form's polished estimate: its cases are fitted as it is
     # the inliers as the final estimate of the form sees them (99 % gate): a tighter gate
     # truncates the noise distribution and costs the few-parameter fits their accuracy
     inliers = c.final_inliers(an.sigma)
@@ -392,9 +570,9 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
     h_dof = bank("H").general.dof
 
     def why(f) -> str | None:
-        return no_evidence(f, h_dof) or implausible(
-            phys(f), *sizes, perspective=f.semantics.intrinsics.p == 3
-        )
+        perspective = f.semantics.intrinsics.p == 3
+        return (no_evidence(f, h_dof) or determines_nothing(phys(f))
+                or implausible(phys(f), *sizes, perspective=perspective))  # fmt: skip
 
     def accept(f) -> bool:
         return why(f) is None
@@ -451,6 +629,7 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
             "enough to be fitted in full) explains the matches as well as the form; parameters "
             "not recovered",
             "cases_tried": tried,
+            "forms_backtracked": [cand.form for cand, _ in forms],
         }
     plausible = [f for f in fitting if accept(f)]
     if not plausible:
@@ -460,6 +639,7 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
             f"the matches as well as the form have implausible parameters (the best: "
             f"{why(fitting[0])}); parameters not recovered",
             "cases_tried": tried,
+            "forms_backtracked": [cand.form for cand, _ in forms],
         }
     best = reported_case(plausible)
     if not an.coordinates.focal_given:
@@ -470,6 +650,7 @@ def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int) -> dict:
         "case_form": of_form[id(best)],
         "case_description": describe(parse_case(best.label)),
         "cases_tried": tried,
+        "forms_backtracked": [cand.form for cand, _ in forms],
         "raw": raw_parameters(best),
         "matrix_px": _case_matrix_px(an, best.M),
         **phys(best),
@@ -528,15 +709,19 @@ ALTERNATIVE_SHORT = 2
 
 def _indistinguishable(an: Analysis, c: Candidate, a, b, margin: float) -> list[Candidate]:
     """The general form of the selected one's kind (the general H or F), polished like the
-    selected one, if its criterion is within ``margin`` per missing parameter of it: a general
-    motion that nearly satisfies a constraint or two of a pattern selects that pattern (a form
-    one or two parameters short of the general one), whose cases are other motions."""
+    selected one, if the data cannot tell them apart: a general motion that nearly satisfies a
+    constraint or two of a pattern selects that pattern (a form one or two parameters short of
+    the general one), whose cases are other motions. The general form contains the selected
+    one, so its residuals are at most the selected one's; "cannot tell apart": its criterion
+    less its ``short`` parameters' penalty (``margin`` each) is within one more ``margin`` of
+    the selected one's (a general fit's shortfall counted as every "explains as well" test
+    here counts it)."""
     general = bank(c.kind).general
     short = general.dof - c.dof  # parameters the selected form is short of the general one
     if not 1 <= short <= ALTERNATIVE_SHORT:
         return []
     near = [r for r in an.ranking[1:] if r.form == general.id
-            and r.criterion <= c.criterion + short * margin][:1]  # fmt: skip
+            and r.criterion <= c.criterion + (short + 1) * margin][:1]  # fmt: skip
     return [polish(r, general, a, b, an.sigma, an.input["criterion"]) for r in near]
 
 

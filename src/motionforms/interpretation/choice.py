@@ -9,18 +9,24 @@ from ..selection.criteria import TIE
 
 __all__ = [
     "PLAUSIBLE_CENTRE",
-    "PLAUSIBLE_FOCAL",
+    "PLAUSIBLE_FOV_DEG",
     "PLAUSIBLE_SKEW",
+    "determines_nothing",
     "implausible",
     "no_evidence",
     "reported_case",
     "undetermined",
 ]
 
-#: A recovered principal point more than this many image sizes from the image centre, or a
-#: determined focal length outside this range of image sizes, is not a camera's.
-PLAUSIBLE_CENTRE = 1.0
-PLAUSIBLE_FOCAL = (0.05, 100.0)
+#: A recovered principal point more than this share of the image size from the image centre
+#: is not a camera's: lenses are centred on their sensor to a few per cent, and a crop that
+#: moved the centre further is not what a user analyses as a video frame.
+PLAUSIBLE_CENTRE = 0.2
+#: The horizontal field of view (degrees) of a rectilinear lens, which the pinhole model
+#: describes: from a long telephoto's (about 1 degree: 57 image widths of focal) to an
+#: ultra-wide's (120 degrees: 0.29 image widths); wider lenses are fisheyes, which are not
+#: pinhole cameras. A determined focal length outside this range is not a camera's.
+PLAUSIBLE_FOV_DEG = (1.0, 120.0)
 #: A determined skew beyond this share of the focal length (of the image size where the focal
 #: is not determined) is not a camera's (real pixels are square to a part in a thousand).
 PLAUSIBLE_SKEW = 0.1
@@ -46,13 +52,16 @@ def implausible(p: dict, size, size2=None, perspective: bool = True) -> str | No
             ):
                 return f"principal point at ({x:.0f}, {y:.0f}) px, the image being {w:g} x {h:g}"
     w, h = size
-    s = (w + h) / 2
-    focal = s
+    focal = (w + h) / 2
+    lo, hi = (w / 2 / np.tan(np.radians(fov) / 2) for fov in PLAUSIBLE_FOV_DEG[::-1])
     for key in ("focal_px", "focal_1_px", "focal_2_px"):
         if key in p and not undetermined(p[key]["std"]):
             f = focal = p[key]["value"]
-            if not PLAUSIBLE_FOCAL[0] * s <= f <= PLAUSIBLE_FOCAL[1] * s:
-                return f"focal length {f:.4g} px, the image being {w:g} x {h:g}"
+            if not lo <= f <= hi:
+                fov = np.degrees(2 * np.arctan(w / 2 / abs(f))) if f else 180.0
+                return (f"focal length {f:.4g} px, a horizontal field of view of {fov:.3g} "
+                        f"degrees for a {w:g} x {h:g} image (a pinhole lens has "
+                        f"{PLAUSIBLE_FOV_DEG[0]:g}-{PLAUSIBLE_FOV_DEG[1]:g})")  # fmt: skip
     for key in ("skew_px", "skew_1_px", "skew_2_px"):
         if key in p and not undetermined(p[key]["std"]):
             g = p[key]["value"]
@@ -68,6 +77,20 @@ def no_evidence(fit, general_h_dof: int) -> str | None:
     if fit.semantics.kind == "H" and len(fit.symbols) - fit.null.shape[1] >= general_h_dof:
         return f"{general_h_dof} effective parameters, as many as a general homography"
     return None
+
+
+def determines_nothing(p: dict) -> str | None:
+    """Why a case's physical parameters say nothing, or None: some are not determined by the
+    data and none is (values the case fixes, with a standard error of 0, are the case's, not
+    the data's). Such a case names a motion (a rotation about the x-axis) whose every
+    quantity the matches leave open: no evidence of that motion over another."""
+    stds = [q["std"] for q in p.values() if isinstance(q, dict) and "std" in q]
+    if not any(undetermined(s) for s in stds):
+        return None
+    fixed = [s for s in stds if not undetermined(s) and not np.any(np.asarray(s, float))]
+    if len(fixed) + sum(undetermined(s) for s in stds) < len(stds):
+        return None  # something is determined by the data
+    return "none of its parameters is determined by the matches"
 
 
 def undetermined(std) -> bool:
