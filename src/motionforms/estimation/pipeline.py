@@ -24,7 +24,7 @@ from . import kernels
 from .geometry import capped_sums, packed, sampson, weighted_gram
 from .linear import bank
 from .noise import mixture_scale, outlier_density
-from .robust import RobustFit, robust_general
+from .robust import RobustFit, plane_and_parallax, robust_general
 
 __all__ = ["Candidate", "FitResult", "fit_forms", "moved_general", "linear_best_moved"]
 
@@ -242,7 +242,7 @@ def fit_forms(
     of the noise level; ``general``: robust general fits already made (no sampling)."""
     n = len(x1)
     # F first: an H matters only if it explains most of the F's inliers (it replaces the F
-    # when it explains PLANAR_SHARE of them), so the H's sampling needs no more confidence
+    # when the F shows no parallax beyond it), so the H's sampling needs no more confidence
     # than it takes to find an H of that inlier ratio
     given = general
     general = {}
@@ -257,6 +257,9 @@ def fit_forms(
             k, x1, x2, rng, scorer=scorer, threshold=threshold, min_hypotheses=MIN_HYPOTHESES[k],
             max_hypotheses=MAX_HYPOTHESES[k], ratio_floor=floor,
         )  # fmt: skip
+    if given is None and "H" in general and "F" in general:
+        # a dominant plane can leave the sampled F a plane's: recovered from the H (DEGENSAC)
+        general["F"] = plane_and_parallax(general["H"], general["F"], x1, x2, rng, threshold)
     general = {k: general[k] for k in kinds}
     sigma = max(_noise_level(general), min_sigma)
     quick_sigma = sigma

@@ -15,7 +15,7 @@ from . import kernels
 from .geometry import capped_sums, packed, sampson, weighted_gram
 from .noise import mixture_scale, outlier_density
 
-__all__ = ["RobustFit", "robust_general", "CHI2_MEDIAN", "sigma_from_median"]
+__all__ = ["RobustFit", "robust_general", "plane_and_parallax", "CHI2_MEDIAN", "sigma_from_median"]
 
 #: Median of chi-square with 1 and 2 degrees of freedom: Sampson distances to F (codimension 1)
 #: and to H (codimension 2) of Gaussian noise are sigma^2 chi2_1 and sigma^2 chi2_2.
@@ -213,3 +213,58 @@ def robust_general(
     sig = max(mixture_scale(kind, r, sig0, outlier_density(kind, x2))[0], 0.5 * sig0)
     inl = r <= (2.5 * sig) ** 2  # <=: noise-free data has sigma 0
     return RobustFit(kind, M, r, inl, sig, int(drawn))
+
+
+#: Epipoles drawn by the plane-and-parallax step (pairs of matches off the plane).
+PARALLAX_SAMPLES = 256
+
+
+def _final_fit(kind: str, M: np.ndarray, r: np.ndarray, x2, t: float, hypotheses: int):
+    """A RobustFit from a model and its residuals: the mixture's noise level from the median
+    scale of the residuals within ``t``, inliers within 2.5 of it."""
+    dof = 8 if kind == "H" else 7
+    inl0 = r < t**2
+    sig0 = t / 2.5
+    if inl0.sum() >= 5:
+        sig0 = sigma_from_median(kind, float(np.median(r[inl0])), int(inl0.sum()), dof) or sig0
+    sig = max(mixture_scale(kind, r, sig0, outlier_density(kind, x2))[0], 0.5 * sig0)
+    return RobustFit(kind, M, r, r <= (2.5 * sig) ** 2, sig, hypotheses)
+
+
+def plane_and_parallax(
+    h: RobustFit, f: RobustFit, x1, x2, rng: np.random.Generator, threshold: float | None = None
+) -> RobustFit:
+    """DEGENSAC's recovery of an F from a dominant plane (Chum, Werner and Matas 2005; OpenCV's
+    usac degeneracy): where most matches lie on one plane, the 7-point samples are mostly the
+    plane's, and the best F found can be a plane's degenerate F that explains few of the
+    matches off it. With the plane's homography H, F = [e]x H for the epipole e, which two
+    matches off the plane fix (the meeting point of the lines through x2 and H x1). Epipoles
+    are drawn from pairs of matches the H does not explain, scored by MSAC at ``threshold``
+    (default 2.5 times the F's noise level), the best refitted on its inliers (LO-RANSAC); it
+    replaces ``f`` where its truncated cost is lower."""
+    t = threshold if threshold is not None else 2.5 * f.sigma
+    off = np.flatnonzero(~h.inliers)
+    if len(off) < 2 or not np.isfinite(t) or t <= 0 or not np.isfinite(h.M).all():
+        return f
+    one = np.ones((len(x1), 1))
+    p1, p2 = np.hstack([x1, one]), np.hstack([x2, one])
+    lines = np.cross(p2[off], p1[off] @ h.M.T)
+    i = rng.integers(len(off), size=PARALLAX_SAMPLES)
+    j = rng.integers(len(off), size=PARALLAX_SAMPLES)
+    keep = i != j
+    e = np.cross(lines[i[keep]], lines[j[keep]])
+    norm = np.linalg.norm(e, axis=1)
+    e = e[norm > 1e-12] / norm[norm > 1e-12, None]
+    if len(e) == 0:
+        return f
+    ex = np.zeros((len(e), 3, 3))
+    ex[:, 0, 1], ex[:, 0, 2], ex[:, 1, 2] = -e[:, 2], e[:, 1], -e[:, 0]
+    ex[:, 1, 0], ex[:, 2, 0], ex[:, 2, 1] = e[:, 2], -e[:, 1], e[:, 0]
+    Fs = ex @ h.M
+    Fs = Fs / np.linalg.norm(Fs, axis=(1, 2), keepdims=True)
+    costs = capped_sums("F", Fs, x1, x2, t**2)
+    best = Fs[int(np.argmin(costs))]
+    M, r = _local_optimisation("F", best, x1, x2, MIN_SAMPLE["F"], t)
+    if np.minimum(r, t**2).sum() >= np.minimum(f.residuals, t**2).sum():
+        return f
+    return _final_fit("F", M, r, x2, t, f.hypotheses + len(Fs))

@@ -2,12 +2,13 @@
 between the best H and the best F."""
 
 from .criteria import CHI2_99, CRITERIA, TIE, criterion_value, g_aic, gric, prefer_simpler
-from .kinds import PLANAR_SHARE, choose_kind
+from .kinds import PARALLAX_Z, choose_kind, parallax
 
 __all__ = [
     "CHI2_99",
     "CRITERIA",
-    "PLANAR_SHARE",
+    "PARALLAX_Z",
+    "parallax",
     "TIE",
     "choose_kind",
     "criterion_value",

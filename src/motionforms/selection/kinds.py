@@ -2,28 +2,104 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from .criteria import cross_kind_value
+import numpy as np
+
+from .criteria import CHI2_99, cross_kind_value
 
 if TYPE_CHECKING:
     from ..estimation.pipeline import Candidate
+    from ..estimation.robust import RobustFit
 
-__all__ = ["PLANAR_SHARE", "choose_kind"]
+__all__ = [
+    "NOISE_RATIO",
+    "PARALLAX_Z",
+    "PLANAR_SHARE",
+    "Parallax",
+    "choose_kind",
+    "parallax",
+    "plane_noise",
+]
 
-#: An F is degenerate (a plane's: any [e]x H fits it) when this share of its inliers is within
-#: the 99 % gate of the best homography.
+#: An F whose inliers are this share within the best H's 99 % gate is a plane's degenerate F
+#: whatever its parallax (COLMAP's max_H_inlier_ratio; the chance model of :func:`parallax`
+#: takes the direction of an H's error as random, which a strong change of viewpoint makes
+#: it not: the graffiti wall's matches are 3.1 standard deviations above chance).
 PLANAR_SHARE = 0.8
+#: Parallax is significant when the matches that the F explains and the H does not exceed
+#: what chance puts in the F's band by this many standard deviations (a one-sided 99.9 % test).
+PARALLAX_Z = 3.0
+#: Under the plane hypothesis the H's noise level is the matches' own, which the F's (across
+#: its epipolar lines) bounds from below; heavy tails and lens distortion widen an H's more (up
+#: to 2.9 times on the real CMP homography pairs), parallax without bound (an H's mixture
+#: scale absorbs a smooth parallax field: 13 px on exact matches of a general motion). The
+#: test takes the H's level up to this many times the F's.
+NOISE_RATIO = 3.0
+#: The epipole's two degrees of freedom: an F = [e]x H can always be made to pass exactly
+#: through two matches that the H does not explain (e at the meeting point of their lines).
+EPIPOLE_DOF = 2
+
+
+@dataclass(frozen=True)
+class Parallax:
+    """Matches off the best H but on the best F's epipolar lines, against chance."""
+
+    matches: int  # explained by the F (99 % gate), not by the H (99 % gate), each at its sigma
+    chance: float  # expected count of such matches if the scene is a plane (or a rotation)
+    z: float  # (matches - EPIPOLE_DOF - chance) / its standard deviation
+
+    @property
+    def significant(self) -> bool:
+        return self.z > PARALLAX_Z
+
+
+def plane_noise(h: RobustFit, f: RobustFit, min_sigma: float = 0.0) -> float:
+    """The noise level of the matches if the scene is a plane (or a rotation): the general H's
+    own, at most NOISE_RATIO times the general F's."""
+    sf = max(f.sigma, min_sigma)
+    return float(min(max(h.sigma, min_sigma), NOISE_RATIO * sf))
+
+
+def parallax(h: RobustFit, f: RobustFit, min_sigma: float = 0.0) -> Parallax:
+    """Plane-and-parallax test of the general F (after DEGENSAC, Chum et al. 2005): is there a
+    3-D scene behind it, or is it a plane's (or a rotating camera's) degenerate F, [e]x H for
+    an epipole that the matches do not determine?
+
+    Each model at its own noise level (the heavy tails of real matches widen an H's more than
+    an F's, which absorbs error along its epipolar lines). A match the H does not explain is
+    displaced from the H's prediction by rho; the H's prediction lies on the match's epipolar
+    line when F = [e]x H, so under the plane hypothesis the match falls within the F's band
+    (half-width w) with the probability that a displacement of length rho in a random direction
+    has a component across the line below w: (2 / pi) arcsin(w / rho). Their sum is the count
+    chance explains (tail matches of the H, just outside its gate, are likely to be in the band;
+    far outliers are not); the matches the F explains beyond it, less the two any epipole can
+    take, are parallax."""
+    sh, sf = plane_noise(h, f, min_sigma), max(f.sigma, min_sigma)
+    off = h.residuals >= CHI2_99["H"] * sh**2
+    on_lines = f.residuals < CHI2_99["F"] * sf**2
+    w = np.sqrt(CHI2_99["F"]) * sf
+    rho = np.sqrt(h.residuals[off])
+    p = (2 / np.pi) * np.arcsin(np.minimum(1.0, w / np.maximum(rho, 1e-300)))
+    chance, var = float(p.sum()), float((p * (1 - p)).sum())
+    k = int((off & on_lines).sum())
+    z = (k - EPIPOLE_DOF - chance) / np.sqrt(max(var, 0.25))
+    return Parallax(k, chance, float(z))
 
 
 def choose_kind(
-    ranking: list[Candidate], sigma: float, criterion: str
+    ranking: list[Candidate],
+    sigma: float,
+    criterion: str,
+    general: dict[str, RobustFit] | None = None,
+    min_sigma: float = 0.0,
 ) -> tuple[list[Candidate], dict | None]:
     """The choice between the best H and the best F, with an outlier costing both the same
-    (:func:`.criteria.cross_kind_value`); within a kind the ranking stands. An F
-    whose inliers the best H explains (PLANAR_SHARE of them within its 99 % gate) is a plane's
-    degenerate F, its epipole not determined by the matches: the H goes first (DEGENSAC's
-    test, on the whole inlier set). Returns the ranking and the evidence."""
+    (:func:`.criteria.cross_kind_value`); within a kind the ranking stands. An F that wins by
+    the criterion must also show parallax (:func:`parallax`, on the general fits): without it,
+    it is a plane's degenerate F, whose epipole the matches do not determine, and the H goes
+    first. Returns the ranking and the evidence."""
     hs = [c for c in ranking if c.kind == "H"]
     fs = [c for c in ranking if c.kind == "F"]
     if not hs or not fs:
@@ -34,8 +110,16 @@ def choose_kind(
     f_in, h_in = f.final_inliers(sigma), h.final_inliers(sigma)
     share = float((f_in & h_in).sum() / max(int(f_in.sum()), 1))
     first, why = (f, "criterion") if ef < eh else (h, "criterion")
+    par = None
+    if general is not None and "H" in general and "F" in general:
+        par = parallax(general["H"], general["F"], min_sigma)
+        if first is f and not par.significant:
+            first, why = h, "no parallax"
     if first is f and share >= PLANAR_SHARE:
         first, why = h, "planar"
     info = {"h": h.form, "f": f.form, "h_criterion": round(eh, 4), "f_criterion": round(ef, 4),
             "planar_share": round(share, 4), "chosen": first.kind, "why": why}  # fmt: skip
+    if par is not None:
+        info["parallax"] = {"matches": par.matches, "chance": round(par.chance, 2),
+                            "z": round(par.z, 2)}  # fmt: skip
     return [first] + [c for c in ranking if c is not first], info
