@@ -36,7 +36,7 @@ from .selection.criteria import (
     parameter_penalty,
     prefer_simpler,
 )
-from .selection.kinds import choose_kind
+from .selection.kinds import choose_kind, parallax, plane_noise
 
 __all__ = ["Analysis", "analyze", "analyze_images", "MIN_MATCHES", "DEFAULT_CRITERION"]
 
@@ -347,16 +347,34 @@ def analyze(
                 min_sigma=min_noise_px / coords.scale)  # fmt: skip
     res = fit_forms(a, b, np.random.default_rng(seed), **opts)
     lens, lens_evidence = _lens(res, a, b, criterion, coords.scale) if distortion else (None, None)
-    if lens is not None:  # every form fitted again to the undistorted matches
+    if lens is not None and lens_evidence.pop("candidate", False):
+        # a lens that explains the plane's residuals is adopted where it removes the F's
+        # parallax: the F had been absorbing the distortion, not a 3-D scene's depth
+        au, bu = undistort(a, lens.lam), undistort(b, lens.lam)
+        res_u = fit_forms(au, bu, np.random.default_rng(seed), **opts)
+        g0, g1 = res.general, res_u.general
+        before = parallax(g0["H"], g0["F"], opts["min_sigma"])
+        after = parallax(g1["H"], g1["F"], opts["min_sigma"])
+        lens_evidence["parallax_z"] = [round(before.z, 2), round(after.z, 2)]
+        if before.significant and not after.significant:
+            lens_evidence["adopted"] = True
+            a, b, res = au, bu, res_u
+        else:
+            lens = None
+    elif lens is not None:  # every form fitted again to the undistorted matches
         a, b = undistort(a, lens.lam), undistort(b, lens.lam)
         res = fit_forms(a, b, np.random.default_rng(seed), **opts)
-    elif principal_point is None:
+    if lens is None and principal_point is None:
         res, coords, a, b = _centre_convention(res, x1, x2, a, b, coords, sizes, opts)
-    # every candidate that can still win gets its final estimate before the decision; then
-    # candidates within noise of the best go to the one with fewer dof, and the H-or-F test
-    ranking, final = _final_estimates(res.candidates, a, b, res.sigma, criterion)
-    ranking = prefer_simpler(ranking, lambda c: c.criterion, lambda c: (c.dof, c.criterion))
-    ranking, h_vs_f = choose_kind(ranking, res.sigma, criterion)
+    ranking, final, h_vs_f = _decide(res, a, b, criterion, opts)
+    if h_vs_f and h_vs_f["why"] == "no parallax":
+        # a plane or a rotation: its noise level is the H's own (an F that absorbs error
+        # along its epipolar lines had set it, and at that level every H explains nothing)
+        s_h = plane_noise(res.general["H"], res.general["F"], opts["min_sigma"])
+        if s_h > res.sigma:
+            res = fit_forms(a, b, np.random.default_rng(seed), general=res.general,
+                            **{**opts, "min_sigma": s_h})  # fmt: skip
+            ranking, final, h_vs_f = _decide(res, a, b, criterion, opts)
     best = ranking[0]
     why = _why_selected(ranking, h_vs_f)
     reason = _chance(a, b, best, res.sigma, seed, threshold_px / coords.scale)
@@ -397,6 +415,16 @@ def _case_breaks_the_tie(an: Analysis) -> None:
               "cases explains the matches; its case does")  # fmt: skip
 
 
+def _decide(res: FitResult, a, b, criterion: str, opts: dict):
+    """Every candidate that can still win gets its final estimate; candidates within noise of
+    the best go to the one with fewer dof; then the H-or-F test. Returns the ranking, the
+    polished estimates and the H-or-F evidence."""
+    ranking, final = _final_estimates(res.candidates, a, b, res.sigma, criterion)
+    ranking = prefer_simpler(ranking, lambda c: c.criterion, lambda c: (c.dof, c.criterion))
+    ranking, h_vs_f = choose_kind(ranking, res.sigma, criterion, res.general, opts["min_sigma"])
+    return ranking, final, h_vs_f
+
+
 def _lens(res: FitResult, a, b, criterion: str, scale: float):
     """Radial distortion (:mod:`.estimation.distortion`): the general H with a division
     parameter, fitted on the general H's inliers, is adopted where it beats by the criterion
@@ -421,9 +449,19 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float):
     evidence = {"h_criterion": round(without, 4), "h_division_criterion": round(with_lam, 4),
                 "best_f_criterion": round(best_f, 4) if np.isfinite(best_f) else None,
                 "adopted": bool(adopted)}  # fmt: skip
-    if not adopted:
-        return None, evidence
-    return Distortion(lam, std * sigma, scale), evidence
+    if adopted:
+        return Distortion(lam, std * sigma, scale), evidence
+    # at the plane's own noise level (the F's, lower, makes any pattern of a plane's residuals
+    # evidence): a lens that pays its parameter there is a candidate, adopted by the caller if
+    # it removes the F's parallax
+    if "F" in res.general:
+        s_p = max(plane_noise(g, res.general["F"]), sigma)
+        if criterion_value(criterion, e2, s_p, "H", k + 1) < criterion_value(
+            criterion, e2_0, s_p, "H", k
+        ):
+            evidence["candidate"] = True
+            return Distortion(lam, std * s_p, scale), evidence
+    return None, evidence
 
 
 #: Candidates of each kind given their final estimate first (the best by the criterion after
@@ -472,9 +510,11 @@ def _why_selected(ranking: list[Candidate], h_vs_f: dict | None) -> str:
     low = min(ranking, key=lambda c: c.criterion)
     if low is sel:
         return "lowest criterion"
-    if h_vs_f and h_vs_f["why"] == "planar" and sel.kind == "H":
-        return (f"the best F ({h_vs_f['f']}) is a plane's degenerate F: its inliers are "
-                "explained by the H (planar test)")  # fmt: skip
+    if h_vs_f and h_vs_f["why"] == "no parallax" and sel.kind == "H":
+        par = h_vs_f["parallax"]
+        return (f"the best F ({h_vs_f['f']}) shows no parallax: {par['matches']} matches off "
+                f"the H on its epipolar lines, {par['chance']:g} by chance (a plane's "
+                "degenerate F)")  # fmt: skip
     return (f"within {TIE:g} of the lowest criterion ({low.form}, {low.criterion:.4f}) with "
             f"fewer parameters ({sel.dof} against {low.dof})")  # fmt: skip
 

@@ -307,14 +307,29 @@ def _cmd_analyze(args) -> int:
               f"rms {s['rms_px']} px): {s['description']}")  # fmt: skip
         print(_matrix_text(s["pattern"]))
         print("cases: " + " ⊕ ".join(s["cases"][:4]) + (" ⊕ ..." if len(s["cases"]) > 4 else ""))
+        if s.get("why") and s["why"] != "lowest criterion":
+            print(f"  selected first: {s['why']}")
     hf = d.get("h_vs_f")
     if hf:
-        why = (f"but {100 * hf['planar_share']:.0f} % of {hf['f']}'s inliers are {hf['h']}'s: "
-               "a plane's F" if hf["why"] == "planar" else "")  # fmt: skip
+        par = hf.get("parallax")
+        why = ""
+        if par:
+            why = (f"parallax: {par['matches']} matches off {hf['h']} on {hf['f']}'s epipolar "
+                   f"lines, {par['chance']:g} by chance (z {par['z']:g})")  # fmt: skip
+            if hf["why"] == "no parallax":
+                why += ": a plane's F"
         print(
             f"H or F (an outlier costing both alike): {hf['h']} {hf['h_criterion']}, "
             f"{hf['f']} {hf['f_criterion']}{'; ' + why if why else ''} -> {hf['chosen']}"
         )
+    lens = d.get("distortion")
+    if lens and lens.get("adopted"):
+        print(
+            f"lens distortion (division model): lambda {lens['lambda_per_px2']:.4g} / px^2, "
+            f"{lens['corner_shift_px']:g} px at the corner; matrices map undistorted pixels"
+        )
+    if d["input"].get("duplicate_matches"):
+        print(f"{d['input']['duplicate_matches']} repeated matches counted once")
     rows = [[r["form"], r["kind"], r["dof"], r["criterion"], r["rms_px"], r["inliers"]]
             for r in d["ranking"]]  # fmt: skip
     print(_table(rows, ["form", "kind", "dof", d["input"]["criterion"], "rms px", "inliers"]))
@@ -406,7 +421,7 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--criterion", choices=["gric", "g-aic"], default=None)
     s.add_argument(
         "--min-noise", type=float, metavar="PX",
-        help="floor of the noise level (default 0.75 px for images, 0.25 for matches)",
+        help="floor of the estimated noise level (default 0.75 px for images, 0.25 for matches)",
     )  # fmt: skip
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=_cmd_analyze)
