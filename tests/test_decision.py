@@ -7,6 +7,7 @@ from motionforms.analysis import _final_estimates, analyze
 from motionforms.estimation.coordinates import Coordinates
 from motionforms.estimation.pipeline import fit_forms
 from motionforms.interpretation.choice import determines_nothing, implausible
+from motionforms.selection.criteria import parameter_penalty
 from motionforms.synthetic import scene
 
 LABELS = ["p3g1f1b1B1c1T1t13R4u9Z3a2", "p3g1f2b1B1c1T1t13R4u1Z3a2", "g1f2s1c1t4R4u12Z3a2",
@@ -16,14 +17,16 @@ LABELS = ["p3g1f1b1B1c1T1t13R4u9Z3a2", "p3g1f2b1B1c1T1t13R4u1Z3a2", "g1f2s1c1t4R
 @pytest.mark.parametrize("label", LABELS)
 def test_final_estimates_never_raise_a_criterion(label):
     """Every candidate that comes out of the final estimation has a criterion no higher than
-    the estimate it went in with (a polish that would raise it is not kept)."""
+    the estimate it went in with by more than one parameter's penalty (a polish that would
+    raise it more is not kept)."""
     sc = scene(label, np.random.default_rng(1), n=400, noise=0.5, outliers=0.2)
     c = Coordinates.for_image(sc.image_size)
     a, b = c.to_internal(sc.x1), c.to_internal(sc.x2)
     res = fit_forms(a, b, np.random.default_rng(0), threshold=3 / c.scale)
     before = {x.form: x.criterion for x in res.candidates}
     after, final = _final_estimates(res.candidates, a, b, res.sigma, "gric")
-    assert final and all(x.criterion <= before[x.form] + 1e-9 for x in after)
+    one = parameter_penalty("gric", len(a))
+    assert final and all(x.criterion <= before[x.form] + one for x in after)
     assert [x.criterion for x in after] == sorted(x.criterion for x in after)
 
 

@@ -474,9 +474,14 @@ MAX_POLISHED = 40
 def _final_estimates(
     cands: list[Candidate], a, b, sigma: float, criterion: str
 ) -> tuple[list[Candidate], dict[str, Candidate]]:
-    """The candidates that can still win polished (:func:`polish`), each keeping whichever of
-    its two estimates has the lower criterion (a refinement never makes the criterion worse
-    than the estimate it started from), all ranked by the criterion. "Can still win": the best
+    """The candidates that can still win polished (:func:`polish`: maximum likelihood on all
+    their 99 % inliers, the accurate estimate), all ranked by the criterion. A polish that
+    raises the criterion by more than one parameter's penalty (the resolution at which the
+    criterion prefers one form to another) is not kept: the estimate it started from stands.
+    Within it the polished estimate is kept: the criterion caps residuals at 4 sigma^2, which
+    cuts off a seventh of an H's inliers, so its minimiser is fitted to the core of the
+    inliers and is less accurate (a roll's form, 0.09 px from the truth polished against 0.14
+    px not). "Can still win": the best
     FINAL_PER_KIND of each kind, then, until none is left, every candidate whose estimate
     before polishing is within TIE plus the largest gain a polish has given of the best, so
     that no form wins by having been polished while a rival was not. Also returns each
@@ -485,6 +490,7 @@ def _final_estimates(
     cands = sorted(cands, key=lambda c: c.criterion)
     polished: set[int] = set()
     final: dict[str, Candidate] = {}
+    tolerance = parameter_penalty(criterion, len(a))
     gain = 0.0
     first = []
     for kind in ("H", "F"):
@@ -495,7 +501,7 @@ def _final_estimates(
             c = cands[i]
             p = final[c.form] = polish(c, bank(c.kind).forms[c.form], a, b, sigma, criterion)
             gain = max(gain, c.criterion - p.criterion)
-            cands[i] = p if p.criterion <= c.criterion else c
+            cands[i] = p if p.criterion <= c.criterion + tolerance else c
             polished.add(i)
         best = min(c.criterion for c in cands)
         todo = [i for i, c in enumerate(cands)
