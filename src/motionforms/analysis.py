@@ -425,6 +425,19 @@ def _decide(res: FitResult, a, b, criterion: str, opts: dict):
     return ranking, final, h_vs_f
 
 
+#: The lens model is tested on at most this many of the general H's inliers (a lens that is
+#: kept is fitted again on all of them).
+LENS_POINTS = 300
+
+
+def _lens_on_all(g, a, b, H, lam, std):
+    """The division model fitted on all the general H's inliers, from the subset's fit."""
+    if len(a[g.inliers]) <= LENS_POINTS:
+        return lam, std
+    _, lam, std = fit_homography_division(H, a[g.inliers], b[g.inliers])
+    return lam, std
+
+
 def _lens(res: FitResult, a, b, criterion: str, scale: float):
     """Radial distortion (:mod:`.estimation.distortion`): the general H with a division
     parameter, fitted on the general H's inliers, is adopted where it beats by the criterion
@@ -436,9 +449,14 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float):
     fs = [c for c in res.candidates if c.kind == "F"]
     if g is None or g.inliers.sum() < 12:
         return None, None
-    # both fitted and measured alike: transfer errors in the (distorted) second image
-    H, lam, std = fit_homography_division(g.M, a[g.inliers], b[g.inliers])
-    H0, _, _ = fit_homography_division(g.M, a[g.inliers], b[g.inliers], free_lambda=False)
+    # both fitted and measured alike: transfer errors in the (distorted) second image, fitted
+    # on at most LENS_POINTS of the inliers spread over them (as the forms' refinement is)
+    ia, ib = a[g.inliers], b[g.inliers]
+    if len(ia) > LENS_POINTS:
+        keep = np.linspace(0, len(ia) - 1, LENS_POINTS).astype(int)
+        ia, ib = ia[keep], ib[keep]
+    H, lam, std = fit_homography_division(g.M, ia, ib)
+    H0, _, _ = fit_homography_division(g.M, ia, ib, free_lambda=False)
     sigma = res.sigma
     k = bank("H").general.dof
     e2, e2_0 = transfer_residuals(H, lam, a, b), transfer_residuals(H0, 0.0, a, b)
@@ -450,6 +468,7 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float):
                 "best_f_criterion": round(best_f, 4) if np.isfinite(best_f) else None,
                 "adopted": bool(adopted)}  # fmt: skip
     if adopted:
+        lam, std = _lens_on_all(g, a, b, H, lam, std)
         return Distortion(lam, std * sigma, scale), evidence
     # at the plane's own noise level (the F's, lower, makes any pattern of a plane's residuals
     # evidence): a lens that pays its parameter there is a candidate, adopted by the caller if
@@ -460,6 +479,7 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float):
             criterion, e2_0, s_p, "H", k
         ):
             evidence["candidate"] = True
+            lam, std = _lens_on_all(g, a, b, H, lam, std)
             return Distortion(lam, std * s_p, scale), evidence
     return None, evidence
 
