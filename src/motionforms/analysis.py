@@ -29,6 +29,7 @@ from .estimation.pipeline import (
 )
 from .selection.criteria import (
     CAP,
+    CHI2_99,
     CRITERIA,
     TIE,
     criterion_penalty,
@@ -427,7 +428,7 @@ def _decide(res: FitResult, a, b, criterion: str, opts: dict):
 
 #: The lens model is tested on at most this many of the general H's inliers (a lens that is
 #: kept is fitted again on all of them).
-LENS_POINTS = 300
+LENS_POINTS = 150
 
 
 def _lens_on_all(g, a, b, H, lam, std):
@@ -449,6 +450,14 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float):
     fs = [c for c in res.candidates if c.kind == "F"]
     if g is None or g.inliers.sum() < 12:
         return None, None
+    f = res.general.get("F")
+    if f is not None:
+        s_p = plane_noise(g, f)
+        on_h = int((g.residuals < CHI2_99["H"] * s_p**2).sum())
+        if on_h < 0.5 * f.inliers.sum():
+            # the matches off the H (at the plane's noise level) outnumber its own: no lens
+            # makes that scene a plane
+            return None, {"adopted": False, "tested": False}
     # both fitted and measured alike: transfer errors in the (distorted) second image, fitted
     # on at most LENS_POINTS of the inliers spread over them (as the forms' refinement is)
     ia, ib = a[g.inliers], b[g.inliers]
