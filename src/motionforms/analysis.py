@@ -496,8 +496,10 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float):
 #: Candidates of each kind given their final estimate first (the best by the criterion after
 #: the refinement of the fit); then any other that could still catch up (see _final_estimates).
 FINAL_PER_KIND = 3
-#: At most this many candidates are polished (each costs about a millisecond).
-MAX_POLISHED = 40
+#: At most this many candidates are polished (each costs 0.5-1 ms at 1000 matches): where
+#: dozens of forms are tied (rectified stereo: 30 within 1 of F1, which nest in each other),
+#: the rest keep their refined estimates.
+MAX_POLISHED = 12
 
 
 def _final_estimates(

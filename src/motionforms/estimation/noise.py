@@ -46,7 +46,7 @@ def mixture_scale(
     sigma0: float,
     density: float,
     iters: int = 50,
-    tol: float = 1e-6,
+    tol: float = 1e-4,
 ) -> tuple[float, float]:
     """The mixture's sigma and inlier share from squared residuals ``r`` (EM from ``sigma0``).
 

@@ -246,6 +246,8 @@ def plane_and_parallax(
     off = np.flatnonzero(~h.inliers)
     if len(off) < 2 or not np.isfinite(t) or t <= 0 or not np.isfinite(h.M).all():
         return f
+    if (f.inliers & h.inliers).sum() < 0.5 * f.inliers.sum():
+        return f  # most of the F's support is off the plane: not a plane's F
     one = np.ones((len(x1), 1))
     p1, p2 = np.hstack([x1, one]), np.hstack([x2, one])
     lines = np.cross(p2[off], p1[off] @ h.M.T)
