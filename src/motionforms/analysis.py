@@ -370,9 +370,12 @@ def analyze(
     ranking, final, h_vs_f = _decide(res, a, b, criterion, opts)
     if h_vs_f and h_vs_f["why"] == "no parallax":
         # a plane or a rotation: its noise level is the H's own (an F that absorbs error
-        # along its epipolar lines had set it, and at that level every H explains nothing)
+        # along its epipolar lines had set it, and at that level the best H explains less
+        # than half the general H's matches: H1 with none had been selected)
         s_h = plane_noise(res.general["H"], res.general["F"], opts["min_sigma"])
-        if s_h > res.sigma:
+        h = next(c for c in ranking if c.kind == "H")
+        crushed = h.final_inliers(res.sigma).sum() < 0.5 * res.general["H"].inliers.sum()
+        if s_h > res.sigma and crushed:
             res = fit_forms(a, b, np.random.default_rng(seed), general=res.general,
                             **{**opts, "min_sigma": s_h})  # fmt: skip
             ranking, final, h_vs_f = _decide(res, a, b, criterion, opts)
