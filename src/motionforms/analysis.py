@@ -446,9 +446,12 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float):
     """Radial distortion (:mod:`.estimation.distortion`): the general H with a division
     parameter, fitted on the general H's inliers, is adopted where it beats by the criterion
     (one parameter more) both the general H and the best F: a plane or a rotating camera seen
-    through a distorting lens, not a 3-D scene. Where the F wins, the scene has parallax, which
-    a division parameter fitted to a dominant plane could mimic (a dolly's radial flow): no
-    distortion is estimated. Returns (Distortion or None, the evidence)."""
+    through a distorting lens. Where the F wins, the scene may have parallax, which a division
+    parameter fitted to a dominant plane could mimic (a dolly's radial flow): the lens is then
+    only a candidate (``evidence["candidate"]``) if it pays its parameter at the plane's own
+    noise level, and the caller adopts it only where undistorting the matches removes the F's
+    parallax. Not tested where the matches off the H outnumber its own. Returns (Distortion or
+    None, the evidence)."""
     g = res.general.get("H")
     fs = [c for c in res.candidates if c.kind == "F"]
     if g is None or g.inliers.sum() < 12:
@@ -515,12 +518,11 @@ def _final_estimates(
     Within it the polished estimate is kept: the criterion caps residuals at 4 sigma^2, which
     cuts off a seventh of an H's inliers, so its minimiser is fitted to the core of the
     inliers and is less accurate (a roll's form, 0.09 px from the truth polished against 0.14
-    px not). "Can still win": the best
-    FINAL_PER_KIND of each kind, then, until none is left, every candidate whose estimate
-    before polishing is within TIE plus the largest gain a polish has given of the best, so
-    that no form wins by having been polished while a rival was not. Also returns each
-    polished form's polished estimate (by form id): the reference its cases are held to, fitted
-    as they are (on the 99 % inliers)."""
+    px not). "Can still win": the best FINAL_PER_KIND of each kind, then, until none is left,
+    every candidate whose estimate before polishing is within TIE plus the largest gain a
+    polish has given of the best, so that no form wins by having been polished while a rival
+    was not. Also returns each polished form's final estimate (by form id): the reference its
+    cases are held to, fitted as they are (on the 99 % inliers)."""
     cands = sorted(cands, key=lambda c: c.criterion)
     polished: set[int] = set()
     final: dict[str, Candidate] = {}
@@ -533,9 +535,9 @@ def _final_estimates(
     while todo and len(polished) < MAX_POLISHED:
         for i in todo[: MAX_POLISHED - len(polished)]:
             c = cands[i]
-            p = final[c.form] = polish(c, bank(c.kind).forms[c.form], a, b, sigma, criterion)
+            p = polish(c, bank(c.kind).forms[c.form], a, b, sigma, criterion)
             gain = max(gain, c.criterion - p.criterion)
-            cands[i] = p if p.criterion <= c.criterion + tolerance else c
+            cands[i] = final[c.form] = p if p.criterion <= c.criterion + tolerance else c
             polished.add(i)
         best = min(c.criterion for c in cands)
         todo = [i for i, c in enumerate(cands)
@@ -550,6 +552,9 @@ def _why_selected(ranking: list[Candidate], h_vs_f: dict | None) -> str:
     low = min(ranking, key=lambda c: c.criterion)
     if low is sel:
         return "lowest criterion"
+    if h_vs_f and h_vs_f["why"] == "planar" and sel.kind == "H":
+        return (f"the best F ({h_vs_f['f']}) is a plane's degenerate F: "
+                f"{100 * h_vs_f['planar_share']:.0f} % of its inliers are the H's")  # fmt: skip
     if h_vs_f and h_vs_f["why"] == "no parallax" and sel.kind == "H":
         par = h_vs_f["parallax"]
         return (f"the best F ({h_vs_f['f']}) shows no parallax: {par['matches']} matches off "
