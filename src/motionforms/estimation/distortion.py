@@ -80,6 +80,18 @@ def _transfer(h: np.ndarray, a: np.ndarray, b: np.ndarray, lam: float) -> np.nda
     return (distort(p[:, :2] / p[:, 2:3], lam) - b).ravel()
 
 
+def _transfer_many(hs: np.ndarray, lams: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """:func:`_transfer` for m parameter sets at once: hs (m, 9), lams (m,) -> (m, 2n)."""
+    H = hs.reshape(-1, 3, 3)
+    sq_a = np.einsum("ij,ij->i", a, a)
+    u = a[None] / (1.0 + lams[:, None] * sq_a[None])[..., None]
+    p = np.einsum("mnj,mij->mni", u, H[:, :, :2]) + H[:, None, :, 2]
+    q = p[..., :2] / p[..., 2:3]
+    d = 1.0 - 4.0 * lams[:, None] * np.einsum("mni,mni->mn", q, q)
+    f = np.where(d > 0, 2.0 / (1.0 + np.sqrt(np.maximum(d, 0.0))), 1e6)
+    return (q * f[..., None] - b[None]).reshape(len(H), -1)
+
+
 def fit_homography_division(
     M: np.ndarray, a: np.ndarray, b: np.ndarray, iters: int = 30, free_lambda: bool = True
 ) -> tuple[np.ndarray, float, float]:
@@ -104,17 +116,20 @@ def fit_homography_division(
 
     npar = 9 if free_lambda else 8
 
+    def jacobian(p, r):  # forward differences, the perturbed parameter sets in one batch
+        steps = 1e-6 * np.maximum(np.abs(p), 1e-3)
+        P = p[None] + np.diag(steps)
+        hs = np.ones((npar, 9))
+        hs[:, free] = P[:, :8]
+        lams = np.clip(P[:, 8], -MAX_LAMBDA, MAX_LAMBDA) if free_lambda else np.zeros(npar)
+        return ((_transfer_many(hs, lams, a, b) - r[None]) / steps[:, None]).T
+
     p = np.append(H0.ravel()[free], 0.0)[:npar]
     r = res(p)
     cost, mu = float(r @ r), 1e-3
     J = None
     for _ in range(iters):
-        J = np.empty((len(r), npar))
-        for k in range(npar):
-            step = 1e-6 * max(abs(p[k]), 1e-3)
-            q = p.copy()
-            q[k] += step
-            J[:, k] = (res(q) - r) / step
+        J = jacobian(p, r)
         A, g = J.T @ J, J.T @ r
         while True:
             try:
@@ -126,7 +141,7 @@ def fit_homography_division(
             cq = float(rq @ rq)
             if cq < cost:
                 p, r, mu = q, rq, mu / 3
-                improved = cost - cq > 1e-10 * cost
+                improved = cost - cq > 1e-6 * cost
                 cost = cq
                 break
             mu *= 4
