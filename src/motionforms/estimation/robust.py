@@ -42,33 +42,6 @@ def sigma_from_median(kind: str, med: float, n: int, p: int) -> float:
     return float(np.sqrt(med / CHI2_MEDIAN[kind]) * (1 + 5 / max(n - p, 1)))
 
 
-def _truncated_mean(codim: int, c: float) -> float:
-    """E[chi2_codim | chi2_codim < c] (codim 1 or 2)."""
-    from math import erf, exp, pi, sqrt
-
-    if codim == 2:
-        return (2 - (c + 2) * exp(-c / 2)) / (1 - exp(-c / 2))
-    p = erf(sqrt(c / 2))
-    return 1 - 2 * sqrt(c) * exp(-c / 2) / sqrt(2 * pi) / p
-
-
-def refine_sigma(kind: str, r: np.ndarray, sigma: float, k: float = 2.5, iters: int = 5) -> float:
-    """Noise level from the residuals within k sigma, corrected for the truncation.
-
-    The LMedS scale is biased up by outliers (the median falls in the inliers' upper quantiles);
-    this fixed point is not.
-    """
-    codim = 2 if kind == "H" else 1
-    c = k * k
-    corr = _truncated_mean(codim, c)
-    for _ in range(iters):
-        inl = r < c * sigma**2
-        if inl.sum() < 5:
-            break
-        sigma = float(np.sqrt(r[inl].mean() / corr))
-    return sigma
-
-
 def _refit(kind: str, G: np.ndarray) -> np.ndarray:
     _, V = np.linalg.eigh(G)
     M = V[:, 0].reshape(3, 3)
@@ -154,7 +127,8 @@ def robust_general(
     outliers). ``scorer="msac"`` (default): the truncated quadratic cost at ``threshold`` (a
     Sampson distance in the units of the points; default: 2.5 times the LMedS scale), which
     works with more outliers when the threshold is given. Either way the noise level is then
-    re-estimated from the winner's inliers (:func:`refine_sigma`).
+    re-estimated from the winner's residuals (:func:`_final_fit`: the scale of a mixture of
+    inliers and outliers, :mod:`.noise`).
 
     Samples are drawn in the compiled loop from a seed drawn from ``rng``; the loop
     (:func:`.kernels.sample_loop`) scores each model on a fixed random subset of ``preemptive``
@@ -204,15 +178,7 @@ def robust_general(
         if best is None or c < best[0]:
             best = (c, M, r)
     _, M, r = best
-    inl0 = r < t**2
-    sig0 = t / 2.5
-    if inl0.sum() >= 5:  # the median of the winner's inliers within the threshold
-        sig0 = sigma_from_median(kind, float(np.median(r[inl0])), int(inl0.sum()), dof) or sig0
-    # the mixture's scale, from the median's and not below half of it: a cluster of matches
-    # that the model fits exactly (its own sample) is not the noise
-    sig = max(mixture_scale(kind, r, sig0, outlier_density(kind, x2))[0], 0.5 * sig0)
-    inl = r <= (2.5 * sig) ** 2  # <=: noise-free data has sigma 0
-    return RobustFit(kind, M, r, inl, sig, int(drawn))
+    return _final_fit(kind, M, r, x2, t, int(drawn))
 
 
 #: Epipoles drawn by the plane-and-parallax step (pairs of matches off the plane).
@@ -220,8 +186,10 @@ PARALLAX_SAMPLES = 256
 
 
 def _final_fit(kind: str, M: np.ndarray, r: np.ndarray, x2, t: float, hypotheses: int):
-    """A RobustFit from a model and its residuals: the mixture's noise level from the median
-    scale of the residuals within ``t``, inliers within 2.5 of it."""
+    """A RobustFit from a model and its residuals: the noise level is the mixture's scale
+    (:mod:`.noise`), from the median scale of the residuals within ``t`` and not below half of
+    it (a cluster of matches that the model fits exactly, its own sample, is not the noise);
+    the inliers are within 2.5 of it (``<=``: noise-free data has sigma 0)."""
     dof = 8 if kind == "H" else 7
     inl0 = r < t**2
     sig0 = t / 2.5

@@ -84,6 +84,7 @@ def parallax(h: RobustFit, f: RobustFit, min_sigma: float = 0.0) -> Parallax:
     p = (2 / np.pi) * np.arcsin(np.minimum(1.0, w / np.maximum(rho, 1e-300)))
     chance, var = float(p.sum()), float((p * (1 - p)).sum())
     k = int((off & on_lines).sum())
+    # a standard deviation of at least half a match: with no match off the H, no z at all
     z = (k - EPIPOLE_DOF - chance) / np.sqrt(max(var, 0.25))
     return Parallax(k, chance, float(z))
 
