@@ -347,8 +347,9 @@ def analyze(
     opts = dict(criterion=criterion, scorer=scorer, threshold=threshold_px / coords.scale,
                 min_sigma=min_noise_px / coords.scale)  # fmt: skip
     res = fit_forms(a, b, np.random.default_rng(seed), **opts)
-    lens, lens_evidence = _lens(res, a, b, criterion, coords.scale) if distortion else (None, None)
-    if lens is not None and lens_evidence.pop("candidate", False):
+    lens, lens_evidence, candidate = (_lens(res, a, b, criterion, coords.scale) if distortion
+                                      else (None, None, False))  # fmt: skip
+    if lens is not None and candidate:
         # a lens that explains the plane's residuals is adopted where it removes the F's
         # parallax: the F had been absorbing the distortion, not a 3-D scene's depth
         au, bu = undistort(a, lens.lam), undistort(b, lens.lam)
@@ -436,7 +437,7 @@ LENS_POINTS = 150
 
 def _lens_on_all(g, a, b, H, lam, std):
     """The division model fitted on all the general H's inliers, from the subset's fit."""
-    if len(a[g.inliers]) <= LENS_POINTS:
+    if g.inliers.sum() <= LENS_POINTS:
         return lam, std
     _, lam, std = fit_homography_division(H, a[g.inliers], b[g.inliers])
     return lam, std
@@ -448,22 +449,19 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float):
     (one parameter more) both the general H and the best F: a plane or a rotating camera seen
     through a distorting lens. Where the F wins, the scene may have parallax, which a division
     parameter fitted to a dominant plane could mimic (a dolly's radial flow): the lens is then
-    only a candidate (``evidence["candidate"]``) if it pays its parameter at the plane's own
-    noise level, and the caller adopts it only where undistorting the matches removes the F's
-    parallax. Not tested where the matches off the H outnumber its own. Returns (Distortion or
-    None, the evidence)."""
-    g = res.general.get("H")
+    only a candidate if it pays its parameter at the plane's own noise level, and the caller
+    adopts it only where undistorting the matches removes the F's parallax. Not tested where
+    the matches off the H outnumber its own. Returns (Distortion or None, the evidence, whether
+    it is only a candidate)."""
+    g, f = res.general.get("H"), res.general.get("F")
     fs = [c for c in res.candidates if c.kind == "F"]
     if g is None or g.inliers.sum() < 12:
-        return None, None
-    f = res.general.get("F")
-    if f is not None:
-        s_p = plane_noise(g, f)
-        on_h = int((g.residuals < CHI2_99["H"] * s_p**2).sum())
-        if on_h < 0.5 * f.inliers.sum():
-            # the matches off the H (at the plane's noise level) outnumber its own: no lens
-            # makes that scene a plane
-            return None, {"adopted": False, "tested": False}
+        return None, None, False
+    s_p = plane_noise(g, f) if f is not None else res.sigma
+    if f is not None and (g.residuals < CHI2_99["H"] * s_p**2).sum() < 0.5 * f.inliers.sum():
+        # the matches off the H (at the plane's noise level) outnumber its own: no lens makes
+        # that scene a plane
+        return None, {"adopted": False, "tested": False}, False
     # both fitted and measured alike: transfer errors in the (distorted) second image, fitted
     # on at most LENS_POINTS of the inliers spread over them (as the forms' refinement is)
     ia, ib = a[g.inliers], b[g.inliers]
@@ -484,19 +482,17 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float):
                 "adopted": bool(adopted)}  # fmt: skip
     if adopted:
         lam, std = _lens_on_all(g, a, b, H, lam, std)
-        return Distortion(lam, std * sigma, scale), evidence
+        return Distortion(lam, std * sigma, scale), evidence, False
     # at the plane's own noise level (the F's, lower, makes any pattern of a plane's residuals
     # evidence): a lens that pays its parameter there is a candidate, adopted by the caller if
     # it removes the F's parallax
-    if "F" in res.general:
-        s_p = max(plane_noise(g, res.general["F"]), sigma)
-        if criterion_value(criterion, e2, s_p, "H", k + 1) < criterion_value(
-            criterion, e2_0, s_p, "H", k
-        ):
-            evidence["candidate"] = True
-            lam, std = _lens_on_all(g, a, b, H, lam, std)
-            return Distortion(lam, std * s_p, scale), evidence
-    return None, evidence
+    s_p = max(s_p, sigma)
+    if f is not None and criterion_value(criterion, e2, s_p, "H", k + 1) < criterion_value(
+        criterion, e2_0, s_p, "H", k
+    ):
+        lam, std = _lens_on_all(g, a, b, H, lam, std)
+        return Distortion(lam, std * s_p, scale), evidence, True
+    return None, evidence, False
 
 
 #: Candidates of each kind given their final estimate first (the best by the criterion after

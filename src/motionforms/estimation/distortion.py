@@ -59,37 +59,32 @@ class Distortion:
         }
 
 
-def undistort(x: np.ndarray, lam: float) -> np.ndarray:
-    """Division-model undistortion of internal coordinates (origin at the distortion centre)."""
-    return x / (1.0 + lam * np.einsum("ij,ij->i", x, x))[:, None]
+def undistort(x: np.ndarray, lam) -> np.ndarray:
+    """Division-model undistortion of internal coordinates (origin at the distortion centre),
+    points ``x`` (..., 2); ``lam`` a number or an array broadcasting against ``x[..., 0]``."""
+    return x / (1.0 + lam * np.einsum("...i,...i->...", x, x))[..., None]
 
 
-def distort(x: np.ndarray, lam: float) -> np.ndarray:
+def distort(x: np.ndarray, lam) -> np.ndarray:
     """The inverse of :func:`undistort`: r_d / r_u = 2 / (1 + sqrt(1 - 4 lam r_u^2)); where
     the root is not real (no distorted point maps there) the point is sent far away."""
-    d = 1.0 - 4.0 * lam * np.einsum("ij,ij->i", x, x)
+    d = 1.0 - 4.0 * lam * np.einsum("...i,...i->...", x, x)
     f = np.where(d > 0, 2.0 / (1.0 + np.sqrt(np.maximum(d, 0.0))), 1e6)
-    return x * f[:, None]
-
-
-def _transfer(h: np.ndarray, a: np.ndarray, b: np.ndarray, lam: float) -> np.ndarray:
-    """Transfer error a -> b in the distorted second image: a undistorted, mapped by H, and
-    distorted again."""
-    H = h.reshape(3, 3)
-    p = undistort(a, lam) @ H[:, :2].T + H[:, 2]
-    return (distort(p[:, :2] / p[:, 2:3], lam) - b).ravel()
+    return x * f[..., None]
 
 
 def _transfer_many(hs: np.ndarray, lams: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """:func:`_transfer` for m parameter sets at once: hs (m, 9), lams (m,) -> (m, 2n)."""
+    """Transfer errors a -> b in the distorted second image (a undistorted, mapped by H and
+    distorted again) for m parameter sets at once: hs (m, 9), lams (m,) -> (m, 2n)."""
     H = hs.reshape(-1, 3, 3)
-    sq_a = np.einsum("ij,ij->i", a, a)
-    u = a[None] / (1.0 + lams[:, None] * sq_a[None])[..., None]
-    p = np.einsum("mnj,mij->mni", u, H[:, :, :2]) + H[:, None, :, 2]
-    q = p[..., :2] / p[..., 2:3]
-    d = 1.0 - 4.0 * lams[:, None] * np.einsum("mni,mni->mn", q, q)
-    f = np.where(d > 0, 2.0 / (1.0 + np.sqrt(np.maximum(d, 0.0))), 1e6)
-    return (q * f[..., None] - b[None]).reshape(len(H), -1)
+    lam = np.asarray(lams, dtype=float)[:, None]
+    p = np.einsum("mnj,mij->mni", undistort(a[None], lam), H[:, :, :2]) + H[:, None, :, 2]
+    return (distort(p[..., :2] / p[..., 2:3], lam) - b[None]).reshape(len(H), -1)
+
+
+def _transfer(h: np.ndarray, a: np.ndarray, b: np.ndarray, lam: float) -> np.ndarray:
+    """:func:`_transfer_many` for one parameter set: (2n,)."""
+    return _transfer_many(h[None], np.array([lam]), a, b)[0]
 
 
 def fit_homography_division(
