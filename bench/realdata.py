@@ -41,7 +41,6 @@ import json
 import math
 import os
 import platform
-import subprocess
 import time
 from pathlib import Path
 
@@ -49,6 +48,7 @@ import cv2
 import numpy as np
 import pycolmap
 import scipy.io
+from common import code_version, jsonable
 
 from motionforms.analysis import analyze, analyze_images
 from motionforms.io import match_images
@@ -468,38 +468,6 @@ def print_summary(rows: list[dict], mode: str) -> dict:
     return s
 
 
-def _jsonable(o):
-    if isinstance(o, dict):
-        return {k: _jsonable(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [_jsonable(v) for v in o]
-    if isinstance(o, float) and not math.isfinite(o):
-        return str(o)  # "inf", "nan": standard JSON has no infinities
-    if isinstance(o, np.generic):
-        return _jsonable(o.item())
-    return o
-
-
-def code_version() -> dict:
-    """Which motionforms ran: its directory, the commit and whether its sources differ from it
-    (a copy outside a git repository, e.g. ``git archive`` of a commit on PYTHONPATH, has no
-    commit: its directory says which)."""
-    import motionforms
-
-    pkg = Path(motionforms.__file__).resolve().parent
-
-    def git(*a):
-        return subprocess.run(
-            ["git", *a], capture_output=True, text=True, cwd=pkg, check=True
-        ).stdout.strip()
-
-    try:
-        commit, dirty = git("rev-parse", "--short", "HEAD"), bool(git("status", "--porcelain", "."))
-    except Exception:
-        commit, dirty = None, None
-    return {"motionforms": str(pkg), "commit": commit, "sources_modified": dirty}
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--mode", choices=["matches", "images", "both"], default="matches")
@@ -543,7 +511,7 @@ def main() -> None:
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(
-                _jsonable({"meta": meta, "summaries": sums, "rows": rows}),
+                jsonable({"meta": meta, "summaries": sums, "rows": rows}),
                 fh,
                 indent=1,
                 default=str,

@@ -37,16 +37,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import platform
 import re
-import subprocess
 import time
 from pathlib import Path
 
 import cv2
 import numpy as np
+from common import code_version, jsonable
 
 from motionforms.analysis import FEATURE_MIN_NOISE_PX, analyze, analyze_images
 from motionforms.io import match_images
@@ -340,40 +339,6 @@ def print_summary(s: dict, title: str) -> None:
     )
 
 
-def code_version() -> dict:
-    """Which motionforms ran: its directory, the commit and whether its sources differ from it
-    (a copy outside a git repository, e.g. ``git archive`` of a commit on PYTHONPATH, has no
-    commit: its directory says which)."""
-    import motionforms
-
-    pkg = Path(motionforms.__file__).resolve().parent
-
-    def git(*a):
-        return subprocess.run(
-            ["git", *a], capture_output=True, text=True, cwd=pkg, check=True
-        ).stdout.strip()
-
-    try:
-        commit, dirty = git("rev-parse", "--short", "HEAD"), bool(git("status", "--porcelain", "."))
-    except Exception:
-        commit, dirty = None, None
-    return {"motionforms": str(pkg), "commit": commit, "sources_modified": dirty}
-
-
-def _jsonable(o):
-    if isinstance(o, dict):
-        return {k: _jsonable(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [_jsonable(v) for v in o]
-    if isinstance(o, np.ndarray):
-        return _jsonable(o.tolist())
-    if isinstance(o, np.generic):
-        return _jsonable(o.item())
-    if isinstance(o, float) and not math.isfinite(o):
-        return str(o)
-    return o
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--mode", choices=["default", "focal", "both"], default="both")
@@ -512,7 +477,7 @@ def main() -> None:
         ref_out = {k: v for k, v in ref.items()}
         with open(args.json, "w") as fh:
             json.dump(
-                _jsonable(
+                jsonable(
                     {
                         "meta": meta,
                         "reference": ref_out,
