@@ -1,8 +1,6 @@
 """The ``motionforms`` command: a thin layer over the Python API.
 
-Exit codes: 0 success; 1 ``catalog build --check`` found differences, or the catalog file is
-missing; 2 bad input or arguments (one line on stderr; with ``--json`` also
-``{"error": {"type": ..., "message": ...}}`` on stdout).
+Exit codes and error output: ``_EXIT_CODES`` (the epilog of ``--help``).
 """
 
 from __future__ import annotations

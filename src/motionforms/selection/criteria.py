@@ -1,10 +1,10 @@
 """Information criteria for geometric model selection.
 
-Within a kind a squared residual counts at most ``CAP = lambda3 (r - 2) = 4`` (in units of
-sigma^2) for every form. Between the best H and the best F (:func:`cross_kind_value`) the F's
-cap is lowered by the difference of the per-match term, so that a match neither explains
-costs both the same (:func:`outlier_cap`). (Torr caps at lambda3 (r - d): with d = 3 an outlier
-would cost an F less than an H; a common cap of 4, more.)
+A squared residual counts at most ``CAP = lambda3 (r - 2) = 4`` (in units of sigma^2) for an
+H, and for an F less by the difference of the per-match term, so that a match neither explains
+costs every model the same (:func:`outlier_cap`): one criterion for every form of both kinds.
+(Torr caps at lambda3 (r - d): with d = 3 an outlier would cost an F less than an H; a common
+cap of 4, more.)
 
 * GRIC (Torr 1998): ``sum rho(e^2 / sigma^2) + lambda1 d n + lambda2 k`` with
   ``rho(x) = min(x, CAP)``, r = 4 (two image points), lambda1 = ln r,
@@ -100,11 +100,9 @@ def criterion_value(name: str, e2, sigma: float, kind: str, k: int):
     return CRITERIA[name](e2, sigma, kind, k)
 
 
-def cross_kind_value(name: str, e2, sigma: float, kind: str, k: int):
-    """The criterion with the residuals capped at :func:`outlier_cap`: an outlier costs H and
-    F alike, for the choice between the best H and the best F."""
-    capped = _capped(e2, sigma, outlier_cap(name, kind)).sum(axis=-1)
-    return criterion_from_sum(name, capped, np.shape(e2)[-1], kind, k)
+#: The criterion between the best H and the best F: the criterion itself, now that every
+#: comparison caps an outlier at :func:`outlier_cap` (the name is kept for callers).
+cross_kind_value = criterion_value
 
 
 def criterion_penalty(name: str, n: int, kind: str, k):
