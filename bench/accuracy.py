@@ -32,7 +32,9 @@ from motionforms.analysis import analyze
 from motionforms.cases.labels import complete, parse_case
 from motionforms.derivation.semantics import semantics
 from motionforms.estimation.coordinates import Coordinates
-from motionforms.interpretation import _compile, _fit_case, _screen, linearised
+from motionforms.interpretation import case_model
+from motionforms.interpretation.fitting import geometric_fit
+from motionforms.interpretation.screening import linearised, screen
 from motionforms.synthetic import scene
 
 SCENARIOS = {
@@ -68,15 +70,15 @@ def f_error(F, x1, x2):
 def oracle(label, sc, noise, rng):
     """The scenario's case fitted to its true inliers from the truth (internal coordinates)."""
     c = Coordinates.for_image(sc.image_size, None, None)
-    sym, Mf = _compile(semantics(complete(parse_case(label)), sc.kind, "printed"))
+    model = case_model(semantics(complete(parse_case(label)), sc.kind, "printed"))
     a, b = c.to_internal(sc.x1), c.to_internal(sc.x2)
     inl = ~sc.outlier
     T = c.T
     Mt = np.linalg.inv(T).T @ sc.M_px @ np.linalg.inv(T) if sc.kind == "F" else (
         T @ sc.M_px @ np.linalg.inv(T))  # fmt: skip
     sigma = noise / c.scale
-    th, _ = _screen(Mf, len(sym), linearised(sc.kind, Mt, a[inl], b[inl], sigma), Mt, rng)
-    _, M = _fit_case(Mf, sc.kind, a[inl], b[inl], sigma, th)
+    th, _ = screen(model, linearised(sc.kind, Mt, a[inl], b[inl], sigma), Mt, rng)
+    _, M = geometric_fit(model, sc.kind, a[inl], b[inl], sigma, th)
     return c.homography_to_pixels(M) if sc.kind == "H" else c.fundamental_to_pixels(M)
 
 

@@ -19,7 +19,7 @@ import json
 import numpy as np
 
 from motionforms.analysis import analyze
-from motionforms.interpretation import _rodrigues
+from motionforms.rotations import rotation as _rodrigues
 
 
 def rotation_vector(R: np.ndarray) -> np.ndarray:

@@ -18,7 +18,7 @@ import json
 import numpy as np
 
 from motionforms.analysis import analyze
-from motionforms.interpretation import _rodrigues
+from motionforms.rotations import rotation as _rodrigues
 
 W, H = 1280, 720
 

@@ -378,7 +378,8 @@ def test_translation_direction_has_the_sign_that_puts_the_scene_in_front(label):
 def test_cheirality_count():
     """Of the four displacements of one essential matrix only the true one puts points in front
     of both cameras."""
-    from motionforms.interpretation import _in_front, _rodrigues
+    from motionforms.interpretation.physical import _in_front
+    from motionforms.rotations import rotation as _rodrigues
 
     rng = np.random.default_rng(1)
     X1 = np.c_[rng.uniform(-2, 2, (50, 2)), rng.uniform(4, 9, 50)]
@@ -399,7 +400,7 @@ def test_general_motion_near_a_pattern_recovers_its_motion(seed):
     the criterion cannot tell it from a pattern one parameter short of the general F, which
     it may select; the general F's cases are backtracked too, and the motion and focal are
     the truth's."""
-    from motionforms.interpretation import _rodrigues
+    from motionforms.rotations import rotation as _rodrigues
 
     w, h, f = 1280, 720, 1150.0
     K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
@@ -436,7 +437,7 @@ def test_focal_is_estimated_not_assumed_when_not_given():
     """With no focal given, a focal "known" (f1) means the internal scale (W + H) / 2. A
     general motion filmed with exactly that focal is explained by the f1 case; its sibling with
     an unknown constant focal is reported instead, with the focal estimated."""
-    from motionforms.interpretation import _rodrigues
+    from motionforms.rotations import rotation as _rodrigues
 
     w, h = 1920, 1080
     f = (w + h) / 2
@@ -452,7 +453,7 @@ def test_focal_sibling_of_another_form():
     """A pan filmed at exactly the internal scale's focal selects the focal-known pan form
     (H23); the constant-focal sibling belongs to another form (H148), is fitted there and
     reported with the focal estimated, and ``case_form`` names that form."""
-    from motionforms.interpretation import _rodrigues
+    from motionforms.rotations import rotation as _rodrigues
 
     w, h = 1280, 720
     f = (w + h) / 2
@@ -472,7 +473,7 @@ def test_focal_sibling_of_another_form():
 def test_first_order_rotation_keeps_its_sign(axis, deg):
     """A small rotation selects a first-order form (I + [r]x); the reported angle times axis
     is the true rotation vector, whichever its sign (it had been reported negated)."""
-    from motionforms.interpretation import _rodrigues
+    from motionforms.rotations import rotation as _rodrigues
 
     w, h, f = 640, 480, 1700.0
     K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
@@ -490,17 +491,19 @@ def test_mirrored_parameterisation_reports_the_true_rotation(monkeypatch):
     rotation (the negative scale had been undone as diag(-1, -1, 1), two components negated)."""
     from dataclasses import replace
 
-    import motionforms.interpretation as interpretation
-    from motionforms.interpretation import _rodrigues
+    import motionforms.interpretation.backtrack as backtrack
+    from motionforms.interpretation import case_model, physical_parameters
+    from motionforms.interpretation.screening import unit
+    from motionforms.rotations import rotation as _rodrigues
 
     seen = []
-    original = interpretation.physical_parameters
+    original = physical_parameters
 
     def keep(fit, coords, points=None):
         seen.append((fit, coords, points))
         return original(fit, coords, points)
 
-    monkeypatch.setattr(interpretation, "physical_parameters", keep)
+    monkeypatch.setattr(backtrack, "physical_parameters", keep)
     w, h, f = 640, 480, 560.0
     rng = np.random.default_rng(3)
     K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
@@ -513,8 +516,8 @@ def test_mirrored_parameterisation_reports_the_true_rotation(monkeypatch):
     assert fit.semantics.intrinsics.s == "one" and fit.symbols == ("f", "th", "ux", "uz")
     # the same matrix with alpha_v negative: f -> -f, r -> -D r (uy = 1 kept, th kept)
     mirrored = replace(fit, values=fit.values * np.array([-1.0, 1.0, -1.0, -1.0]))
-    Mf = interpretation._compile(fit.semantics)[1]
-    a, b = interpretation._unit(Mf(mirrored.values)), interpretation._unit(Mf(fit.values))
+    model = case_model(fit.semantics)
+    a, b = unit(model.matrix(mirrored.values)), unit(model.matrix(fit.values))
     assert np.allclose(a * np.sign(np.vdot(a, b)), b)  # matrices are defined up to scale
     for q in (p, original(mirrored, coords, points)):
         got = _rotation_vector(q["rotation_angle_deg"]["value"], q["rotation_axis"]["value"])
@@ -578,7 +581,8 @@ def test_poorly_scaled_parameters_are_not_called_undetermined():
     """The directions the data do not determine are found on relative changes of the
     parameters: an angle of 0.001 with axis components of 100 (an axis normalised on a small
     component) is poorly scaled, not undetermined; a true null direction still is."""
-    from motionforms.interpretation import _covariance, _variance
+    from motionforms.interpretation.fitting import covariance as _covariance
+    from motionforms.interpretation.fitting import variance as _variance
 
     x = np.array([1e-3, 100.0, 100.0])
     J = np.random.default_rng(0).normal(size=(200, 3)) / x  # well conditioned in x's scale

@@ -7,10 +7,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import catalog
-from .cases.describe import describe
-from .cases.labels import parse_case
 from .errors import InvalidInputError, TooFewMatchesError
-from .estimation.coordinates import Coordinates
+from .estimation.coordinates import Coordinates, printable
 from .estimation.distortion import (
     Distortion,
     distort,
@@ -27,12 +25,13 @@ from .estimation.pipeline import (
     moved_general,
     polish,
 )
+from .interpretation.backtrack import backtrack
+from .options import DEFAULT, AnalyzeOptions
 from .selection.criteria import (
     CAP,
     CHI2_99,
     CRITERIA,
     TIE,
-    criterion_penalty,
     criterion_value,
     parameter_penalty,
     prefer_simpler,
@@ -135,8 +134,8 @@ class Analysis:
             sel = {
                 **self._summary(c),
                 "pattern": list(f.pattern),
-                "matrix": (c.M / _sign_norm(c.M)).round(12).tolist(),
-                "matrix_px": (self.matrix_px() / _sign_norm(self.matrix_px())).round(12).tolist(),
+                "matrix": printable(c.M),
+                "matrix_px": printable(self.matrix_px()),
                 "cases": _cases(f),
                 "description": f.description,
             }
@@ -167,22 +166,6 @@ def _finite(obj):
     if isinstance(obj, float) and not np.isfinite(obj):
         return None
     return obj
-
-
-def _case_matrix_px(an: Analysis, M: np.ndarray) -> list:
-    """The best case's own matrix (its few physical parameters), in pixels."""
-    Mp = (
-        an.coordinates.homography_to_pixels(M)
-        if an.selected.kind == "H"
-        else (an.coordinates.fundamental_to_pixels(M))
-    )
-    return (Mp / _sign_norm(Mp)).round(12).tolist()
-
-
-def _sign_norm(M: np.ndarray) -> float:
-    """Norm with the sign of the largest entry, for a stable printed sign."""
-    i = np.unravel_index(np.argmax(np.abs(M)), M.shape)
-    return float(np.linalg.norm(M) * np.sign(M[i]))
 
 
 def _cases(f: catalog.Form) -> list[str]:
@@ -303,6 +286,7 @@ def analyze(
     min_noise_px: float = DEFAULT_MIN_NOISE_PX,
     cases: bool = True,
     distortion: bool = True,
+    options: AnalyzeOptions | None = None,
 ) -> Analysis:
     """Fit every form of the catalog to the matches ``x1 -> x2`` (pixels, shape (N, 2)) and
     select the best by an information criterion (``"gric"`` by default, or ``"g-aic"``).
@@ -314,10 +298,16 @@ def analyze(
     (``Analysis.parameters``). With ``distortion=True`` a radial lens distortion (division
     model) is estimated with the general H and, where the criterion asks for it, the matches are
     undistorted before every form is fitted (``Analysis.distortion``; matrices then map
-    undistorted pixels). The same input and seed give the same output.
+    undistorted pixels). ``options`` (:class:`~motionforms.options.AnalyzeOptions`): the
+    tuned numbers of every stage. The same input and seed give the same output.
     """
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
         raise InvalidInputError(f"seed must be an integer, got {seed!r}")
+    if options is None:
+        options = DEFAULT
+    elif not isinstance(options, AnalyzeOptions):
+        raise InvalidInputError(f"options must be an AnalyzeOptions, got {type(options).__name__}")
+    options.check()
     criterion = criterion or DEFAULT_CRITERION
     if criterion not in CRITERIA:
         raise InvalidInputError(f"unknown criterion {criterion!r}; choose from {sorted(CRITERIA)}")
@@ -394,7 +384,7 @@ def analyze(
     if cases and out.selected is not None:
         ref = final.get(best.form) or polish(best, bank(best.kind).forms[best.form], a, b,
                                              res.sigma, criterion)  # fmt: skip
-        out.parameters = _parameters(out, a, b, seed, ref)
+        out.parameters = backtrack(out, a, b, seed, ref, options)
         _case_breaks_the_tie(out)
     return out
 
@@ -611,217 +601,6 @@ def analyze_images(
     out.input["images"] = [str(image1), str(image2)]
     out.input["features"] = features
     return out
-
-
-def _parameters(an: Analysis, a: np.ndarray, b: np.ndarray, seed: int, ref: Candidate) -> dict:
-    """Backtrack to the selected form's cases; the best case's parameters with std errors."""
-    from .interpretation import interpret, physical_parameters, raw_parameters
-    from .interpretation.choice import (
-        determines_nothing,
-        implausible,
-        no_evidence,
-        reported_case,
-    )
-
-    c = ref  # the selected form's polished estimate: its cases are fitted as it is
-    # the inliers as the final estimate of the form sees them (99 % gate): a tighter gate
-    # truncates the noise distribution and costs the few-parameter fits their accuracy
-    inliers = c.final_inliers(an.sigma)
-    # a case explains the data only if its residuals are about those of its form (within one
-    # parameter's penalty): otherwise the cases tried do not fit (e.g. a general form's
-    # simplest cases). Residual terms, not criteria: a case's symbols can include directions
-    # the data do not determine (the common scale of two focal lengths of a zoom)
-    n = len(a)
-    one = parameter_penalty(an.input["criterion"], n)  # one parameter's penalty
-
-    def explained_below(cand) -> float:
-        return cand.criterion - criterion_penalty(an.input["criterion"], n, cand.kind,
-                                                  cand.dof) + one  # fmt: skip
-
-    good = explained_below(c)
-    physical: dict[int, dict] = {}
-
-    def phys(f) -> dict:
-        if id(f) not in physical:
-            physical[id(f)] = physical_parameters(f, an.coordinates, (a[inliers], b[inliers]))
-        return physical[id(f)]
-
-    sizes = an.input["image_size"], an.input.get("image_size_2")
-
-    h_dof = bank("H").general.dof
-
-    def why(f) -> str | None:
-        perspective = f.semantics.intrinsics.p == 3
-        return (no_evidence(f, h_dof) or determines_nothing(phys(f))
-                or implausible(phys(f), *sizes, perspective=perspective))  # fmt: skip
-
-    def accept(f) -> bool:
-        return why(f) is None
-
-    crit = an.input["criterion"]
-    # the general form, if the data cannot tell it from the selected one (within a
-    # parameter's penalty), is backtracked too: a general motion that nearly satisfies a
-    # pattern's constraint selects the pattern, whose cases are other motions
-    forms = [(c, inliers)] + [
-        (r, r.final_inliers(an.sigma)) for r in _indistinguishable(an, c, a, b, one)
-    ]
-    fits, screened, of_form, good_of = [], 0, {}, {}
-
-    def backtrack(cand, inl, threshold):
-        nonlocal screened
-        form = catalog.form(cand.form)
-        bt = interpret(form, cand.M, a, b, inl, an.sigma, crit, seed, threshold, accept=accept)
-        fits.extend(bt.fits)
-        screened += bt.screened
-        of_form.update({id(f): cand.form for f in bt.fits})
-        good_of.update({id(f): threshold for f in bt.fits})
-
-    for cand, inl in forms:
-        backtrack(cand, inl, good)
-    if not any(f.residual <= good and accept(f) for f in fits):
-        # none explains the matches: the next forms that the data hardly tell from the
-        # selected one (within a parameter's penalty), each judged against its own residuals
-        for r in _runners_up(an, c, a, b, one):
-            forms.append((r, r.final_inliers(an.sigma)))
-            backtrack(r, forms[-1][1], explained_below(r))
-    # cases of all those forms ranked by the same criterion; ties keep the simpler, then the
-    # order tried (the selected form first, each form's simplest first: perspective first)
-    tried_at = {id(f): i for i, f in enumerate(fits)}
-    fits.sort(key=lambda f: (f.criterion, len(f.symbols)))
-    fits = prefer_simpler(fits, lambda f: f.criterion, lambda f: (len(f.symbols), tried_at[id(f)]))
-    tried = [
-        {
-            "case": f.label,
-            "form": of_form[id(f)],
-            "parameters": len(f.symbols),
-            "criterion": round(f.criterion, 4),
-            "rms_px": round(f.rms * an.coordinates.scale, 4),
-            "cases": f.count,
-        }
-        for f in fits
-    ]
-    fitting = [f for f in fits if f.residual <= good_of[id(f)]]  # best first, as ranked
-    names = " and ".join(cand.form for cand, _ in forms)
-    if not fitting:
-        return {
-            "case": None,
-            "reason": f"none of the {screened} parameterisations of {names}'s cases tried "
-            f"(the simplest, the common camera models, then simplest-first; {len(fits)} close "
-            "enough to be fitted in full) explains the matches as well as the form; parameters "
-            "not recovered",
-            "cases_tried": tried,
-            "forms_backtracked": [cand.form for cand, _ in forms],
-        }
-    plausible = [f for f in fitting if accept(f)]
-    if not plausible:
-        return {
-            "case": None,
-            "reason": f"the {len(fitting)} parameterisations of {names}'s cases that explain "
-            f"the matches as well as the form have implausible parameters (the best: "
-            f"{why(fitting[0])}); parameters not recovered",
-            "cases_tried": tried,
-            "forms_backtracked": [cand.form for cand, _ in forms],
-        }
-    best = reported_case(plausible)
-    if not an.coordinates.focal_given:
-        best = _estimated_focal(an, best, of_form, forms, a, b, good_of[id(best)], phys, accept,
-                                seed)  # fmt: skip
-    out = {
-        "case": best.label,
-        "case_form": of_form[id(best)],
-        "case_description": describe(parse_case(best.label)),
-        "cases_tried": tried,
-        "forms_backtracked": [cand.form for cand, _ in forms],
-        "raw": raw_parameters(best),
-        "matrix_px": _case_matrix_px(an, best.M),
-        **phys(best),
-    }
-    assumed = _assumed(an, best)
-    if assumed:
-        out["assumed"] = assumed
-    return out
-
-
-def _assumed(an: Analysis, fit) -> dict:
-    """What the reported case takes as known that the user did not give: a focal of the
-    internal scale ("focal known" without a focal) and the principal point at the image
-    centre ("principal point known" without one). The reported values hold under these."""
-    intr = fit.semantics.intrinsics
-    out = {}
-    if intr.p == 3 and intr.f == 1 and not an.coordinates.focal_given:
-        out["focal_px"] = an.coordinates.scale
-    if intr.c == 1 and an.input.get("principal_point") is None:
-        out["principal_point_px"] = list(an.coordinates.origin)
-    return out
-
-
-def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed):
-    """Without a given focal, a perspective case with the focal known (f1) means a focal of
-    the internal scale, (W + H) / 2 px: an assumption the user did not make. Its sibling with a
-    constant unknown focal (f2) is fitted (in its own form where that is another one: a pan
-    with the focal known is H23, with a constant focal H148), and reported instead where it
-    explains the matches too and determines the focal (where it does not, the focal does not
-    enter the matrix, as for a rotation about the optical axis, and the simpler case stands)."""
-    import re
-
-    from .interpretation import fit_case, form_of_kind
-    from .interpretation.choice import undetermined
-
-    sem = best.semantics.intrinsics
-    if sem.p != 3 or sem.f != 1 or sem.s != "equal":
-        return best
-    label = re.sub(r"f1(?=s)", "f2", best.label)
-    cand, inl = next((c, i) for c, i in forms if c.form == of_form[id(best)])
-    sibling = fit_case(catalog.form(cand.form), label, cand.M, a, b, inl, an.sigma,
-                       an.input["criterion"], seed)  # fmt: skip
-    if sibling is None or sibling.residual > good or not accept(sibling):
-        return best
-    focal = phys(sibling).get("focal_px")
-    if focal is None or undetermined(focal["std"]):
-        return best
-    of_form[id(sibling)] = form_of_kind(label, cand.kind)
-    return sibling
-
-
-#: The general form's cases are backtracked too for a selected form at most this many
-#: parameters short of it (see _indistinguishable).
-ALTERNATIVE_SHORT = 2
-
-
-def _indistinguishable(an: Analysis, c: Candidate, a, b, margin: float) -> list[Candidate]:
-    """The general form of the selected one's kind (the general H or F), polished like the
-    selected one, if the data cannot tell them apart: a general motion that nearly satisfies a
-    constraint or two of a pattern selects that pattern (a form one or two parameters short of
-    the general one), whose cases are other motions. The general form contains the selected
-    one, so its residuals are at most the selected one's; "cannot tell apart": its criterion
-    less its ``short`` parameters' penalty (``margin`` each) is within one more ``margin`` of
-    the selected one's (a general fit's shortfall counted as every "explains as well" test
-    here counts it)."""
-    general = bank(c.kind).general
-    short = general.dof - c.dof  # parameters the selected form is short of the general one
-    if not 1 <= short <= ALTERNATIVE_SHORT:
-        return []
-    near = [r for r in an.ranking[1:] if r.form == general.id
-            and r.criterion <= c.criterion + (short + 1) * margin][:1]  # fmt: skip
-    return [polish(r, general, a, b, an.sigma, an.input["criterion"]) for r in near]
-
-
-#: At most this many runners-up are backtracked when the selected form's cases do not
-#: explain the matches (see _runners_up).
-RUNNERS_UP = 2
-
-
-def _runners_up(an: Analysis, c: Candidate, a, b, margin: float) -> list[Candidate]:
-    """The next-ranked forms of the selected one's kind, with no more degrees of freedom and a
-    criterion within ``margin`` of it, polished like it: a form one parameter richer can win
-    by a fluctuation of the noise, and its cases be none of the scene's (a roll of 3.5
-    degrees selecting a 3-dof form over the roll's 2-dof H24 by 1.2). Not for the general
-    form, whose having no case is an answer (a plane seen from a general motion)."""
-    if c.dof == bank(c.kind).general.dof:
-        return []  # the general H or F without a case: a plane, or an uncalibrated motion
-    near = [r for r in an.ranking[1:] if r.kind == c.kind and r.dof <= c.dof
-            and r.criterion <= c.criterion + margin][:RUNNERS_UP]  # fmt: skip
-    return [polish(r, catalog.form(r.form), a, b, an.sigma, an.input["criterion"]) for r in near]
 
 
 #: The best model must have this many times more inliers than the same estimator finds in

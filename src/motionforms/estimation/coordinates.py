@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Coordinates"]
+__all__ = ["Coordinates", "printable"]
 
 
 @dataclass(frozen=True)
@@ -94,3 +94,11 @@ class Coordinates:
         if self.origin2 is not None:
             d["origin_2"] = list(self.origin2)
         return d
+
+
+def printable(M: np.ndarray) -> list:
+    """M divided by its norm with the sign of its largest entry (a stable printed sign),
+    rounded to 12 decimals, as nested lists."""
+    M = np.asarray(M, float)
+    i = np.unravel_index(np.argmax(np.abs(M)), M.shape)
+    return (M / (np.linalg.norm(M) * np.sign(M[i]))).round(12).tolist()

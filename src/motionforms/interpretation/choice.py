@@ -5,12 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..options import DEFAULT, PlausibilityOptions
 from ..selection.criteria import TIE
 
 __all__ = [
-    "PLAUSIBLE_CENTRE",
-    "PLAUSIBLE_FOV_DEG",
-    "PLAUSIBLE_SKEW",
     "determines_nothing",
     "implausible",
     "no_evidence",
@@ -18,21 +16,9 @@ __all__ = [
     "undetermined",
 ]
 
-#: A recovered principal point more than this share of the image size from the image centre
-#: is not a camera's: lenses are centred on their sensor to a few per cent, and a crop that
-#: moved the centre further is not what a user analyses as a video frame.
-PLAUSIBLE_CENTRE = 0.2
-#: The horizontal field of view (degrees) of a rectilinear lens, which the pinhole model
-#: describes: from a long telephoto's (about 1 degree: 57 image widths of focal) to an
-#: ultra-wide's (120 degrees: 0.29 image widths); wider lenses are fisheyes, which are not
-#: pinhole cameras. A determined focal length outside this range is not a camera's.
-PLAUSIBLE_FOV_DEG = (1.0, 120.0)
-#: A determined skew beyond this share of the focal length (of the image size where the focal
-#: is not determined) is not a camera's (real pixels are square to a part in a thousand).
-PLAUSIBLE_SKEW = 0.1
 
-
-def implausible(p: dict, size, size2=None, perspective: bool = True) -> str | None:
+def implausible(p: dict, size, size2=None, perspective: bool = True,
+                options: PlausibilityOptions = DEFAULT.plausibility) -> str | None:  # fmt: skip
     """Why a case's physical parameters are not a real camera's, or None: a determined
     principal point far outside the image (the cases of a general F include some that fit with
     one thousands of pixels away), a determined focal length out of any lens's range, or a
@@ -47,13 +33,13 @@ def implausible(p: dict, size, size2=None, perspective: bool = True) -> str | No
         w, h = size2 if key == "principal_point_2_px" and size2 is not None else size
         if key in p and not undetermined(p[key]["std"]):
             x, y = p[key]["value"]
-            if abs(x - (w - 1) / 2) > PLAUSIBLE_CENTRE * w or abs(y - (h - 1) / 2) > (
-                PLAUSIBLE_CENTRE * h
+            if abs(x - (w - 1) / 2) > options.centre * w or abs(y - (h - 1) / 2) > (
+                options.centre * h
             ):
                 return f"principal point at ({x:.0f}, {y:.0f}) px, the image being {w:g} x {h:g}"
     w, h = size
     focal = (w + h) / 2
-    lo, hi = (w / 2 / np.tan(np.radians(fov) / 2) for fov in PLAUSIBLE_FOV_DEG[::-1])
+    lo, hi = (w / 2 / np.tan(np.radians(fov) / 2) for fov in options.fov_deg[::-1])
     for key in ("focal_px", "focal_1_px", "focal_2_px"):
         if key in p and not undetermined(p[key]["std"]):
             f = focal = p[key]["value"]
@@ -61,11 +47,11 @@ def implausible(p: dict, size, size2=None, perspective: bool = True) -> str | No
                 fov = np.degrees(2 * np.arctan(w / 2 / abs(f))) if f else 180.0
                 return (f"focal length {f:.4g} px, a horizontal field of view of {fov:.3g} "
                         f"degrees for a {w:g} x {h:g} image (a pinhole lens has "
-                        f"{PLAUSIBLE_FOV_DEG[0]:g}-{PLAUSIBLE_FOV_DEG[1]:g})")  # fmt: skip
+                        f"{options.fov_deg[0]:g}-{options.fov_deg[1]:g})")  # fmt: skip
     for key in ("skew_px", "skew_1_px", "skew_2_px"):
         if key in p and not undetermined(p[key]["std"]):
             g = p[key]["value"]
-            if abs(g) > PLAUSIBLE_SKEW * focal:
+            if abs(g) > options.skew * focal:
                 return f"skew {g:.4g} px for a focal length of {focal:.4g} px"
     return None
 

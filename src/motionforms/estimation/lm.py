@@ -1,0 +1,326 @@
+"""Compiled Levenberg-Marquardt for polynomial matrix models (numba).
+
+A *polynomial model* maps a few parameters th to the 9 entries of a 3x3 matrix,
+``M(th) = C @ monomials(th)``, with the monomials' integer exponents ``E`` (terms, k) and
+their coefficients ``C`` (9, terms). Every case matrix of the catalog is one (its symbolic
+derivation, expanded: :class:`motionforms.interpretation.model.CaseModel`), and so is a form
+(E the identity: its entries are its parameters). The kernels evaluate the model with its
+analytic Jacobian and fit it, by one Levenberg-Marquardt loop, either
+
+* to a linear target, ``|A u(th) - c|^2`` with u = M / |M| signed towards a reference (the
+  screening of a case against a form's estimate or against linearised data), or
+* to the matches, the Sampson residuals of :func:`.geometry.sampson_residuals` (the case fit).
+
+One call per fit: the call overhead of a Python loop over small arrays, which dominated the
+backtracking, is paid once.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .kernels import _epipolar, _spd_solve
+
+__all__ = ["evaluate", "fit_linear", "fit_sampson", "sampson_jacobian"]
+
+
+@njit(error_model="numpy", cache=True)
+def _evaluate(E, C, th, M, J):
+    """M (9,) and dM/dth (9, k) of the polynomial model at th."""
+    T, k = E.shape
+    M[:] = 0.0
+    J[:] = 0.0
+    for t in range(T):
+        mono = 1.0
+        for i in range(k):
+            e = E[t, i]
+            if e:
+                mono *= th[i] ** e
+        for q in range(9):
+            M[q] += C[q, t] * mono
+        for i in range(k):
+            e = E[t, i]
+            if e == 0:
+                continue
+            d = float(e)
+            for j in range(k):
+                ej = E[t, j] - (1 if j == i else 0)
+                if ej:
+                    d *= th[j] ** ej
+            for q in range(9):
+                J[q, i] += C[q, t] * d
+
+
+def evaluate(E: np.ndarray, C: np.ndarray, th: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The model's entries (9,) and their analytic Jacobian (9, k) at th."""
+    th = np.ascontiguousarray(th, dtype=np.float64)
+    M, J = np.empty(9), np.empty((9, len(th)))
+    _evaluate(E, C, th, M, J)
+    return M, J
+
+
+@njit(error_model="numpy", cache=True)
+def _linear_residuals(E, C, th, A, c, ref, r, Jr, M, J, jac):
+    """r = A u - c and its Jacobian, u = s M / |M| with the sign s of M . ref. False where M
+    is zero or not finite."""
+    _evaluate(E, C, th, M, J)
+    k = th.shape[0]
+    big = 0.0
+    for q in range(9):
+        big = max(big, abs(M[q]))
+    if not np.isfinite(big) or big == 0.0:
+        return False
+    nrm = 0.0
+    dot = 0.0
+    for q in range(9):
+        nrm += (M[q] / big) ** 2
+        dot += M[q] * ref[q]
+    nrm = big * np.sqrt(nrm)
+    s = 1.0 if dot >= 0 else -1.0
+    u = np.empty(9)
+    for q in range(9):
+        u[q] = s * M[q] / nrm
+    for p in range(A.shape[0]):
+        acc = -c[p]
+        for q in range(9):
+            acc += A[p, q] * u[q]
+        r[p] = acc
+    if jac:
+        Ju = np.empty((9, k))
+        for i in range(k):
+            uj = 0.0
+            for q in range(9):
+                uj += u[q] * J[q, i]
+            for q in range(9):
+                Ju[q, i] = s * (J[q, i] - u[q] * uj) / nrm
+        for p in range(A.shape[0]):
+            for i in range(k):
+                acc = 0.0
+                for q in range(9):
+                    acc += A[p, q] * Ju[q, i]
+                Jr[p, i] = acc
+    return True
+
+
+@njit(error_model="numpy", cache=True)
+def _solve_damped(Jr, r, lam, step):
+    """The Marquardt step (J'J + lam (diag J'J + 1e-12)) step = -J'r."""
+    m, k = Jr.shape
+    A = np.empty((k, k))
+    g = np.empty(k)
+    for a in range(k):
+        acc = 0.0
+        for i in range(m):
+            acc += Jr[i, a] * r[i]
+        g[a] = -acc
+        for b in range(a + 1):
+            acc = 0.0
+            for i in range(m):
+                acc += Jr[i, a] * Jr[i, b]
+            A[a, b] = acc
+            A[b, a] = acc
+    for a in range(k):
+        A[a, a] += lam * (A[a, a] + 1e-12)
+    step[:] = _spd_solve(A, g)
+
+
+@njit(error_model="numpy", cache=True)
+def _fit_linear(E, C, th, A, c, ref, iters, rtol):
+    k = th.shape[0]
+    m = A.shape[0]
+    r, r2 = np.empty(m), np.empty(m)
+    Jr, Jr2 = np.empty((m, k)), np.empty((m, k))
+    M, J = np.empty(9), np.empty((9, k))
+    th = th.copy()
+    if not _linear_residuals(E, C, th, A, c, ref, r, Jr, M, J, True):
+        return th, np.inf
+    cost = (r**2).sum()
+    if not np.isfinite(cost):
+        return th, np.inf
+    lam = 1e-3
+    step = np.empty(k)
+    for _ in range(iters):
+        _solve_damped(Jr, r, lam, step)
+        trial = th + step
+        ok = _linear_residuals(E, C, trial, A, c, ref, r2, Jr2, M, J, True)
+        c2 = (r2**2).sum() if ok else np.inf
+        if np.isfinite(c2) and c2 < cost:
+            th = trial
+            r, r2 = r2, r
+            Jr, Jr2 = Jr2, Jr
+            done = cost - c2 <= rtol * cost
+            cost = c2
+            lam = max(lam / 3, 1e-12)
+            if done:
+                break
+        else:
+            lam *= 4
+            if lam > 1e8:
+                break
+    return th, cost
+
+
+def fit_linear(E, C, th, A, c, ref, iters: int, rtol: float = 1e-5) -> tuple[np.ndarray, float]:
+    """Levenberg-Marquardt on ``|A u(th) - c|^2``, u the model's unit matrix signed towards
+    ``ref``: (parameters, cost). Stops when an accepted step gains less than ``rtol`` of the
+    cost, after ``iters`` steps, or when the damping exceeds 1e8."""
+    th = np.ascontiguousarray(th, dtype=np.float64)
+    A = np.ascontiguousarray(A, dtype=np.float64)
+    th, cost = _fit_linear(E, C, th, A, np.ascontiguousarray(c, dtype=np.float64),
+                           np.ascontiguousarray(ref, dtype=np.float64), iters, rtol)  # fmt: skip
+    return th, float(cost)
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _h_whitened(m, x, y, u, v):
+    """The whitened 2-vector of a homography's algebraic error (see sampson_residuals)."""
+    p0 = m[0] * x + m[1] * y + m[2]
+    p1 = m[3] * x + m[4] * y + m[5]
+    cc = m[6] * x + m[7] * y + m[8]
+    e1 = u * cc - p0
+    e2 = v * cc - p1
+    j11 = u * m[6] - m[0]
+    j12 = u * m[7] - m[1]
+    j21 = v * m[6] - m[3]
+    j22 = v * m[7] - m[4]
+    c2 = cc * cc
+    a11 = j11 * j11 + j12 * j12 + c2
+    a22 = j21 * j21 + j22 * j22 + c2
+    a12 = j11 * j21 + j12 * j22
+    l11 = np.sqrt(max(a11, 1e-300))
+    l21 = a12 / l11
+    l22 = np.sqrt(max(a22 - l21 * l21, 1e-300))
+    w1 = e1 / l11
+    return w1, (e2 - l21 * w1) / l22
+
+
+@njit(error_model="numpy", cache=True)
+def _sampson_residuals(kind, m, P, sigma, r):
+    n = P.shape[1]
+    for i in range(n):
+        x, y, u, v = P[0, i], P[1, i], P[2, i], P[3, i]
+        if kind == 0:
+            w1, w2 = _h_whitened(m, x, y, u, v)
+            r[i] = w1 / sigma
+            r[n + i] = w2 / sigma
+        else:
+            _, _, _, _, num, den = _epipolar(m, x, y, u, v)
+            r[i] = num / np.sqrt(den) / sigma
+
+
+@njit(error_model="numpy", cache=True)
+def _sampson_system(kind, E, C, th, P, sigma, r, Jr, M, J, jac):
+    """Sampson residuals (H: 2 per match, F: 1) of the model at th, in units of sigma, and
+    their Jacobian in th: analytic in the entries for F, central differences for H, chained
+    with the model's analytic Jacobian. False where the residuals are not finite."""
+    _evaluate(E, C, th, M, J)
+    k = th.shape[0]
+    n = P.shape[1]
+    big = 0.0
+    for q in range(9):
+        big = max(big, abs(M[q]))
+    if not np.isfinite(big) or big == 0.0:
+        return False
+    m = M / big  # the residuals do not depend on the scale
+    _sampson_residuals(kind, m, P, sigma, r)
+    for i in range(r.shape[0]):
+        if not np.isfinite(r[i]):
+            return False
+    if not jac:
+        return True
+    Jm = np.zeros((r.shape[0], 9))  # d r / d m
+    if kind == 1:
+        for i in range(n):
+            x, y, u, v = P[0, i], P[1, i], P[2, i], P[3, i]
+            a0, a1, b0, b1, num, den = _epipolar(m, x, y, u, v)
+            sq = np.sqrt(den)
+            q = num / den
+            f = 1.0 / (sq * sigma)
+            p1 = (x, y, 1.0)
+            p2 = (u, v, 1.0)
+            for kk in range(3):
+                for ll in range(3):
+                    g = p2[kk] * p1[ll]
+                    if kk == 0:
+                        g -= q * a0 * p1[ll]
+                    elif kk == 1:
+                        g -= q * a1 * p1[ll]
+                    if ll == 0:
+                        g -= q * b0 * p2[kk]
+                    elif ll == 1:
+                        g -= q * b1 * p2[kk]
+                    Jm[i, 3 * kk + ll] = g * f
+    else:
+        rp, rm = np.empty(r.shape[0]), np.empty(r.shape[0])
+        for q in range(9):
+            h = 1e-6
+            mp = m.copy()
+            mp[q] += h
+            _sampson_residuals(kind, mp, P, sigma, rp)
+            mp[q] -= 2 * h
+            _sampson_residuals(kind, mp, P, sigma, rm)
+            for i in range(r.shape[0]):
+                Jm[i, q] = (rp[i] - rm[i]) / (2 * h)
+    for i in range(r.shape[0]):
+        for a in range(k):
+            acc = 0.0
+            for q in range(9):
+                acc += Jm[i, q] * J[q, a]
+            Jr[i, a] = acc / big
+    return True
+
+
+@njit(error_model="numpy", cache=True)
+def _fit_sampson(kind, E, C, th, P, sigma, iters, rtol):
+    k = th.shape[0]
+    mres = P.shape[1] * (2 if kind == 0 else 1)
+    r, r2 = np.empty(mres), np.empty(mres)
+    Jr, Jr2 = np.empty((mres, k)), np.empty((mres, k))
+    M, J = np.empty(9), np.empty((9, k))
+    th = th.copy()
+    if not _sampson_system(kind, E, C, th, P, sigma, r, Jr, M, J, True):
+        return th, np.inf
+    cost = (r**2).sum()
+    lam = 1e-3
+    step = np.empty(k)
+    for _ in range(iters):
+        _solve_damped(Jr, r, lam, step)
+        trial = th + step
+        ok = _sampson_system(kind, E, C, trial, P, sigma, r2, Jr2, M, J, False)
+        c2 = (r2**2).sum() if ok else np.inf
+        if np.isfinite(c2) and c2 < cost:
+            th = trial
+            _sampson_system(kind, E, C, th, P, sigma, r, Jr, M, J, True)
+            done = cost - c2 <= rtol * cost
+            cost = c2
+            lam = max(lam / 3, 1e-12)
+            if done:
+                break
+        else:
+            lam *= 4
+            if lam > 1e8:
+                break
+    return th, cost
+
+
+def fit_sampson(kind: str, E, C, th, P, sigma: float, iters: int, rtol: float = 1e-10):
+    """Levenberg-Marquardt on the Sampson residuals of the matches P (4, N: x1, y1, x2, y2)
+    in units of sigma: (parameters, cost)."""
+    th = np.ascontiguousarray(th, dtype=np.float64)
+    th, cost = _fit_sampson(0 if kind == "H" else 1, E, C, th, P, float(sigma), iters, rtol)
+    return th, float(cost)
+
+
+def sampson_jacobian(kind: str, E, C, th, P, sigma: float) -> tuple[np.ndarray, np.ndarray]:
+    """The Sampson residuals at th (units of sigma; H: the n first, then the n second
+    components) and their Jacobian in th."""
+    th = np.ascontiguousarray(th, dtype=np.float64)
+    mres = P.shape[1] * (2 if kind == "H" else 1)
+    r, Jr = np.empty(mres), np.empty((mres, len(th)))
+    ok = _sampson_system(0 if kind == "H" else 1, E, C, th, P, float(sigma), r, Jr,
+                         np.empty(9), np.empty((9, len(th))), True)  # fmt: skip
+    if not ok:
+        r[:] = np.inf
+        Jr[:] = 0.0
+    return r, Jr

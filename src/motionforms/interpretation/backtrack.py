@@ -1,0 +1,234 @@
+"""The backtracking step of an analysis: from the selected form (and the forms the data cannot
+tell from it) to the case reported, with its physical parameters.
+
+:func:`backtrack` runs :func:`.search.interpret` on the selected form's final estimate; when the
+data hardly tell the general form from the selected one, on the general form too; when none of
+their cases explains the matches, on the runners-up. The cases that explain the matches as
+well as their form are ranked by the criterion, the implausible ones refused
+(:mod:`.choice`), and a focal that the user did not give is estimated rather than assumed.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from .. import catalog
+from ..cases.describe import describe
+from ..cases.labels import parse_case
+from ..estimation.coordinates import printable
+from ..estimation.linear import bank
+from ..estimation.pipeline import Candidate, polish
+from ..options import DEFAULT, AnalyzeOptions
+from ..selection.criteria import criterion_penalty, parameter_penalty, prefer_simpler
+from .candidates import form_of_kind
+from .choice import determines_nothing, implausible, no_evidence, reported_case, undetermined
+from .fitting import fit_case
+from .physical import physical_parameters, raw_parameters
+from .search import interpret
+
+__all__ = ["backtrack"]
+
+
+def _case_matrix_px(an, M: np.ndarray) -> list:
+    """The best case's own matrix (its few physical parameters), in pixels."""
+    c = an.coordinates
+    return printable(c.homography_to_pixels(M) if an.selected.kind == "H"
+                     else c.fundamental_to_pixels(M))  # fmt: skip
+
+
+def backtrack(
+    an, a: np.ndarray, b: np.ndarray, seed: int, ref: Candidate, options: AnalyzeOptions = DEFAULT
+) -> dict:
+    """Backtrack the selected form of the analysis ``an`` (its final estimate ``ref``) to its
+    cases, and the best case's parameters with standard errors: ``Analysis.parameters``.
+    ``a``, ``b``: the matches in internal coordinates."""
+    opts = options.backtrack
+
+    c = ref  # the selected form's polished estimate: its cases are fitted as it is
+    # the inliers as the final estimate of the form sees them (99 % gate): a tighter gate
+    # truncates the noise distribution and costs the few-parameter fits their accuracy
+    inliers = c.final_inliers(an.sigma)
+    # a case explains the data only if its residuals are about those of its form (within one
+    # parameter's penalty): otherwise the cases tried do not fit (e.g. a general form's
+    # simplest cases). Residual terms, not criteria: a case's symbols can include directions
+    # the data do not determine (the common scale of two focal lengths of a zoom)
+    n = len(a)
+    one = parameter_penalty(an.input["criterion"], n)  # one parameter's penalty
+
+    def explained_below(cand) -> float:
+        return cand.criterion - criterion_penalty(an.input["criterion"], n, cand.kind,
+                                                  cand.dof) + one  # fmt: skip
+
+    good = explained_below(c)
+    physical: dict[int, dict] = {}
+
+    def phys(f) -> dict:
+        if id(f) not in physical:
+            physical[id(f)] = physical_parameters(f, an.coordinates, (a[inliers], b[inliers]))
+        return physical[id(f)]
+
+    sizes = an.input["image_size"], an.input.get("image_size_2")
+
+    h_dof = bank("H").general.dof
+
+    def why(f) -> str | None:
+        perspective = f.semantics.intrinsics.p == 3
+        return (no_evidence(f, h_dof) or determines_nothing(phys(f))
+                or implausible(phys(f), *sizes, perspective=perspective,
+                            options=options.plausibility))  # fmt: skip
+
+    def accept(f) -> bool:
+        return why(f) is None
+
+    crit = an.input["criterion"]
+    # the general form, if the data cannot tell it from the selected one (within a
+    # parameter's penalty), is backtracked too: a general motion that nearly satisfies a
+    # pattern's constraint selects the pattern, whose cases are other motions
+    general = _indistinguishable(an, c, a, b, one, opts.alternative_short)
+    forms = [(c, inliers)] + [(r, r.final_inliers(an.sigma)) for r in general]
+    fits, screened, of_form, good_of = [], 0, {}, {}
+
+    def backtrack(cand, inl, threshold):
+        nonlocal screened
+        form = catalog.form(cand.form)
+        bt = interpret(
+            form, cand.M, a, b, inl, an.sigma, crit, seed, threshold, accept=accept, options=opts
+        )
+        fits.extend(bt.fits)
+        screened += bt.screened
+        of_form.update({id(f): cand.form for f in bt.fits})
+        good_of.update({id(f): threshold for f in bt.fits})
+
+    for cand, inl in forms:
+        backtrack(cand, inl, good)
+    if not any(f.residual <= good and accept(f) for f in fits):
+        # none explains the matches: the next forms that the data hardly tell from the
+        # selected one (within a parameter's penalty), each judged against its own residuals
+        for r in _runners_up(an, c, a, b, one, opts.runners_up):
+            forms.append((r, r.final_inliers(an.sigma)))
+            backtrack(r, forms[-1][1], explained_below(r))
+    # cases of all those forms ranked by the same criterion; ties keep the simpler, then the
+    # order tried (the selected form first, each form's simplest first: perspective first)
+    tried_at = {id(f): i for i, f in enumerate(fits)}
+    fits.sort(key=lambda f: (f.criterion, len(f.symbols)))
+    fits = prefer_simpler(fits, lambda f: f.criterion, lambda f: (len(f.symbols), tried_at[id(f)]))
+    tried = [
+        {
+            "case": f.label,
+            "form": of_form[id(f)],
+            "parameters": len(f.symbols),
+            "criterion": round(f.criterion, 4),
+            "rms_px": round(f.rms * an.coordinates.scale, 4),
+            "cases": f.count,
+        }
+        for f in fits
+    ]
+    fitting = [f for f in fits if f.residual <= good_of[id(f)]]  # best first, as ranked
+    names = " and ".join(cand.form for cand, _ in forms)
+    if not fitting:
+        return {
+            "case": None,
+            "reason": f"none of the {screened} parameterisations of {names}'s cases tried "
+            f"(the simplest, the common camera models, then simplest-first; {len(fits)} close "
+            "enough to be fitted in full) explains the matches as well as the form; parameters "
+            "not recovered",
+            "cases_tried": tried,
+            "forms_backtracked": [cand.form for cand, _ in forms],
+        }
+    plausible = [f for f in fitting if accept(f)]
+    if not plausible:
+        return {
+            "case": None,
+            "reason": f"the {len(fitting)} parameterisations of {names}'s cases that explain "
+            f"the matches as well as the form have implausible parameters (the best: "
+            f"{why(fitting[0])}); parameters not recovered",
+            "cases_tried": tried,
+            "forms_backtracked": [cand.form for cand, _ in forms],
+        }
+    best = reported_case(plausible)
+    if not an.coordinates.focal_given:
+        best = _estimated_focal(an, best, of_form, forms, a, b, good_of[id(best)], phys, accept,
+                                seed, opts)  # fmt: skip
+    out = {
+        "case": best.label,
+        "case_form": of_form[id(best)],
+        "case_description": describe(parse_case(best.label)),
+        "cases_tried": tried,
+        "forms_backtracked": [cand.form for cand, _ in forms],
+        "raw": raw_parameters(best),
+        "matrix_px": _case_matrix_px(an, best.M),
+        **phys(best),
+    }
+    assumed = _assumed(an, best)
+    if assumed:
+        out["assumed"] = assumed
+    return out
+
+
+def _assumed(an, fit) -> dict:
+    """What the reported case takes as known that the user did not give: a focal of the
+    internal scale ("focal known" without a focal) and the principal point at the image
+    centre ("principal point known" without one). The reported values hold under these."""
+    intr = fit.semantics.intrinsics
+    out = {}
+    if intr.p == 3 and intr.f == 1 and not an.coordinates.focal_given:
+        out["focal_px"] = an.coordinates.scale
+    if intr.c == 1 and an.input.get("principal_point") is None:
+        out["principal_point_px"] = list(an.coordinates.origin)
+    return out
+
+
+def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed, opts):
+    """Without a given focal, a perspective case with the focal known (f1) means a focal of
+    the internal scale, (W + H) / 2 px: an assumption the user did not make. Its sibling with a
+    constant unknown focal (f2) is fitted (in its own form where that is another one: a pan
+    with the focal known is H23, with a constant focal H148), and reported instead where it
+    explains the matches too and determines the focal (where it does not, the focal does not
+    enter the matrix, as for a rotation about the optical axis, and the simpler case stands)."""
+    sem = best.semantics.intrinsics
+    if sem.p != 3 or sem.f != 1 or sem.s != "equal":
+        return best
+    label = re.sub(r"f1(?=s)", "f2", best.label)
+    cand, inl = next((c, i) for c, i in forms if c.form == of_form[id(best)])
+    sibling = fit_case(catalog.form(cand.form), label, cand.M, a, b, inl, an.sigma,
+                       an.input["criterion"], seed, opts)  # fmt: skip
+    if sibling is None or sibling.residual > good or not accept(sibling):
+        return best
+    focal = phys(sibling).get("focal_px")
+    if focal is None or undetermined(focal["std"]):
+        return best
+    of_form[id(sibling)] = form_of_kind(label, cand.kind)
+    return sibling
+
+
+def _indistinguishable(an, c: Candidate, a, b, margin: float, at_most: int) -> list[Candidate]:
+    """The general form of the selected one's kind (the general H or F), polished like the
+    selected one, if the data cannot tell them apart: a general motion that nearly satisfies a
+    constraint or two of a pattern selects that pattern (a form one or two parameters short of
+    the general one), whose cases are other motions. The general form contains the selected
+    one, so its residuals are at most the selected one's; "cannot tell apart": its criterion
+    less its ``short`` parameters' penalty (``margin`` each) is within one more ``margin`` of
+    the selected one's (a general fit's shortfall counted as every "explains as well" test
+    here counts it)."""
+    general = bank(c.kind).general
+    short = general.dof - c.dof  # parameters the selected form is short of the general one
+    if not 1 <= short <= at_most:
+        return []
+    near = [r for r in an.ranking[1:] if r.form == general.id
+            and r.criterion <= c.criterion + (short + 1) * margin][:1]  # fmt: skip
+    return [polish(r, general, a, b, an.sigma, an.input["criterion"]) for r in near]
+
+
+def _runners_up(an, c: Candidate, a, b, margin: float, at_most: int) -> list[Candidate]:
+    """The next-ranked forms of the selected one's kind, with no more degrees of freedom and a
+    criterion within ``margin`` of it, polished like it: a form one parameter richer can win
+    by a fluctuation of the noise, and its cases be none of the scene's (a roll of 3.5
+    degrees selecting a 3-dof form over the roll's 2-dof H24 by 1.2). Not for the general
+    form, whose having no case is an answer (a plane seen from a general motion)."""
+    if c.dof == bank(c.kind).general.dof:
+        return []  # the general H or F without a case: a plane, or an uncalibrated motion
+    near = [r for r in an.ranking[1:] if r.kind == c.kind and r.dof <= c.dof
+            and r.criterion <= c.criterion + margin][:at_most]  # fmt: skip
+    return [polish(r, catalog.form(r.form), a, b, an.sigma, an.input["criterion"]) for r in near]

@@ -1,0 +1,144 @@
+"""Screening: a parameterisation fitted cheaply, to the data linearised at the form's estimate.
+
+For a matrix m near the form's estimate, the inliers' Sampson distances are about
+``|L m|^2 / |m|^2`` (:class:`Linearised`: nine residuals instead of one or two per match). A
+parameterisation is fitted to the form's estimate from a few starts, then to the linearised
+data; only those that come close to the form are fitted to the matches in full
+(:mod:`.fitting`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..estimation import lm
+from ..estimation.geometry import _epipolar_terms, _homography_terms
+from ..options import DEFAULT, BacktrackOptions
+from ..selection.criteria import CHI2_99
+from .model import CaseModel
+
+__all__ = ["Linearised", "linearised", "screen", "unit"]
+
+_EYE9 = np.eye(9)
+_ZERO9 = np.zeros(9)
+
+
+def unit(M: np.ndarray) -> np.ndarray:
+    """M at unit Frobenius norm (scaled first: the squares of a diverging trial overflow)."""
+    m = np.abs(M).max()
+    if not np.isfinite(m) or m == 0:
+        return M
+    M = M / m
+    return M / np.linalg.norm(M)
+
+
+@dataclass
+class Linearised:
+    """The inliers' Sampson distances linearised at the form's estimate: for a matrix m near
+    it, |L m|^2 / |m|^2 is about the sum of the squared Sampson distances over sigma^2."""
+
+    L: np.ndarray  # (9, 9)
+    form_cost: float  # the same at the form's estimate
+    rows: np.ndarray  # (matches, rows per match, 9): L's rows before reduction
+    gate: float  # squared distance (sigma^2 units) beyond which a match is a gross outlier
+
+    def per_match(self, m: np.ndarray) -> np.ndarray:
+        """Each match's linearised squared Sampson distance (sigma^2 units) at matrix m."""
+        return np.sum((self.rows @ m) ** 2, axis=1)
+
+    def without(self, drop: np.ndarray) -> Linearised:
+        """The same without the matches ``drop`` (a mask)."""
+        rows = self.rows[~drop]
+        return Linearised(_reduced(rows), self.form_cost, rows, self.gate)
+
+
+def _reduced(rows: np.ndarray) -> np.ndarray:
+    L = np.linalg.qr(rows.reshape(-1, 9), mode="r")
+    if L.shape[0] < 9:
+        L = np.vstack([L, np.zeros((9 - L.shape[0], 9))])
+    return np.ascontiguousarray(L)
+
+
+def linearised(kind: str, M_hat: np.ndarray, a: np.ndarray, b: np.ndarray, sigma: float,
+               gross: float = BacktrackOptions.gross) -> Linearised:  # fmt: skip
+    """:class:`Linearised` of the matches (a, b) at M_hat: the algebraic residuals of each
+    match whitened by its Sampson normalisation there (exact at M_hat)."""
+    M = unit(M_hat)
+    x, y, u, v = a[:, 0], a[:, 1], b[:, 0], b[:, 1]
+    one, zero = np.ones_like(x), np.zeros_like(x)
+    if kind == "F":
+        rows = np.stack([u * x, u * y, u, v * x, v * y, v, x, y, one], axis=1)
+        _, den = _epipolar_terms(M[None], a, b)
+        rows = rows / np.sqrt(den[0])[:, None]
+    else:
+        A1 = np.stack([-x, -y, -one, zero, zero, zero, u * x, u * y, u], axis=1)
+        A2 = np.stack([zero, zero, zero, -x, -y, -one, v * x, v * y, v], axis=1)
+        _, _, a11, a12, a22 = (t[0] for t in _homography_terms(M[None], a, b))
+        l11 = np.sqrt(np.maximum(a11, 1e-300))
+        l21 = a12 / l11
+        l22 = np.sqrt(np.maximum(a22 - l21**2, 1e-300))
+        r1 = A1 / l11[:, None]
+        rows = np.stack([r1, (A2 - l21[:, None] * r1) / l22[:, None]], axis=1)
+    rows = rows.reshape(len(a), -1, 9) / sigma
+    L = _reduced(rows)
+    return Linearised(L, float(np.sum((L @ M.ravel()) ** 2)), rows, gross * CHI2_99[kind])
+
+
+def _unit_at(model: CaseModel, th: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    m = model.matrices(th)
+    m = unit(m)
+    return m if m @ ref >= 0 else -m
+
+
+def screen(
+    model: CaseModel,
+    lin: Linearised,
+    M_hat: np.ndarray,
+    rng: np.random.Generator,
+    margin: float | None = None,
+    options: BacktrackOptions = DEFAULT.backtrack,
+) -> tuple[np.ndarray, float]:
+    """A parameterisation fitted cheaply: to the form's estimate from a few starts (well
+    conditioned), then from the best to the linearised data, without the matches it cannot
+    explain (gross outliers of it). Its parameters and linearised cost (truncated). If the
+    cost is more than ``margin`` above the form's, but not far more, it is refitted on subsets
+    too."""
+    k = model.k
+    E, C = model.exponents, model.coefficients
+    target = unit(M_hat).ravel()
+    if k == 0:
+        return np.zeros(0), float(np.sum((lin.L @ _unit_at(model, np.zeros(0), target)) ** 2))
+    best_th, best = None, np.inf
+    starts = rng.normal(0, 1, (options.starts, k))
+    for i in range(options.starts):
+        th0 = starts[i] * (0.3 if i else 0.05)
+        th, cost = lm.fit_linear(E, C, th0, _EYE9, target, target, 50 * (k + 1))
+        if cost < best:
+            best_th, best = th, cost
+        if best < 2 * options.algebraic_tol:  # the form's matrix reached: no other start needed
+            break
+    if best_th is None or not np.isfinite(best):
+        return np.zeros(k), np.inf
+    iters = 30 * (k + 1)
+    th, cost = lm.fit_linear(E, C, best_th, lin.L, _ZERO9, target, iters)
+    fits = [th]
+    if margin is not None and margin < cost - lin.form_cost <= options.subset_range * margin:
+        # an outlier that the form's extra freedom absorbed pulls the whole fit (no single
+        # residual stands out): refitted on random thirds of the matches, some without it
+        for _ in range(options.subsets):
+            part = lin.without(rng.random(len(lin.rows)) > 1 / 3)
+            fits.append(lm.fit_linear(E, C, th, part.L, _ZERO9, target, iters)[0])
+    best_th, best = th, cost
+    for th0 in fits:
+        # the matches the parameterisation cannot explain (see BacktrackOptions.gross)
+        # dropped, at the cost of the gate: a truncated cost
+        drop = lin.per_match(_unit_at(model, th0, target)) > lin.gate
+        if not drop.any() or drop.sum() > options.max_regated * len(drop):
+            continue
+        th2, cost2 = lm.fit_linear(E, C, th0, lin.without(drop).L, _ZERO9, target, iters)
+        cost2 += lin.gate * drop.sum()
+        if cost2 < best:
+            best_th, best = th2, cost2
+    return best_th, best

@@ -1,0 +1,168 @@
+"""The tuned numbers of the analysis, in one place: documented option dataclasses.
+
+As PoseLib's ``RansacOptions`` or COLMAP's ``TwoViewGeometryOptions``: each stage reads its
+numbers from its own options, :class:`AnalyzeOptions` combines them, and ``check()`` says what
+is wrong with a value before any work. ``analyze(..., options=AnalyzeOptions(...))``; the
+benchmarks sweep them with :func:`dataclasses.replace`. The defaults are the values every
+figure in ``docs/benchmarks.md`` was measured with; ``docs/estimation.md`` says which rule
+each rests on.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+from .errors import InvalidInputError
+
+__all__ = ["AnalyzeOptions", "BacktrackOptions", "PlausibilityOptions", "SelectionOptions"]
+
+
+def _positive(obj, *names: str, integer: bool = False, zero: bool = False) -> None:
+    for n in names:
+        v = getattr(obj, n)
+        kind = int if integer else (int, float)
+        if isinstance(v, bool) or not isinstance(v, kind) or not math.isfinite(v):
+            raise InvalidInputError(
+                f"{type(obj).__name__}.{n} must be a finite {'integer' if integer else 'number'},"
+                f" got {v!r}"
+            )
+        if v < 0 or (v == 0 and not zero):
+            raise InvalidInputError(
+                f"{type(obj).__name__}.{n} must be {'>= 0' if zero else '> 0'}, got {v!r}"
+            )
+
+
+@dataclass(frozen=True)
+class BacktrackOptions:
+    """From the selected form to its cases (:func:`motionforms.interpretation.interpret`)."""
+
+    #: The simplest parameterisations of a form fitted first.
+    simplest: int = 8
+    #: A form of more cases than this (the general F: 87 000) keeps only its simplest ones as
+    #: candidates (whole parameterisations).
+    max_candidate_cases: int = 2000
+    #: Random starts of the fit of a parameterisation to the form's estimate.
+    starts: int = 6
+    #: Half the squared distance between unit-norm matrices below which a start has reached
+    #: the form's estimate (whose own noise is about 1e-4 per entry): no other start needed.
+    algebraic_tol: float = 1e-6
+    #: Common camera models tried when none of the simplest parameterisations explains.
+    max_common: int = 16
+    #: A parameterisation is fitted in full only if its fit to the linearised data comes
+    #: within this many parameter penalties (ln 4n for GRIC) of the form's.
+    screen_margin: float = 4.0
+    #: A case is refitted without the form's inliers it cannot explain if they are at most
+    #: this share of them: outliers the form's extra freedom absorbed (more: it does not fit).
+    max_regated: float = 0.05
+    #: Such a match lies beyond ``gross`` times the 99 % gate (4.5 sigma for F), where no
+    #: Gaussian inlier of the case is (p < 1e-5).
+    gross: float = 3.0
+    #: A match that alone carries more than this leverage in some direction (inliers have
+    #: about k / n) is dropped and the case refitted.
+    max_leverage: float = 0.5
+    #: A screened parameterisation between one and this many screening margins above the form
+    #: is refitted on ``subsets`` random thirds of the inliers (one outlier missed: p = 0.2).
+    subset_range: float = 10.0
+    subsets: int = 4
+    #: At most this many parameterisations screened, and this many fitted, for one form.
+    max_screen: int = 96
+    max_fits: int = 24
+    #: A fitted general axis whose largest component is this many times its normalised one is
+    #: refitted normalised on the largest (ill-conditioned otherwise: angle 1e-5, axis 1e4).
+    renormalise: float = 2.0
+    #: The general form is backtracked too when the selected one is at most this many
+    #: parameters short of it and the data hardly tell them apart.
+    alternative_short: int = 2
+    #: At most this many runners-up are backtracked when the selected form's cases do not
+    #: explain the matches.
+    runners_up: int = 2
+
+    def check(self) -> BacktrackOptions:
+        _positive(self, "simplest", "max_candidate_cases", "starts", "max_common",
+                  "max_screen", "max_fits", integer=True)  # fmt: skip
+        _positive(self, "subsets", "alternative_short", "runners_up", integer=True, zero=True)
+        _positive(self, "algebraic_tol", "screen_margin", "gross", "subset_range", "renormalise")
+        _positive(self, "max_regated", "max_leverage", zero=True)
+        if self.max_regated >= 1 or self.max_leverage > 1:
+            raise InvalidInputError(
+                "BacktrackOptions.max_regated must be < 1 and max_leverage <= 1"
+            )
+        return self
+
+
+@dataclass(frozen=True)
+class PlausibilityOptions:
+    """What a reported case's physical parameters must be for a real camera."""
+
+    #: The horizontal field of view (degrees) of a rectilinear lens, which the pinhole model
+    #: describes: from a long telephoto's (about 1 degree: 57 image widths of focal) to an
+    #: ultra-wide's (120 degrees: 0.29 image widths); wider lenses are fisheyes, not pinhole
+    #: cameras. A determined focal length outside this range is not a camera's.
+    fov_deg: tuple[float, float] = (1.0, 120.0)
+    #: A recovered principal point more than this share of the image size from the centre is
+    #: not a camera's: lenses are centred on their sensor to a few per cent, and a crop that
+    #: moved the centre further is not what a user analyses as a video frame.
+    centre: float = 0.2
+    #: A determined skew beyond this share of the focal length (of the image size where the
+    #: focal is not determined) is not a camera's (real pixels are square to a part in 1000).
+    skew: float = 0.1
+
+    def check(self) -> PlausibilityOptions:
+        lo, hi = self.fov_deg
+        if not 0 < lo < hi < 180:
+            raise InvalidInputError(
+                f"PlausibilityOptions.fov_deg must satisfy 0 < low < high < 180, got {self.fov_deg}"
+            )
+        _positive(self, "centre", "skew")
+        return self
+
+
+@dataclass(frozen=True)
+class SelectionOptions:
+    """H or F, and the decision between forms (:mod:`motionforms.selection`)."""
+
+    #: Criterion differences within this are ties, kept by the simpler form.
+    tie: float = 1.0
+    #: COLMAP's second test: an F whose inliers are this share of the H's is a plane's.
+    planar_share: float = 0.8
+    #: The F's parallax must exceed the chance model's expectation by this many standard
+    #: deviations.
+    parallax_z: float = 3.0
+    #: An H "crushed" by F (noise this many times the plane's) is scored at its own noise.
+    noise_ratio: float = 3.0
+    #: Contenders polished before the decision: the best of each kind, and at most in all.
+    final_per_kind: int = 3
+    max_polished: int = 12
+
+    def check(self) -> SelectionOptions:
+        _positive(self, "tie", "parallax_z", "noise_ratio")
+        _positive(self, "final_per_kind", "max_polished", integer=True)
+        if not 0 < self.planar_share <= 1:
+            raise InvalidInputError(
+                f"SelectionOptions.planar_share must be in (0, 1], got {self.planar_share!r}"
+            )
+        return self
+
+
+@dataclass(frozen=True)
+class AnalyzeOptions:
+    """Every option of :func:`motionforms.analyze`, by stage."""
+
+    backtrack: BacktrackOptions = field(default_factory=BacktrackOptions)
+    plausibility: PlausibilityOptions = field(default_factory=PlausibilityOptions)
+    selection: SelectionOptions = field(default_factory=SelectionOptions)
+
+    def check(self) -> AnalyzeOptions:
+        for f in fields(self):
+            part = getattr(self, f.name)
+            if not isinstance(part, f.default_factory):
+                raise InvalidInputError(
+                    f"AnalyzeOptions.{f.name} must be a {f.default_factory.__name__}, got "
+                    f"{type(part).__name__}"
+                )
+            part.check()
+        return self
+
+
+DEFAULT = AnalyzeOptions()
