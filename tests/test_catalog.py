@@ -31,6 +31,7 @@ def test_f_table_patterns_reproduced():
     assert len(hit) >= 186
 
 
+@pytest.mark.slow
 def test_f_table_examples_map_to_their_row():
     """With the papers' reading, each row's example case lands on that row's form (>= 186/188)."""
     ok = 0
@@ -96,6 +97,7 @@ def test_every_case_has_a_form_or_a_reason():
     assert n == len(H_CASES) + len(F_CASES)
 
 
+@pytest.mark.slow
 def test_shipped_catalog_equals_rebuild_of_a_sample():
     rng = random.Random(3)
     sample = [("H", c) for c in rng.sample(list(H_CASES), 150)]

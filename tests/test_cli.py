@@ -95,6 +95,7 @@ def test_errors_are_one_line(capsys, argv, part):
     assert err.count("\n") == 1 and part in err and "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_console_script_runs():
     r = subprocess.run(
         [sys.executable, "-m", "motionforms.cli", "catalog", "case", "nonsense!"],
@@ -171,6 +172,7 @@ def test_analyze_missing_file_and_arguments(capsys, tmp_path):
     assert code == 2 and "(N, 4)" in err
 
 
+@pytest.mark.slow
 def test_bundled_example_runs_the_pipeline(capsys, tmp_path):
     code, out, err = run(capsys, "analyze", "--example", "--report", str(tmp_path / "r"), "--json")
     d = json.loads(out)

@@ -126,6 +126,7 @@ def cases_by_form():
     return out
 
 
+@pytest.mark.slow
 def test_form_descriptions_hold_for_every_case(cases_by_form):
     wrong = []
     for f in catalog.forms():
@@ -145,6 +146,7 @@ def test_form_descriptions_hold_for_every_case(cases_by_form):
     assert sum(f.general for f in catalog.forms()) == 2
 
 
+@pytest.mark.slow
 def test_term_descriptions_hold_for_their_cases(cases_by_form):
     """Each compressed term of a form, under both readings, and each term's cases are the
     form's (the terms are what the descriptions are computed from)."""

@@ -1,5 +1,7 @@
 """Appendix C's counts, computed from its case sets as printed (the paper states the numbers)."""
 
+import pytest
+
 from motionforms.cases import counts
 from motionforms.cases.enumeration import ALL_CASES, F_CASES, H_CASES
 
@@ -20,11 +22,13 @@ def test_appendix_c_counts():
     assert c["fundamental_derived"] == 216756 == 81 * 2676
 
 
+@pytest.mark.slow
 def test_sets_have_no_duplicates():
     assert len(set(H_CASES)) == len(H_CASES)
     assert len(set(F_CASES)) == len(F_CASES)
 
 
+@pytest.mark.slow
 def test_homographic_and_fundamental_cases_are_enumerated():
     # H and F (s1) cases are among the 2 539 953, up to the W/D labels of para-perspective
     for c in list(F_CASES)[::997]:

@@ -21,6 +21,7 @@ def _sample(cs, n, seed=0):
     return random.Random(seed).sample(xs, n)
 
 
+@pytest.mark.slow
 def test_canonical_round_trip():
     for c in _sample(H_CASES, 300) + _sample(F_CASES, 300):
         assert parse_case(c.label) == c
@@ -54,6 +55,7 @@ def test_brackets_and_unions():
     assert len(parse_set("g1 + g2 | g3")) == 3
 
 
+@pytest.mark.slow
 def test_compress_round_trip():
     for cases in [list(H_PERSPECTIVE), _sample(F_CASES, 500, 1), _sample(H_CASES, 50, 2)]:
         text = compress(cases)

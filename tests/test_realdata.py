@@ -47,6 +47,7 @@ def test_static_camera_first_and_last_frames_select_the_identity():
     assert a.status == "ok" and a.form.pattern == ("x1", "0", "0", "0", "x1", "0", "0", "0", "x1")
 
 
+@pytest.mark.slow
 def test_rectified_stereo_selects_f1():
     a = analyze_images(OCV / "aloe_rectified_stereo" / "aloeL.jpg",
                        OCV / "aloe_rectified_stereo" / "aloeR.jpg", cases=False)  # fmt: skip
@@ -161,6 +162,7 @@ def test_calibrated_general_motion_agrees_with_opencv_essential_matrix():
     assert abs(free["focal_px"]["value"] - focal) < 0.1 * focal
 
 
+@pytest.mark.slow
 def test_real_zoom_backtracks_to_a_zoom_with_rotation_about_the_optical_axis():
     """CMP ExtremeZoom (a near-pure zoom): the similarity form, and its zoom case whose focal
     ratio and rotation agree with the dataset's manual homography (B -> A) at the image

@@ -29,6 +29,7 @@ def _render(page: Path, png: Path) -> None:
     assert png.stat().st_size > 20_000  # a page with pictures, not a blank one
 
 
+@pytest.mark.slow
 def test_pair_report(tmp_path):
     a_path, b_path = DATA / "graffiti_H13" / "graf1.png", DATA / "graffiti_H13" / "graf3.png"
     a = analyze_images(a_path, b_path)
@@ -39,6 +40,7 @@ def test_pair_report(tmp_path):
     _render(page, tmp_path / "pair.png")
 
 
+@pytest.mark.slow
 def test_video_report(tmp_path):
     from motionforms.video import analyze_video
 

@@ -41,6 +41,7 @@ def phases_video(tmp_path_factory):
     return path
 
 
+@pytest.mark.slow
 def test_segments_follow_the_motion_phases(phases_video):
     v = analyze_video(phases_video, pairs="both", cases=True, progress=False)
     d = v.to_dict()
@@ -69,6 +70,7 @@ def test_video_errors(tmp_path, capsys):
     assert err.count("\n") == 1 and "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_truncated_video_keeps_the_frames_that_decode(phases_video, tmp_path):
     data = phases_video.read_bytes()
     cut = tmp_path / "cut.avi"

@@ -27,8 +27,9 @@ __all__ = ["evaluate", "fit_linear", "fit_sampson", "sampson_jacobian"]
 
 @njit(error_model="numpy", cache=True)
 def _evaluate(E, C, th, M, J):
-    """M (9,) and dM/dth (9, k) of the polynomial model at th."""
+    """M (outputs,) and dM/dth (outputs, k) of the polynomial model at th."""
     T, k = E.shape
+    nq = C.shape[0]
     M[:] = 0.0
     J[:] = 0.0
     for t in range(T):
@@ -37,7 +38,7 @@ def _evaluate(E, C, th, M, J):
             e = E[t, i]
             if e:
                 mono *= th[i] ** e
-        for q in range(9):
+        for q in range(nq):
             M[q] += C[q, t] * mono
         for i in range(k):
             e = E[t, i]
@@ -48,14 +49,15 @@ def _evaluate(E, C, th, M, J):
                 ej = E[t, j] - (1 if j == i else 0)
                 if ej:
                     d *= th[j] ** ej
-            for q in range(9):
+            for q in range(nq):
                 J[q, i] += C[q, t] * d
 
 
 def evaluate(E: np.ndarray, C: np.ndarray, th: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The model's entries (9,) and their analytic Jacobian (9, k) at th."""
+    """The model's outputs (C's rows: 9 entries for a matrix) and their analytic Jacobian
+    (outputs, k) at th."""
     th = np.ascontiguousarray(th, dtype=np.float64)
-    M, J = np.empty(9), np.empty((9, len(th)))
+    M, J = np.empty(C.shape[0]), np.empty((C.shape[0], len(th)))
     _evaluate(E, C, th, M, J)
     return M, J
 

@@ -14,6 +14,7 @@ import numpy as np
 from .. import catalog
 from ..cases.labels import Case
 from ..derivation.semantics import Semantics, semantics
+from . import store
 
 __all__ = [
     "candidates",
@@ -69,48 +70,62 @@ def form_of_kind(label: str, kind: str) -> str | None:
     return next((f for f in catalog.case(label).forms if catalog.form(f).kind == kind), None)
 
 
-@catalog.register_cache
-@lru_cache(maxsize=32)
-def candidates(form_id: str, max_cases: int = 2000) -> tuple[str, list[Case], list[Case]]:
-    """(reading, all the form's cases, the simplest of them: at most about ``max_cases``,
-    whole parameterisations); cached per form (a general F has about 87 000 cases)."""
-    reading = "printed"
-    all_cases = catalog.cases_of(form_id)
-    if not all_cases:  # a form that only the papers' reading of Tables 1-2 generates
-        reading = "paper"
-        all_cases = catalog.cases_of(form_id, paper=True)
-    cases = all_cases
-    # the cases of the lowest parameter counts (all the cases of one semantics have the same
-    # count, so groups stay whole)
-    if len(cases) > max_cases:
-        counts = np.array([parameter_count(c) for c in cases])
-        cut = np.sort(counts)[max_cases]
-        cases = [c for c, k in zip(cases, counts) if k < cut] or [
-            c for c, k in zip(cases, counts) if k == cut
-        ]
-    return reading, all_cases, cases
+def _cases(form_id: str) -> tuple[str, list[Case]]:
+    """(reading, the form's cases): the printed reading's, or, for a form that only the
+    papers' reading of Tables 1-2 generates, the papers'."""
+    cases = catalog.cases_of(form_id)
+    if cases:
+        return "printed", cases
+    return "paper", catalog.cases_of(form_id, paper=True)
 
 
 @catalog.register_cache
-@lru_cache(maxsize=32)
+@lru_cache(maxsize=64)
+def candidates(form_id: str, max_cases: int = 2000) -> tuple[str, int, list[Case]]:
+    """(reading, how many cases the form has, the simplest of them: at most about
+    ``max_cases``, whole parameterisations); cached in memory and on disk (a general F has
+    about 87 000 cases)."""
+
+    def compute():
+        reading, cases = _cases(form_id)
+        n = len(cases)
+        # the cases of the lowest parameter counts (all the cases of one semantics have the
+        # same count, so groups stay whole)
+        if n > max_cases:
+            counts = np.array([parameter_count(c) for c in cases])
+            cut = np.sort(counts)[max_cases]
+            cases = [c for c, k in zip(cases, counts) if k < cut] or [
+                c for c, k in zip(cases, counts) if k == cut
+            ]
+        return reading, n, cases
+
+    return store.cached(f"candidates:{form_id}:{max_cases}", compute)
+
+
+@catalog.register_cache
+@lru_cache(maxsize=64)
 def ordered(form_id: str, max_cases: int = 2000) -> list[Group]:
     """The candidate cases of the form grouped by parameterisation, simplest first: fewest
     parameters, then perspective before the affine approximations, exact rotations before
-    expansions; cached per form."""
-    reading, _, cases = candidates(form_id, max_cases)
-    kind = catalog.form(form_id).kind
-    groups: dict[Semantics, list[Case]] = {}
-    for c in cases:
-        groups.setdefault(semantics(c, kind, reading), []).append(c)
-    return sorted(
-        groups.items(),
-        key=lambda kv: (
-            parameter_count(kv[1][0]),
-            -kv[0].intrinsics.p,
-            -kv[0].displacement.R,
-            kv[1][0].values,
-        ),
-    )
+    expansions; cached in memory and on disk."""
+
+    def compute():
+        reading, _, cases = candidates(form_id, max_cases)
+        kind = catalog.form(form_id).kind
+        groups: dict[Semantics, list[Case]] = {}
+        for c in cases:
+            groups.setdefault(semantics(c, kind, reading), []).append(c)
+        return sorted(
+            groups.items(),
+            key=lambda kv: (
+                parameter_count(kv[1][0]),
+                -kv[0].intrinsics.p,
+                -kv[0].displacement.R,
+                kv[1][0].values,
+            ),
+        )
+
+    return store.cached(f"ordered:{form_id}:{max_cases}", compute)
 
 
 def common_key(case: Case) -> tuple[int, int] | None:
@@ -144,21 +159,25 @@ def common_key(case: Case) -> tuple[int, int] | None:
 
 
 @catalog.register_cache
-@lru_cache(maxsize=32)
+@lru_cache(maxsize=64)
 def common_models(form_id: str) -> dict[tuple[int, int], list[Group]]:
     """The form's common camera models (:func:`common_key`) by normalised components, each a
-    list of (semantics, cases), simplest first; cached per form."""
-    kind = catalog.form(form_id).kind
-    reading, all_cases, _ = candidates(form_id)
-    groups: dict[tuple[int, int], dict[Semantics, list[Case]]] = {}
-    for c in all_cases:
-        key = common_key(c)
-        if key is not None:
-            groups.setdefault(key, {}).setdefault(semantics(c, kind, reading), []).append(c)
-    return {
-        key: sorted(g.items(), key=lambda kv: (parameter_count(kv[1][0]), kv[1][0].values))
-        for key, g in groups.items()
-    }
+    list of (semantics, cases), simplest first; cached in memory and on disk."""
+
+    def compute():
+        kind = catalog.form(form_id).kind
+        reading, cases = _cases(form_id)
+        groups: dict[tuple[int, int], dict[Semantics, list[Case]]] = {}
+        for c in cases:
+            key = common_key(c)
+            if key is not None:
+                groups.setdefault(key, {}).setdefault(semantics(c, kind, reading), []).append(c)
+        return {
+            key: sorted(g.items(), key=lambda kv: (parameter_count(kv[1][0]), kv[1][0].values))
+            for key, g in groups.items()
+        }
+
+    return store.cached(f"common:{form_id}", compute)
 
 
 def preferred_components(kind: str, M: np.ndarray) -> tuple[int, int]:

@@ -11,8 +11,9 @@ import numpy as np
 from .. import rotations
 from ..derivation.semantics import Semantics
 from ..estimation.coordinates import Coordinates
+from . import store
 from .fitting import CaseFit, variance
-from .model import case_model, symbols_of
+from .model import PolynomialMap, polynomial_map, symbols_of
 
 __all__ = ["physical_parameters", "raw_parameters"]
 
@@ -20,22 +21,17 @@ __all__ = ["physical_parameters", "raw_parameters"]
 @lru_cache(maxsize=1024)
 def _displacement_functions(sem: Semantics):
     """th -> the rotation axis (th u's direction, unnormalised) and th -> the translation, of
-    the displacement's first branch, compiled once per parameterisation."""
-    import sympy as sp
+    the displacement's first branch: polynomials, compiled once per parameterisation."""
 
-    from ..derivation.matrices import displacement_branches
+    def compute():
+        from ..derivation.matrices import displacement_branches
 
-    d = sem.displacement
-    u_expr, t_expr, _ = displacement_branches(d.R, d.u, d.t, d.Z)[0]
-    symbols = [sp.Symbol(n) for n in case_model(sem).symbols]
+        d = sem.displacement
+        u, t, _ = displacement_branches(d.R, d.u, d.t, d.Z)[0]
+        return polynomial_map(list(u) + list(t), symbols_of(sem))
 
-    def compiled(exprs):
-        if exprs is None or len(exprs) == 0:
-            return lambda th: np.zeros(3)
-        f = sp.lambdify([symbols], [sp.sympify(e) for e in exprs], modules="numpy")
-        return lambda th: np.array(f(list(th)), dtype=float)
-
-    return compiled(u_expr), compiled(t_expr)
+    f = PolynomialMap(*store.cached(f"displacement:{sem!r}", compute))
+    return (lambda th: f.values(th)[:3]), (lambda th: f.values(th)[3:])
 
 
 def raw_parameters(fit: CaseFit) -> dict:
@@ -49,24 +45,21 @@ def raw_parameters(fit: CaseFit) -> dict:
     return out
 
 
-@lru_cache(maxsize=256)
+@lru_cache(maxsize=1024)
 def _intrinsic_factors(sem: Semantics):
     """th -> (P, Q) of the case matrix M = P E Q, numerically (F: x2' M x1 = (P' x2)' E (Q x1),
     so Q x1 and P' x2 are the matches' rays in the cameras' frames, up to scale)."""
-    import symengine as se
 
-    from ..derivation.engine import symbolic_factors
+    def compute():
+        from ..derivation.engine import symbolic_factors
 
-    P, _, Q = symbolic_factors(sem, 0)
-    syms = symbols_of(sem)
-    entries = [se.sympify(e) for m in (P, Q) for row in m for e in row]
-    if not syms:
-        PQ = np.array([float(e) for e in entries]).reshape(2, 3, 3)
-        return lambda th: (PQ[0], PQ[1])
-    f = se.Lambdify(syms, entries, real=True)
+        P, _, Q = symbolic_factors(sem, 0)
+        return polynomial_map([e for m in (P, Q) for row in m for e in row], symbols_of(sem))
+
+    f = PolynomialMap(*store.cached(f"intrinsics:{sem!r}", compute))
 
     def PQ(th):
-        v = np.asarray(f(np.asarray(th, float)), float).reshape(2, 3, 3)
+        v = f.values(np.asarray(th, float)).reshape(2, 3, 3)
         return v[0], v[1]
 
     return PQ
@@ -110,21 +103,31 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
     s = coords.scale
     out: dict = {}
 
-    def put(name, fn):
-        v = fn(x)
-        g = np.zeros((np.size(v), len(x)))
-        for j in range(len(x)):  # central differences, steps relative to the parameter
+    def put(name, fn, sizes=None):
+        """The quantity fn(th) with its standard errors (the one propagator: central
+        differences, steps relative to the parameters). With ``sizes``, fn returns several
+        quantities concatenated, ``name`` a tuple of their names: one evaluation for all."""
+        raw = fn(x)
+        v = np.atleast_1d(raw).astype(float)
+        g = np.zeros((v.size, len(x)))
+        for j in range(len(x)):
             e = np.zeros(len(x))
             e[j] = 1e-6 * max(abs(x[j]), 1e-3)
             g[:, j] = (np.atleast_1d(fn(x + e)) - np.atleast_1d(fn(x - e))) / (2 * e[j])
         var = np.array([variance(gi, cov, fit.null) if np.any(gi) else 0.0 for gi in g])
         std = np.sqrt(np.maximum(var, 0))
         # a value the data do not determine (infinite std) is arbitrary: not reported
-        vals = [float(u) if np.isfinite(e) else None for u, e in zip(np.ravel(v), std)]
-        if np.ndim(v) == 0:
-            out[name] = {"value": vals[0], "std": float(std[0])}
-        else:
-            out[name] = {"value": vals, "std": std.tolist()}
+        vals = [float(u) if np.isfinite(e) else None for u, e in zip(v, std)]
+        names = (name,) if sizes is None else name
+        sizes = (None if np.ndim(raw) == 0 else v.size,) if sizes is None else sizes
+        at = 0
+        for n, size in zip(names, sizes):
+            if size is None:  # a scalar
+                out[n] = {"value": vals[at], "std": float(std[at])}
+                at += 1
+            else:
+                out[n] = {"value": vals[at : at + size], "std": std[at : at + size].tolist()}
+                at += size
 
     def val(name, default, th):
         return th[idx[name]] if name in idx else default
@@ -218,8 +221,11 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
                 R = rotations.half_turn(translation_of(th)) @ R
             return S_of(th, 2) @ R @ S_of(th, 1)
 
-        put("rotation_angle_deg", lambda th: rotations.angle_axis(rotation(th))[0])
-        put("rotation_axis", lambda th: rotations.angle_axis(rotation(th))[1])
+        def angle_and_axis(th):
+            ang, ax = rotations.angle_axis(rotation(th))
+            return np.r_[ang, ax]
+
+        put(("rotation_angle_deg", "rotation_axis"), angle_and_axis, (None, 3))
     elif free_angle:  # the expansion's rotation vector th * u: angle >= 0, axis signed
         put("rotation_angle_deg", lambda th: abs(angle(th)))
         put("rotation_axis", lambda th: np.linalg.det(S_of(th, 2)) * S_of(th, 2) @ unit_axis(th))

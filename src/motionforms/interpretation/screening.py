@@ -55,10 +55,11 @@ class Linearised:
 
 
 def _reduced(rows: np.ndarray) -> np.ndarray:
-    L = np.linalg.qr(rows.reshape(-1, 9), mode="r")
-    if L.shape[0] < 9:
-        L = np.vstack([L, np.zeros((9 - L.shape[0], 9))])
-    return np.ascontiguousarray(L)
+    """A (9, 9) L with |L m|^2 = |rows m|^2 for every m: the square root of the rows' Gram
+    matrix (a 9 x 9 eigendecomposition; a QR of the tall rows costs far more)."""
+    R = rows.reshape(-1, 9)
+    w, V = np.linalg.eigh(R.T @ R)
+    return np.ascontiguousarray(np.sqrt(np.maximum(w, 0.0))[:, None] * V.T)
 
 
 def linearised(kind: str, M_hat: np.ndarray, a: np.ndarray, b: np.ndarray, sigma: float,

@@ -52,7 +52,7 @@ def interpret(
     parameter penalties of the form. ``accept(fit)``, if given, must hold too for a fit that
     explains the data to end the search (a plausibility test of its physical parameters).
     """
-    _, all_cases, _ = candidates(form.id, options.max_candidate_cases)
+    _, n_cases, _ = candidates(form.id, options.max_candidate_cases)
     order = ordered(form.id, options.max_candidate_cases)
     a, b = x1[inliers], x2[inliers]
     rng = np.random.default_rng(seed)
@@ -68,7 +68,7 @@ def interpret(
         common = common_candidates(form, M_hat, options.max_common)
         # a form of very many cases (the general F): its simplest cases are quarter turns and
         # axis-aligned motions; the common camera models first
-        big = len(all_cases) > options.max_candidate_cases
+        big = n_cases > options.max_candidate_cases
         phases = [common, simplest] if big else [simplest, common, further]
     fits: list[CaseFit] = []
     seen: set[Semantics] = set()
