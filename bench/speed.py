@@ -1,6 +1,12 @@
 """Speed benchmark: every form fitted and selected, versus the tools people use.
 
     python bench/speed.py [--sizes 200 500 1000 2000 5000] [--repeat 5]
+    python bench/speed.py --scenes [--sizes 1000] [--repeat 7]
+
+``--scenes``: the full analysis with its defaults (``analyze(x1, x2, image_size=...)``: every
+form, the selection, the lens test and the backtracking to cases and parameters) on each scene
+type of ``SCENES``, interleaved with pycolmap's ``estimate_two_view_geometry`` on the same
+matches (medians; the ratio ours / pycolmap, below 1: faster), after a warm-up call of each.
 
 Same process, same matches (a general-motion scene, 20 % outliers, 0.5 px noise):
 
@@ -38,12 +44,58 @@ def timed(fn, repeat):
     return float(np.median(ts))
 
 
+#: The scene types of issue 11's goal (labels as in bench/accuracy.py).
+SCENES = {
+    "general F": "g1f2s1c2t4R4u12Z3a2",
+    "rotation about the optical axis": "p3g1f1b1B1c1T1t13R4u9Z3a2",
+    "pan": "p3g1f2b1B1c1T1t13R4u1Z3a2",
+    "zoom": "p3g1f3b1B1c1T1t13R1u4Z3a2",
+    "rectified stereo": "g1f2s1c1t1R1u24Z3a2",
+    "forward motion": "g1f2s1c1t9R1u24Z3a2",
+}
+
+
+def scenes(sizes, repeat) -> None:
+    """The full default analysis against pycolmap, interleaved, on every scene type."""
+    for n in sizes:
+        for name, label in SCENES.items():
+            sc = scene(label, np.random.default_rng(n), n=n, noise=0.5, outliers=0.2)
+            x1 = np.ascontiguousarray(sc.x1, dtype=np.float64)
+            x2 = np.ascontiguousarray(sc.x2, dtype=np.float64)
+            w, h = sc.image_size
+            cam = pycolmap.Camera(model="SIMPLE_PINHOLE", width=w, height=h,
+                                  params=[(w + h) / 2, w / 2, h / 2])  # fmt: skip
+            idx = np.c_[np.arange(n), np.arange(n)].astype(np.uint32)
+            a = analyze(x1, x2, image_size=(w, h))
+            pycolmap.estimate_two_view_geometry(cam, x1, cam, x2, idx)
+            ours, colmap = [], []
+            for _ in range(repeat):
+                t0 = time.perf_counter()
+                pycolmap.estimate_two_view_geometry(cam, x1, cam, x2, idx)
+                t1 = time.perf_counter()
+                a = analyze(x1, x2, image_size=(w, h))
+                t2 = time.perf_counter()
+                colmap.append(t1 - t0)
+                ours.append(t2 - t1)
+            print(json.dumps({
+                "scene": name, "n": n, "analysis_ms": round(1e3 * float(np.median(ours)), 1),
+                "pycolmap_ms": round(1e3 * float(np.median(colmap)), 1),
+                "ratio_vs_pycolmap": round(float(np.median(ours) / np.median(colmap)), 2),
+                "selected": a.selected.form if a.selected else None,
+                "case": a.parameters.get("case"),
+            }), flush=True)  # fmt: skip
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--sizes", type=int, nargs="+", default=[200, 500, 1000, 2000, 5000])
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--label", default="g1f2s1c2t4R4u12Z3a2")
+    ap.add_argument("--scenes", action="store_true", help="the full analysis on every scene type")
     args = ap.parse_args()
+    if args.scenes:
+        scenes(args.sizes, args.repeat)
+        return
     out = []
     for n in args.sizes:
         sc = scene(args.label, np.random.default_rng(n), n=n, noise=0.5, outliers=0.2)

@@ -21,17 +21,35 @@ __all__ = ["physical_parameters", "raw_parameters"]
 @lru_cache(maxsize=1024)
 def _displacement_functions(sem: Semantics):
     """th -> the rotation axis (th u's direction, unnormalised) and th -> the translation, of
-    the displacement's first branch: polynomials, compiled once per parameterisation."""
+    the displacement's first branch: polynomials, compiled once per parameterisation. One
+    that involves symbols the matrix does not have (an axis that does not enter it) is not
+    defined and raises ValueError if called."""
 
     def compute():
         from ..derivation.matrices import displacement_branches
 
         d = sem.displacement
         u, t, _ = displacement_branches(d.R, d.u, d.t, d.Z)[0]
-        return polynomial_map(list(u) + list(t), symbols_of(sem))
+        out = []
+        for exprs in (u, t):
+            try:
+                out.append(polynomial_map(list(exprs), symbols_of(sem)))
+            except ValueError:
+                out.append(None)
+        return tuple(out)
 
-    f = PolynomialMap(*store.cached(f"displacement:{sem!r}", compute))
-    return (lambda th: f.values(th)[:3]), (lambda th: f.values(th)[3:])
+    def function(parts):
+        if parts is None:
+
+            def undefined(th):
+                raise ValueError(f"the displacement of {sem} is not a function of its matrix")
+
+            return undefined
+        f = PolynomialMap(*parts)
+        return f.values
+
+    u, t = store.cached(f"displacement:{sem!r}", compute)
+    return function(u), function(t)
 
 
 def raw_parameters(fit: CaseFit) -> dict:

@@ -29,7 +29,7 @@ from ..catalog import store as catalog_store
 __all__ = ["VERSION", "cache_dir", "cached"]
 
 #: Raised when the stored values change meaning (their layout, or the derivation behind them).
-VERSION = 1
+VERSION = 2
 
 
 def cache_dir() -> Path:
