@@ -7,6 +7,7 @@ from motionforms.analysis import _final_estimates, analyze
 from motionforms.estimation.coordinates import Coordinates
 from motionforms.estimation.pipeline import fit_forms
 from motionforms.interpretation.choice import determines_nothing, implausible
+from motionforms.options import DEFAULT
 from motionforms.selection.criteria import parameter_penalty
 from motionforms.synthetic import scene
 
@@ -24,7 +25,8 @@ def test_final_estimates_never_raise_a_criterion(label):
     a, b = c.to_internal(sc.x1), c.to_internal(sc.x2)
     res = fit_forms(a, b, np.random.default_rng(0), threshold=3 / c.scale)
     before = {x.form: x.criterion for x in res.candidates}
-    after, final = _final_estimates(res.candidates, a, b, res.sigma, "gric")
+    after, final = _final_estimates(res.candidates, a, b, res.sigma, "gric", DEFAULT.selection,
+                                    DEFAULT.robust)  # fmt: skip
     one = parameter_penalty("gric", len(a))
     assert final and all(x.criterion <= before[x.form] + one for x in after)
     assert [x.criterion for x in after] == sorted(x.criterion for x in after)

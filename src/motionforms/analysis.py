@@ -26,12 +26,11 @@ from .estimation.pipeline import (
     polish,
 )
 from .interpretation.backtrack import backtrack
-from .options import DEFAULT, AnalyzeOptions
+from .options import DEFAULT, AnalyzeOptions, LensOptions, RobustOptions, SelectionOptions
 from .selection.criteria import (
     CAP,
     CHI2_99,
     CRITERIA,
-    TIE,
     criterion_value,
     parameter_penalty,
     prefer_simpler,
@@ -334,19 +333,21 @@ def analyze(
     a, b = coords.to_internal(x1), coords.to_internal2(x2)
     if reason:
         return Analysis("degenerate", reason, coords, 0.0, None, [], inp, x1=x1, x2=x2)
+    sel = options.selection
     opts = dict(criterion=criterion, scorer=scorer, threshold=threshold_px / coords.scale,
-                min_sigma=min_noise_px / coords.scale)  # fmt: skip
+                min_sigma=min_noise_px / coords.scale, options=options.robust)  # fmt: skip
     res = fit_forms(a, b, np.random.default_rng(seed), **opts)
-    lens, lens_evidence, candidate = (_lens(res, a, b, criterion, coords.scale) if distortion
-                                      else (None, None, False))  # fmt: skip
+    lens, lens_evidence, candidate = (
+        _lens(res, a, b, criterion, coords.scale, options.lens, sel) if distortion
+        else (None, None, False))  # fmt: skip
     if lens is not None and candidate:
         # a lens that explains the plane's residuals is adopted where it removes the F's
         # parallax: the F had been absorbing the distortion, not a 3-D scene's depth
         au, bu = undistort(a, lens.lam), undistort(b, lens.lam)
         res_u = fit_forms(au, bu, np.random.default_rng(seed), **opts)
         g0, g1 = res.general, res_u.general
-        before = parallax(g0["H"], g0["F"], opts["min_sigma"])
-        after = parallax(g1["H"], g1["F"], opts["min_sigma"])
+        before = parallax(g0["H"], g0["F"], opts["min_sigma"], sel)
+        after = parallax(g1["H"], g1["F"], opts["min_sigma"], sel)
         lens_evidence["parallax_z"] = [round(before.z, 2), round(after.z, 2)]
         if before.significant and not after.significant:
             lens_evidence["adopted"] = True
@@ -357,22 +358,22 @@ def analyze(
         a, b = undistort(a, lens.lam), undistort(b, lens.lam)
         res = fit_forms(a, b, np.random.default_rng(seed), **opts)
     if lens is None and principal_point is None:
-        res, coords, a, b = _centre_convention(res, x1, x2, a, b, coords, sizes, opts)
-    ranking, final, h_vs_f = _decide(res, a, b, criterion, opts)
+        res, coords, a, b = _centre_convention(res, x1, x2, a, b, coords, sizes, opts, sel)
+    ranking, final, h_vs_f = _decide(res, a, b, criterion, opts, sel)
     if h_vs_f and h_vs_f["why"] == "no parallax":
         # a plane or a rotation: its noise level is the H's own (an F that absorbs error
         # along its epipolar lines had set it, and at that level the best H explains less
         # than half the general H's matches: H1 with none had been selected)
-        s_h = plane_noise(res.general["H"], res.general["F"], opts["min_sigma"])
+        s_h = plane_noise(res.general["H"], res.general["F"], opts["min_sigma"], sel)
         h = next(c for c in ranking if c.kind == "H")
         crushed = h.final_inliers(res.sigma).sum() < 0.5 * res.general["H"].inliers.sum()
         if s_h > res.sigma and crushed:
             res = fit_forms(a, b, np.random.default_rng(seed), general=res.general,
                             **{**opts, "min_sigma": s_h})  # fmt: skip
-            ranking, final, h_vs_f = _decide(res, a, b, criterion, opts)
+            ranking, final, h_vs_f = _decide(res, a, b, criterion, opts, sel)
     best = ranking[0]
-    why = _why_selected(ranking, h_vs_f)
-    reason = _chance(a, b, best, res.sigma, seed, threshold_px / coords.scale)
+    why = _why_selected(ranking, h_vs_f, sel.tie)
+    reason = _chance(a, b, best, res.sigma, seed, threshold_px / coords.scale, sel)
     status = "degenerate" if reason else "ok"
     out = Analysis(
         status, reason, coords, res.sigma, None if reason else best, ranking, inp,
@@ -382,8 +383,9 @@ def analyze(
         corner = float(np.hypot(*size)) / 2
         out.distortion = {**lens_evidence, **(lens.to_dict(corner) if lens else {})}
     if cases and out.selected is not None:
-        ref = final.get(best.form) or polish(best, bank(best.kind).forms[best.form], a, b,
-                                             res.sigma, criterion)  # fmt: skip
+        form = bank(best.kind).forms[best.form]
+        ref = final.get(best.form) or polish(best, form, a, b, res.sigma, criterion,
+                                             options=options.robust)  # fmt: skip
         out.parameters = backtrack(out, a, b, seed, ref, options)
         _case_breaks_the_tie(out)
     return out
@@ -410,30 +412,30 @@ def _case_breaks_the_tie(an: Analysis) -> None:
               "cases explains the matches; its case does")  # fmt: skip
 
 
-def _decide(res: FitResult, a, b, criterion: str, opts: dict):
+def _decide(res: FitResult, a, b, criterion: str, opts: dict, sel: SelectionOptions):
     """Every candidate that can still win gets its final estimate; candidates within noise of
     the best go to the one with fewer dof; then the H-or-F test. Returns the ranking, the
     polished estimates and the H-or-F evidence."""
-    ranking, final = _final_estimates(res.candidates, a, b, res.sigma, criterion)
-    ranking = prefer_simpler(ranking, lambda c: c.criterion, lambda c: (c.dof, c.criterion))
-    ranking, h_vs_f = choose_kind(ranking, res.sigma, criterion, res.general, opts["min_sigma"])
+    ranking, final = _final_estimates(res.candidates, a, b, res.sigma, criterion, sel,
+                                      opts["options"])  # fmt: skip
+    ranking = prefer_simpler(ranking, lambda c: c.criterion, lambda c: (c.dof, c.criterion),
+                             sel.tie)  # fmt: skip
+    ranking, h_vs_f = choose_kind(ranking, res.sigma, criterion, res.general, opts["min_sigma"],
+                                  sel)  # fmt: skip
     return ranking, final, h_vs_f
 
 
-#: The lens model is tested on at most this many of the general H's inliers (a lens that is
-#: kept is fitted again on all of them).
-LENS_POINTS = 150
-
-
-def _lens_on_all(g, a, b, H, lam, std):
+def _lens_on_all(g, a, b, H, lam, std, lens: LensOptions):
     """The division model fitted on all the general H's inliers, from the subset's fit."""
-    if g.inliers.sum() <= LENS_POINTS:
+    if g.inliers.sum() <= lens.points:
         return lam, std
-    _, lam, std = fit_homography_division(H, a[g.inliers], b[g.inliers])
+    _, lam, std = fit_homography_division(H, a[g.inliers], b[g.inliers],
+                                          max_lambda=lens.max_lambda)  # fmt: skip
     return lam, std
 
 
-def _lens(res: FitResult, a, b, criterion: str, scale: float):
+def _lens(res: FitResult, a, b, criterion: str, scale: float, lens: LensOptions,
+          sel: SelectionOptions):  # fmt: skip
     """Radial distortion (:mod:`.estimation.distortion`): the general H with a division
     parameter, fitted on the general H's inliers, is adopted where it beats by the criterion
     (one parameter more) both the general H and the best F: a plane or a rotating camera seen
@@ -447,18 +449,18 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float):
     fs = [c for c in res.candidates if c.kind == "F"]
     if g is None or g.inliers.sum() < 12:
         return None, None, False
-    s_p = plane_noise(g, f) if f is not None else res.sigma
+    s_p = plane_noise(g, f, 0.0, sel) if f is not None else res.sigma
     if f is not None and (g.residuals < CHI2_99["H"] * s_p**2).sum() < 0.5 * f.inliers.sum():
         # the matches off the H (at the plane's noise level) outnumber its own: no lens makes
         # that scene a plane
         return None, {"adopted": False, "tested": False}, False
     # both fitted and measured alike: transfer errors in the (distorted) second image, fitted
-    # on at most LENS_POINTS of the inliers spread over them (as the forms' refinement is)
+    # on at most lens.points of the inliers spread over them (as the forms' refinement is)
     ia, ib = a[g.inliers], b[g.inliers]
-    if len(ia) > LENS_POINTS:
-        keep = np.linspace(0, len(ia) - 1, LENS_POINTS).astype(int)
+    if len(ia) > lens.points:
+        keep = np.linspace(0, len(ia) - 1, lens.points).astype(int)
         ia, ib = ia[keep], ib[keep]
-    H, lam, std = fit_homography_division(g.M, ia, ib)
+    H, lam, std = fit_homography_division(g.M, ia, ib, max_lambda=lens.max_lambda)
     H0, _, _ = fit_homography_division(g.M, ia, ib, free_lambda=False)
     sigma = res.sigma
     k = bank("H").general.dof
@@ -471,7 +473,7 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float):
                 "best_f_criterion": round(best_f, 4) if np.isfinite(best_f) else None,
                 "adopted": bool(adopted)}  # fmt: skip
     if adopted:
-        lam, std = _lens_on_all(g, a, b, H, lam, std)
+        lam, std = _lens_on_all(g, a, b, H, lam, std, lens)
         return Distortion(lam, std * sigma, scale), evidence, False
     # at the plane's own noise level (the F's, lower, makes any pattern of a plane's residuals
     # evidence): a lens that pays its parameter there is a candidate, adopted by the caller if
@@ -480,22 +482,19 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float):
     if f is not None and criterion_value(criterion, e2, s_p, "H", k + 1) < criterion_value(
         criterion, e2_0, s_p, "H", k
     ):
-        lam, std = _lens_on_all(g, a, b, H, lam, std)
+        lam, std = _lens_on_all(g, a, b, H, lam, std, lens)
         return Distortion(lam, std * s_p, scale), evidence, True
     return None, evidence, False
 
 
-#: Candidates of each kind given their final estimate first (the best by the criterion after
-#: the refinement of the fit); then any other that could still catch up (see _final_estimates).
-FINAL_PER_KIND = 3
-#: At most this many candidates are polished (each costs 0.5-1 ms at 1000 matches): where
-#: dozens of forms are tied (rectified stereo: 30 within 1 of F1, which nest in each other),
-#: the rest keep their refined estimates.
-MAX_POLISHED = 12
-
-
 def _final_estimates(
-    cands: list[Candidate], a, b, sigma: float, criterion: str
+    cands: list[Candidate],
+    a,
+    b,
+    sigma: float,
+    criterion: str,
+    sel: SelectionOptions,
+    robust: RobustOptions,
 ) -> tuple[list[Candidate], dict[str, Candidate]]:
     """The candidates that can still win polished (:func:`polish`: maximum likelihood on all
     their 99 % inliers, the accurate estimate), all ranked by the criterion. A polish that
@@ -504,8 +503,9 @@ def _final_estimates(
     Within it the polished estimate is kept: the criterion caps residuals at 4 sigma^2, which
     cuts off a seventh of an H's inliers, so its minimiser is fitted to the core of the
     inliers and is less accurate (a roll's form, 0.09 px from the truth polished against 0.14
-    px not). "Can still win": the best FINAL_PER_KIND of each kind, then, until none is left,
-    every candidate whose estimate before polishing is within TIE plus the largest gain a
+    px not). "Can still win": the best ``sel.final_per_kind`` of each kind, then, until none
+    is left, every candidate whose estimate before polishing is within ``sel.tie`` plus the
+    largest gain a
     polish has given of the best, so that no form wins by having been polished while a rival
     was not. Also returns each polished form's final estimate (by form id): the reference its
     cases are held to, fitted as they are (on the 99 % inliers)."""
@@ -516,22 +516,22 @@ def _final_estimates(
     gain = 0.0
     first = []
     for kind in ("H", "F"):
-        first += [i for i, c in enumerate(cands) if c.kind == kind][:FINAL_PER_KIND]
+        first += [i for i, c in enumerate(cands) if c.kind == kind][: sel.final_per_kind]
     todo = first
-    while todo and len(polished) < MAX_POLISHED:
-        for i in todo[: MAX_POLISHED - len(polished)]:
+    while todo and len(polished) < sel.max_polished:
+        for i in todo[: sel.max_polished - len(polished)]:
             c = cands[i]
-            p = polish(c, bank(c.kind).forms[c.form], a, b, sigma, criterion)
+            p = polish(c, bank(c.kind).forms[c.form], a, b, sigma, criterion, options=robust)
             gain = max(gain, c.criterion - p.criterion)
             cands[i] = final[c.form] = p if p.criterion <= c.criterion + tolerance else c
             polished.add(i)
         best = min(c.criterion for c in cands)
         todo = [i for i, c in enumerate(cands)
-                if i not in polished and c.criterion < best + gain + TIE]  # fmt: skip
+                if i not in polished and c.criterion < best + gain + sel.tie]  # fmt: skip
     return sorted(cands, key=lambda c: c.criterion), final
 
 
-def _why_selected(ranking: list[Candidate], h_vs_f: dict | None) -> str:
+def _why_selected(ranking: list[Candidate], h_vs_f: dict | None, tie: float) -> str:
     """Why ranking[0] is the selected form: the lowest criterion, or the rule that put it
     before one with a lower criterion."""
     sel = ranking[0]
@@ -546,24 +546,19 @@ def _why_selected(ranking: list[Candidate], h_vs_f: dict | None) -> str:
         return (f"the best F ({h_vs_f['f']}) shows no parallax: {par['matches']} matches off "
                 f"the H on its epipolar lines, {par['chance']:g} by chance (a plane's "
                 "degenerate F)")  # fmt: skip
-    return (f"within {TIE:g} of the lowest criterion ({low.form}, {low.criterion:.4f}) with "
+    return (f"within {tie:g} of the lowest criterion ({low.form}, {low.criterion:.4f}) with "
             f"fewer parameters ({sel.dof} against {low.dof})")  # fmt: skip
 
 
-#: The other image centre must win by this share of one parameter's penalty (ln 4n for GRIC): on
-#: scenes made with it, a roll or a zoom wins by 7-14 (n = 600); on the identification
-#: benchmark's scenes, made with the default centre, re-fitting alone gave up to 4.
-CENTRE_MARGIN = 0.75
-
-
-def _centre_convention(res: FitResult, x1, x2, a, b, coords: Coordinates, sizes, opts: dict):
+def _centre_convention(res: FitResult, x1, x2, a, b, coords: Coordinates, sizes, opts: dict,
+                       sel: SelectionOptions):  # fmt: skip
     """The image centre, the default principal point, is ((W - 1) / 2, (H - 1) / 2) where pixel
     centres are integers (OpenCV's keypoints) and (W / 2, H / 2) where pixel corners are (many
     a synthetic generator); with accurate matches the half pixel decides whether a form with
     the principal point known fits. The other centre is tried cheaply (the forms of the best's
     kind re-fitted linearly, no sampling) and adopted if it explains the matches better by
-    CENTRE_MARGIN of a parameter's penalty (re-fits alone move the criterion by a few units).
-    Only where the best model is an H: an F's epipole is not located to half a pixel. ``a``,
+    ``sel.centre_margin`` of a parameter's penalty (re-fits alone move the criterion by a few
+    units). Only where the best model is an H: an F's epipole is not located to half a pixel. ``a``,
     ``b``: the matches in ``coords``; returns the fit, its coordinates and matches in them."""
     if not res.candidates or res.candidates[0].kind != "H":
         return res, coords, a, b
@@ -573,8 +568,9 @@ def _centre_convention(res: FitResult, x1, x2, a, b, coords: Coordinates, sizes,
     shift = (np.array(alt.origin) - np.array(coords.origin)) / coords.scale
     shift2 = (np.array(alt.second_origin) - np.array(coords.second_origin)) / coords.scale
     a2, b2 = alt.to_internal(x1), alt.to_internal2(x2)
-    moved = linear_best_moved(res, a2, b2, (shift, shift2), "H", opts["criterion"])
-    margin = CENTRE_MARGIN * parameter_penalty(opts["criterion"], len(x1))
+    moved = linear_best_moved(res, a2, b2, (shift, shift2), "H", opts["criterion"],
+                              opts["options"].shortlist)  # fmt: skip
+    margin = sel.centre_margin * parameter_penalty(opts["criterion"], len(x1))
     if moved >= res.linear_best["H"] - margin:
         return res, coords, a, b
     moved_fits = moved_general(res.general, (shift, shift2))
@@ -603,14 +599,14 @@ def analyze_images(
     return out
 
 
-#: The best model must have this many times more inliers than the same estimator finds in
-#: randomly re-paired matches (plus a margin of CHANCE_MARGIN matches).
-CHANCE_RATIO = 2.0
-CHANCE_MARGIN = 5
-
-
 def _chance(
-    a: np.ndarray, b: np.ndarray, best: Candidate, sigma: float, seed: int, threshold: float
+    a: np.ndarray,
+    b: np.ndarray,
+    best: Candidate,
+    sigma: float,
+    seed: int,
+    threshold: float,
+    sel: SelectionOptions,
 ) -> str | None:
     """Is the selection better than chance? Compare with the matches shuffled (pairs broken):
     the general model of the same kind, fitted the same way to re-paired matches, explains some
@@ -629,7 +625,7 @@ def _chance(
         max_hypotheses=64, min_hypotheses=64, local_optimisations=1,
     )  # fmt: skip
     null = int((shuffled.residuals < CAP * sigma**2).sum()) * len(a) / m
-    if real < CHANCE_RATIO * null + CHANCE_MARGIN:
+    if real < sel.chance_ratio * null + sel.chance_margin:
         return (
             f"no form explains the matches better than chance ({best.form}: {real} inliers; "
             f"randomly re-paired matches: {null:.0f})"

@@ -15,7 +15,14 @@ from dataclasses import dataclass, field, fields
 
 from .errors import InvalidInputError
 
-__all__ = ["AnalyzeOptions", "BacktrackOptions", "PlausibilityOptions", "SelectionOptions"]
+__all__ = [
+    "AnalyzeOptions",
+    "BacktrackOptions",
+    "LensOptions",
+    "PlausibilityOptions",
+    "RobustOptions",
+    "SelectionOptions",
+]
 
 
 def _positive(obj, *names: str, integer: bool = False, zero: bool = False) -> None:
@@ -120,28 +127,106 @@ class PlausibilityOptions:
 
 @dataclass(frozen=True)
 class SelectionOptions:
-    """H or F, and the decision between forms (:mod:`motionforms.selection`)."""
+    """H or F, and the decision between forms (:mod:`motionforms.selection`, ``analysis``)."""
 
-    #: Criterion differences within this are ties, kept by the simpler form.
+    #: Criterion differences within this are ties, which the simpler form (fewer dof) takes.
     tie: float = 1.0
-    #: COLMAP's second test: an F whose inliers are this share of the H's is a plane's.
+    #: An F whose inliers are this share within the best H's 99 % gate is a plane's degenerate
+    #: F whatever its parallax (COLMAP's ``max_H_inlier_ratio``; the chance model of the
+    #: parallax test takes the direction of an H's error as random, which a strong change of
+    #: viewpoint makes it not: the graffiti wall's matches are 3.1 standard deviations above).
     planar_share: float = 0.8
-    #: The F's parallax must exceed the chance model's expectation by this many standard
-    #: deviations.
+    #: Parallax is significant when the matches that the F explains and the H does not exceed
+    #: what chance puts in the F's band by this many standard deviations (one-sided 99.9 %).
     parallax_z: float = 3.0
-    #: An H "crushed" by F (noise this many times the plane's) is scored at its own noise.
+    #: Under the plane hypothesis the H's noise level is the matches' own, which the F's bounds
+    #: from below; heavy tails and lens distortion widen an H's more (up to 2.9 times on the
+    #: real CMP homography pairs), parallax without bound (13 px on exact matches of a general
+    #: motion). The test takes the H's level up to this many times the F's.
     noise_ratio: float = 3.0
-    #: Contenders polished before the decision: the best of each kind, and at most in all.
+    #: Candidates of each kind given their final estimate first (the best by the criterion
+    #: after the refinement of the fit); then any other that could still catch up.
     final_per_kind: int = 3
+    #: At most this many candidates are polished (each costs 0.5-1 ms at 1000 matches): where
+    #: dozens of forms are tied (rectified stereo: 30 within 1 of F1, which nest in each
+    #: other), the rest keep their refined estimates.
     max_polished: int = 12
+    #: The other image-centre convention must win by this share of one parameter's penalty:
+    #: on scenes made with it, a roll or a zoom wins by 7-14 (n = 600); on scenes made with the
+    #: default centre, re-fitting alone gave up to 4.
+    centre_margin: float = 0.75
+    #: The best model must have this many times more inliers than the same estimator finds in
+    #: randomly re-paired matches, plus ``chance_margin`` matches.
+    chance_ratio: float = 2.0
+    chance_margin: int = 5
 
     def check(self) -> SelectionOptions:
-        _positive(self, "tie", "parallax_z", "noise_ratio")
+        _positive(self, "tie", "parallax_z", "noise_ratio", "centre_margin", "chance_ratio")
         _positive(self, "final_per_kind", "max_polished", integer=True)
+        _positive(self, "chance_margin", integer=True, zero=True)
         if not 0 < self.planar_share <= 1:
             raise InvalidInputError(
                 f"SelectionOptions.planar_share must be in (0, 1], got {self.planar_share!r}"
             )
+        return self
+
+
+@dataclass(frozen=True)
+class RobustOptions:
+    """The robust fits of the general H and F and of every form (:mod:`motionforms.estimation`).
+
+    The threshold and the noise floor are arguments of ``analyze`` (``threshold_px``,
+    ``min_noise_px``), not options: a user sets them for their data."""
+
+    #: Hypotheses drawn at least and at most, for H and for F (the stopping rule decides in
+    #: between, from the inlier ratio).
+    min_hypotheses: tuple[int, int] = (32, 128)
+    max_hypotheses: tuple[int, int] = (4096, 20000)
+    #: The H's sampling stops no later than for an inlier ratio of this share of the F's.
+    h_ratio_of_f: float = 0.75
+    #: Forms refined per kind after the linear fits, by their linear criterion.
+    shortlist: int = 40
+    #: The refinement of a form uses at most this many inliers (spread over them).
+    refine_points: int = 400
+    #: LO-RANSAC's inner sampling: this many subsets of ``inner_size`` minimal samples' matches.
+    inner_subsets: int = 4
+    inner_size: int = 7
+
+    def hypotheses(self, kind: str) -> tuple[int, int]:
+        i = 0 if kind == "H" else 1
+        return self.min_hypotheses[i], self.max_hypotheses[i]
+
+    def check(self) -> RobustOptions:
+        for name in ("min_hypotheses", "max_hypotheses"):
+            v = getattr(self, name)
+            if (not isinstance(v, tuple) or len(v) != 2
+                    or not all(isinstance(x, int) and not isinstance(x, bool) and x > 0
+                               for x in v)):  # fmt: skip
+                raise InvalidInputError(
+                    f"RobustOptions.{name} must be two positive integers (H, F), got {v!r}"
+                )
+        if any(lo > hi for lo, hi in zip(self.min_hypotheses, self.max_hypotheses)):
+            raise InvalidInputError("RobustOptions.min_hypotheses exceed max_hypotheses")
+        _positive(self, "h_ratio_of_f")
+        _positive(self, "shortlist", "refine_points", "inner_subsets", "inner_size", integer=True)
+        return self
+
+
+@dataclass(frozen=True)
+class LensOptions:
+    """The radial distortion test (division model with the general H)."""
+
+    #: The lens is tested on at most this many of the general H's inliers (spread over them);
+    #: a lens that is kept is fitted again on all of them.
+    points: int = 150
+    #: |lambda| is searched within this bound (internal units, where the image corner is at
+    #: about 0.7): a corner moved by a quarter of its radius, more than any lens the pinhole
+    #: model can describe at all. It bounds the search; the criterion decides.
+    max_lambda: float = 0.5
+
+    def check(self) -> LensOptions:
+        _positive(self, "points", integer=True)
+        _positive(self, "max_lambda")
         return self
 
 
@@ -152,6 +237,8 @@ class AnalyzeOptions:
     backtrack: BacktrackOptions = field(default_factory=BacktrackOptions)
     plausibility: PlausibilityOptions = field(default_factory=PlausibilityOptions)
     selection: SelectionOptions = field(default_factory=SelectionOptions)
+    robust: RobustOptions = field(default_factory=RobustOptions)
+    lens: LensOptions = field(default_factory=LensOptions)
 
     def check(self) -> AnalyzeOptions:
         for f in fields(self):

@@ -21,18 +21,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..options import LensOptions
+
 __all__ = [
     "Distortion",
-    "MAX_LAMBDA",
     "distort",
     "fit_homography_division",
     "transfer_residuals",
     "undistort",
 ]
-
-#: |lambda| at most this (internal units, where the image corner is at about 0.7): a corner moved
-#: by a quarter of its radius, more than any lens the pinhole model can describe at all.
-MAX_LAMBDA = 0.5
 
 
 @dataclass(frozen=True)
@@ -88,7 +85,12 @@ def _transfer(h: np.ndarray, a: np.ndarray, b: np.ndarray, lam: float) -> np.nda
 
 
 def fit_homography_division(
-    M: np.ndarray, a: np.ndarray, b: np.ndarray, iters: int = 30, free_lambda: bool = True
+    M: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    iters: int = 30,
+    free_lambda: bool = True,
+    max_lambda: float = LensOptions.max_lambda,
 ) -> tuple[np.ndarray, float, float]:
     """H and lambda minimising the transfer error of the undistorted matches ``a -> b``
     (internal coordinates, inliers only), from the homography ``M``; returns (H of unit norm,
@@ -103,7 +105,7 @@ def fit_homography_division(
         h = np.empty(9)
         h[j] = 1.0
         h[free] = p[:8]
-        return h, float(np.clip(p[8], -MAX_LAMBDA, MAX_LAMBDA)) if free_lambda else 0.0
+        return h, float(np.clip(p[8], -max_lambda, max_lambda)) if free_lambda else 0.0
 
     def res(p):
         h, lam = unpack(p)
@@ -116,7 +118,7 @@ def fit_homography_division(
         P = p[None] + np.diag(steps)
         hs = np.ones((npar, 9))
         hs[:, free] = P[:, :8]
-        lams = np.clip(P[:, 8], -MAX_LAMBDA, MAX_LAMBDA) if free_lambda else np.zeros(npar)
+        lams = np.clip(P[:, 8], -max_lambda, max_lambda) if free_lambda else np.zeros(npar)
         return ((_transfer_many(hs, lams, a, b) - r[None]) / steps[:, None]).T
 
     p = np.append(H0.ravel()[free], 0.0)[:npar]

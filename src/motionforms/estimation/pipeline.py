@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..options import DEFAULT, RobustOptions
 from ..selection.criteria import CAP, CHI2_99, criterion_from_sum, criterion_value, outlier_cap
 from . import kernels
 from .geometry import capped_sums, packed, sampson, weighted_gram
@@ -28,22 +29,12 @@ from .robust import RobustFit, plane_and_parallax, robust_general
 
 __all__ = ["Candidate", "FitResult", "fit_forms", "moved_general", "linear_best_moved"]
 
-REFINE_POINTS = 400
 #: Weights (times sqrt(n)) of the det F penalty in successive Levenberg-Marquardt rounds:
 #: one round at 1e8 alone gets stuck (identification 94 %), four rounds from 10 cost 1 ms more
 #: for the same selections.
 DET_PENALTY_WEIGHTS = (1e4, 1e8)
 #: ... until |det M| / |M|^3 is below this (sigma3 / sigma2 about 1e-10).
 DET_TOL = 1e-10
-#: The 4-point H is well conditioned; the 7-point F needs more draws to avoid a poor basin.
-MIN_HYPOTHESES = {"H": 32, "F": 128}
-#: Enough for 70-80 % outliers; the adaptive stop ends far sooner when there are fewer.
-MAX_HYPOTHESES = {"H": 4096, "F": 20000}
-#: The H's sampling stops once an H explaining this share of the F's inlier ratio would have
-#: been found (a lesser H neither beats the F nor passes its planar test).
-H_RATIO_OF_F = 0.75
-#: Forms of each kind scored on all matches after the quick score on a subsample.
-SHORTLIST = 40
 
 
 @dataclass
@@ -119,14 +110,15 @@ def moved_general(general: dict[str, RobustFit], shifts) -> dict[str, RobustFit]
     return out
 
 
-def linear_best_moved(res: FitResult, x1m, x2m, shifts, kind: str, criterion: str) -> float:
+def linear_best_moved(res: FitResult, x1m, x2m, shifts, kind: str, criterion: str,
+                      shortlist: int = RobustOptions.shortlist) -> float:  # fmt: skip
     """:attr:`FitResult.linear_best` of ``kind`` in coordinates whose origins are moved by
     ``shifts`` (one per view; x1m, x2m already in them): the general fit moved exactly, then
     the same procedure (every form fitted linearly, the shortlist scored on all matches).
     Cheap: no sampling, no refinement, no residuals kept."""
     gm = moved_general({kind: res.general[kind]}, shifts)[kind]
     sigma = res.quick_sigma
-    short = _shortlist(kind, gm, x1m, x2m, res.sub, sigma, criterion, SHORTLIST)
+    short = _shortlist(kind, gm, x1m, x2m, res.sub, sigma, criterion, shortlist)
     if short is None:
         return np.inf
     _, M, dof = short
@@ -156,12 +148,13 @@ def _refine(
     points: int | None = None,
     gate: float | None = None,
     linear: bool = True,
+    refine_points: int = RobustOptions.refine_points,
 ):
     """Re-fit on the candidate's inliers, then Levenberg-Marquardt on Sampson distances."""
     kind = cand.kind
     B = form.basis.astype(float)
     M = cand.M
-    points = REFINE_POINTS if points is None and linear else points
+    points = refine_points if points is None and linear else points
     if gate is None:
         gate = CAP * sigma**2
     for _ in range(2 if linear else 0):  # linear re-fit on own inliers (IRLS-like)
@@ -191,7 +184,8 @@ def _refine(
     return Candidate(form.id, kind, form.dof, M, e2, crit)
 
 
-def polish(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: int = 10):
+def polish(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: int = 10,
+           options: RobustOptions = DEFAULT.robust):  # fmt: skip
     """Final estimate of one candidate: Sampson-weighted least squares in the form's subspace on
     all its inliers (99 % chi-square gate), iterated; then Levenberg-Marquardt on all of them."""
     kind = cand.kind
@@ -206,7 +200,8 @@ def polish(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: i
         if converged:
             break
     tmp = Candidate(cand.form, kind, cand.dof, M, sampson(kind, M, x1, x2), cand.criterion)
-    return _refine(tmp, form, x1, x2, sigma, criterion, points=None, gate=gate, linear=False)
+    return _refine(tmp, form, x1, x2, sigma, criterion, points=None, gate=gate, linear=False,
+                   refine_points=options.refine_points)  # fmt: skip
 
 
 def _noise_level(general: dict[str, RobustFit]) -> float:
@@ -230,16 +225,18 @@ def fit_forms(
     criterion: str = "gric",
     scorer: str = "msac",
     refine_top: int = 3,
-    shortlist: int = SHORTLIST,
     subsample: int = 300,
     kinds: tuple[str, ...] = ("H", "F"),
     threshold: float | None = None,
     min_sigma: float = 0.0,
     general: dict[str, RobustFit] | None = None,
+    options: RobustOptions = DEFAULT.robust,
 ) -> FitResult:
     """Fit and score every form of the catalog (internal coordinates); ``threshold`` is the
     MSAC threshold of the general fits (a Sampson distance, internal units), ``min_sigma`` a floor
-    of the noise level; ``general``: robust general fits already made (no sampling)."""
+    of the noise level; ``general``: robust general fits already made (no sampling);
+    ``options``: the sampling's and the refinement's numbers."""
+    shortlist = options.shortlist
     n = len(x1)
     # F first: an H matters only if it explains most of the F's inliers (it replaces the F
     # when the F shows no parallax beyond it), so the H's sampling needs no more confidence
@@ -252,10 +249,11 @@ def fit_forms(
             continue
         floor = 0.0
         if k == "H" and "F" in general:
-            floor = H_RATIO_OF_F * float(general["F"].inliers.mean())
+            floor = options.h_ratio_of_f * float(general["F"].inliers.mean())
+        lo, hi = options.hypotheses(k)
         general[k] = robust_general(
-            k, x1, x2, rng, scorer=scorer, threshold=threshold, min_hypotheses=MIN_HYPOTHESES[k],
-            max_hypotheses=MAX_HYPOTHESES[k], ratio_floor=floor,
+            k, x1, x2, rng, scorer=scorer, threshold=threshold, min_hypotheses=lo,
+            max_hypotheses=hi, ratio_floor=floor, inner=(options.inner_subsets, options.inner_size),
         )  # fmt: skip
     if given is None and "H" in general and "F" in general:
         # a dominant plane can leave the sampled F a plane's: recovered from the H (DEGENSAC)
@@ -273,7 +271,16 @@ def fit_forms(
             cands += c
     cands.sort(key=lambda c: c.criterion)
     refined = [
-        _refine(c, bank(c.kind).forms[c.form], x1, x2, sigma, criterion) for c in cands[:refine_top]
+        _refine(
+            c,
+            bank(c.kind).forms[c.form],
+            x1,
+            x2,
+            sigma,
+            criterion,
+            refine_points=options.refine_points,
+        )
+        for c in cands[:refine_top]
     ]
     done = {c.form for c in refined}
     cands = refined + [c for c in cands if c.form not in done]

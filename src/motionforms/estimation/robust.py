@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..options import RobustOptions
 from . import kernels
 from .geometry import capped_sums, packed, sampson, weighted_gram
 from .noise import mixture_scale, outlier_density
@@ -22,9 +23,6 @@ __all__ = ["RobustFit", "robust_general", "plane_and_parallax", "CHI2_MEDIAN", "
 CHI2_MEDIAN = {"F": 0.454936, "H": 1.386294}
 #: The 4-point homography and the 7-point fundamental matrix (up to 3 solutions a sample).
 MIN_SAMPLE = {"H": 4, "F": 7}
-#: LO-RANSAC's inner sampling: this many subsets of INNER_SIZE minimal samples' matches.
-INNER_SUBSETS = 4
-INNER_SIZE = 7
 
 
 @dataclass
@@ -68,14 +66,16 @@ def _local_optimisation(kind, M, x1, x2, m, t, iters: int = 3):
     return best[1], best[2]
 
 
-def _inner_optimisation(kind, M, r, x1, x2, s1, s2, m, t, rng, subsets: int = INNER_SUBSETS):
+def _inner_optimisation(kind, M, r, x1, x2, s1, s2, m, t, rng,
+                        subsets: int = RobustOptions.inner_subsets,
+                        inner_size: int = RobustOptions.inner_size):  # fmt: skip
     """LO-RANSAC's inner sampling (Chum et al.): least-squares fits on random subsets of the
     inliers (batched), scored on the pre-emptive matches (s1, s2); the best, if it beats M
     there, is refitted on all (:func:`_local_optimisation`) and kept if its truncated cost is
     lower. An outlier near a poorly determined model is absorbed by every refit on all the
     inliers (the refits converge to that compromise); a subset without it is not."""
     inl = np.flatnonzero(r < t**2)
-    size = min(INNER_SIZE * m, len(inl) // 2)
+    size = min(inner_size * m, len(inl) // 2)
     if size < 2 * m or subsets == 0:
         return M, r
     order = np.concatenate([rng.permutation(inl) for _ in range(-(-subsets * size // len(inl)))])
@@ -118,6 +118,7 @@ def robust_general(
     min_hypotheses: int = 128,
     local_optimisations: int = 1,
     preemptive: int = 256,
+    inner: tuple[int, int] = (RobustOptions.inner_subsets, RobustOptions.inner_size),
     keep: int = 16,
     ratio_floor: float = 0.0,
 ) -> RobustFit:
@@ -173,7 +174,7 @@ def robust_general(
     for j in np.argsort(cost, kind="stable")[:local_optimisations]:
         M, r = _local_optimisation(kind, Ms[j], x1, x2, m, t)
         if np.mean(r < t**2) >= ratio_floor:  # below it the model is not needed (see above)
-            M, r = _inner_optimisation(kind, M, r, x1, x2, s1, s2, m, t, rng)
+            M, r = _inner_optimisation(kind, M, r, x1, x2, s1, s2, m, t, rng, *inner)
         c = float(np.minimum(r, t**2).sum())
         if best is None or c < best[0]:
             best = (c, M, r)

@@ -2,12 +2,11 @@
 between the best H and the best F."""
 
 from .criteria import CHI2_99, CRITERIA, TIE, criterion_value, g_aic, gric, prefer_simpler
-from .kinds import PARALLAX_Z, choose_kind, parallax
+from .kinds import choose_kind, parallax
 
 __all__ = [
     "CHI2_99",
     "CRITERIA",
-    "PARALLAX_Z",
     "parallax",
     "TIE",
     "choose_kind",

@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..options import SelectionOptions
+
 __all__ = [
     "CRITERIA",
     "TIE",
@@ -124,8 +126,9 @@ def criterion_from_sum(name: str, capped_sum, n: int, kind: str, k):
 
 #: "Within noise": a criterion difference below TIE. The criteria already charge each parameter
 #: (ln 4n for GRIC), and the residual sum of a model nested in another differs from it by a
-#: chi-square of one degree of freedom per parameter, whose spread is about 1.4.
-TIE = 1.0
+#: chi-square of one degree of freedom per parameter, whose spread is about 1.4. The default of
+#: ``SelectionOptions.tie``, which the decision between forms takes from the options.
+TIE = SelectionOptions.tie
 
 
 def prefer_simpler(ranked: list, score, size, tol: float = TIE) -> list:

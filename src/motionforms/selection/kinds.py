@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..options import DEFAULT, SelectionOptions
 from .criteria import CHI2_99, cross_kind_value
 
 if TYPE_CHECKING:
@@ -14,29 +15,12 @@ if TYPE_CHECKING:
     from ..estimation.robust import RobustFit
 
 __all__ = [
-    "NOISE_RATIO",
-    "PARALLAX_Z",
-    "PLANAR_SHARE",
     "Parallax",
     "choose_kind",
     "parallax",
     "plane_noise",
 ]
 
-#: An F whose inliers are this share within the best H's 99 % gate is a plane's degenerate F
-#: whatever its parallax (COLMAP's max_H_inlier_ratio; the chance model of :func:`parallax`
-#: takes the direction of an H's error as random, which a strong change of viewpoint makes
-#: it not: the graffiti wall's matches are 3.1 standard deviations above chance).
-PLANAR_SHARE = 0.8
-#: Parallax is significant when the matches that the F explains and the H does not exceed
-#: what chance puts in the F's band by this many standard deviations (a one-sided 99.9 % test).
-PARALLAX_Z = 3.0
-#: Under the plane hypothesis the H's noise level is the matches' own, which the F's (across
-#: its epipolar lines) bounds from below; heavy tails and lens distortion widen an H's more (up
-#: to 2.9 times on the real CMP homography pairs), parallax without bound (an H's mixture
-#: scale absorbs a smooth parallax field: 13 px on exact matches of a general motion). The
-#: test takes the H's level up to this many times the F's.
-NOISE_RATIO = 3.0
 #: The epipole's two degrees of freedom: an F = [e]x H can always be made to pass exactly
 #: through two matches that the H does not explain (e at the meeting point of their lines).
 EPIPOLE_DOF = 2
@@ -49,20 +33,23 @@ class Parallax:
     matches: int  # explained by the F (99 % gate), not by the H (99 % gate), each at its sigma
     chance: float  # expected count of such matches if the scene is a plane (or a rotation)
     z: float  # (matches - EPIPOLE_DOF - chance) / its standard deviation
+    threshold: float = DEFAULT.selection.parallax_z  # z above which it is significant
 
     @property
     def significant(self) -> bool:
-        return self.z > PARALLAX_Z
+        return self.z > self.threshold
 
 
-def plane_noise(h: RobustFit, f: RobustFit, min_sigma: float = 0.0) -> float:
+def plane_noise(h: RobustFit, f: RobustFit, min_sigma: float = 0.0,
+                options: SelectionOptions = DEFAULT.selection) -> float:  # fmt: skip
     """The noise level of the matches if the scene is a plane (or a rotation): the general H's
-    own, at most NOISE_RATIO times the general F's."""
+    own, at most ``options.noise_ratio`` times the general F's."""
     sf = max(f.sigma, min_sigma)
-    return float(min(max(h.sigma, min_sigma), NOISE_RATIO * sf))
+    return float(min(max(h.sigma, min_sigma), options.noise_ratio * sf))
 
 
-def parallax(h: RobustFit, f: RobustFit, min_sigma: float = 0.0) -> Parallax:
+def parallax(h: RobustFit, f: RobustFit, min_sigma: float = 0.0,
+             options: SelectionOptions = DEFAULT.selection) -> Parallax:  # fmt: skip
     """Plane-and-parallax test of the general F (after DEGENSAC, Chum et al. 2005): is there a
     3-D scene behind it, or is it a plane's (or a rotating camera's) degenerate F, [e]x H for
     an epipole that the matches do not determine?
@@ -76,7 +63,7 @@ def parallax(h: RobustFit, f: RobustFit, min_sigma: float = 0.0) -> Parallax:
     chance explains (tail matches of the H, just outside its gate, are likely to be in the band;
     far outliers are not); the matches the F explains beyond it, less the two any epipole can
     take, are parallax."""
-    sh, sf = plane_noise(h, f, min_sigma), max(f.sigma, min_sigma)
+    sh, sf = plane_noise(h, f, min_sigma, options), max(f.sigma, min_sigma)
     off = h.residuals >= CHI2_99["H"] * sh**2
     on_lines = f.residuals < CHI2_99["F"] * sf**2
     w = np.sqrt(CHI2_99["F"]) * sf
@@ -86,7 +73,7 @@ def parallax(h: RobustFit, f: RobustFit, min_sigma: float = 0.0) -> Parallax:
     k = int((off & on_lines).sum())
     # a standard deviation of at least half a match: with no match off the H, no z at all
     z = (k - EPIPOLE_DOF - chance) / np.sqrt(max(var, 0.25))
-    return Parallax(k, chance, float(z))
+    return Parallax(k, chance, float(z), options.parallax_z)
 
 
 def choose_kind(
@@ -95,6 +82,7 @@ def choose_kind(
     criterion: str,
     general: dict[str, RobustFit] | None = None,
     min_sigma: float = 0.0,
+    options: SelectionOptions = DEFAULT.selection,
 ) -> tuple[list[Candidate], dict | None]:
     """The choice between the best H and the best F, with an outlier costing both the same
     (:func:`.criteria.cross_kind_value`); within a kind the ranking stands. An F that wins by
@@ -113,10 +101,10 @@ def choose_kind(
     first, why = (f, "criterion") if ef < eh else (h, "criterion")
     par = None
     if general is not None and "H" in general and "F" in general:
-        par = parallax(general["H"], general["F"], min_sigma)
+        par = parallax(general["H"], general["F"], min_sigma, options)
         if first is f and not par.significant:
             first, why = h, "no parallax"
-    if first is f and share >= PLANAR_SHARE:
+    if first is f and share >= options.planar_share:
         first, why = h, "planar"
     info = {"h": h.form, "f": f.form, "h_criterion": round(eh, 4), "f_criterion": round(ef, 4),
             "planar_share": round(share, 4), "chosen": first.kind, "why": why}  # fmt: skip

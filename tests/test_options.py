@@ -1,0 +1,94 @@
+"""The option dataclasses: checked before any work, and read by the stages they name."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from motionforms import analyze
+from motionforms.errors import InvalidInputError
+from motionforms.options import (
+    DEFAULT,
+    AnalyzeOptions,
+    BacktrackOptions,
+    LensOptions,
+    PlausibilityOptions,
+    RobustOptions,
+    SelectionOptions,
+)
+from motionforms.synthetic import scene
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        AnalyzeOptions(backtrack=BacktrackOptions(starts=0)),
+        AnalyzeOptions(backtrack=BacktrackOptions(screen_margin=float("nan"))),
+        AnalyzeOptions(backtrack=BacktrackOptions(max_regated=1.5)),
+        AnalyzeOptions(backtrack=BacktrackOptions(max_fits=2.5)),
+        AnalyzeOptions(plausibility=PlausibilityOptions(fov_deg=(120.0, 1.0))),
+        AnalyzeOptions(selection=SelectionOptions(planar_share=0.0)),
+        AnalyzeOptions(selection=SelectionOptions(max_polished=True)),
+        AnalyzeOptions(robust=RobustOptions(min_hypotheses=(64, 4096), max_hypotheses=(32, 128))),
+        AnalyzeOptions(robust=RobustOptions(max_hypotheses=(10,))),
+        AnalyzeOptions(lens=LensOptions(points=-1)),
+        AnalyzeOptions(selection=BacktrackOptions()),
+    ],
+)
+def test_bad_options_are_refused_before_any_work(bad):
+    with pytest.raises(InvalidInputError):
+        analyze(np.zeros((10, 2)), np.zeros((10, 2)), image_size=(640, 480), options=bad)
+
+
+def test_options_must_be_analyze_options():
+    with pytest.raises(InvalidInputError, match="AnalyzeOptions"):
+        analyze(np.zeros((10, 2)), np.zeros((10, 2)), image_size=(640, 480), options={"tie": 1})
+
+
+def test_defaults_are_the_defaults():
+    sc = scene("p3g1f1b1B1c1T1t13R4u9Z3a2", np.random.default_rng(2), n=300, noise=0.5,
+               outliers=0.2)  # fmt: skip
+    a = analyze(sc.x1, sc.x2, image_size=sc.image_size).to_dict()
+    b = analyze(sc.x1, sc.x2, image_size=sc.image_size, options=AnalyzeOptions()).to_dict()
+    assert a == b and DEFAULT == AnalyzeOptions()
+
+
+def test_backtrack_options_reach_the_search():
+    """A roll is backtracked through the simplest parameterisations of its form first; with
+    one of them only, fewer are tried."""
+    sc = scene("p3g1f1b1B1c1T1t13R4u9Z3a2", np.random.default_rng(2), n=400, noise=0.5,
+               outliers=0.2)  # fmt: skip
+    full = analyze(sc.x1, sc.x2, image_size=sc.image_size).parameters
+    opts = AnalyzeOptions(backtrack=replace(BacktrackOptions(), simplest=1, max_screen=1))
+    one = analyze(sc.x1, sc.x2, image_size=sc.image_size, options=opts).parameters
+    assert len(full["cases_tried"]) > 1
+    assert len(one["cases_tried"]) == 1
+
+
+def test_plausibility_options_reach_the_choice():
+    """A pan's recovered focal (a 1.0-degree field of view is not a lens of 1-120 when the
+    range starts at 170 px of focal) is refused under a range that excludes it."""
+    sc = scene("p3g1f2b1B1c1T1t13R4u1Z3a2", np.random.default_rng(1), n=400, noise=0.5,
+               outliers=0.2)  # fmt: skip
+    p = analyze(sc.x1, sc.x2, image_size=sc.image_size).parameters
+    f = p.get("focal_px", {}).get("value")
+    assert f is not None
+    w = sc.image_size[0]
+    fov = float(np.degrees(2 * np.arctan(w / 2 / f)))
+    narrow = PlausibilityOptions(fov_deg=(fov + 5, 170.0))  # the recovered focal is too long
+    q = analyze(sc.x1, sc.x2, image_size=sc.image_size,
+                options=AnalyzeOptions(plausibility=narrow)).parameters  # fmt: skip
+    assert q.get("focal_px", {}).get("value") != pytest.approx(f)
+
+
+def test_selection_options_reach_the_decision():
+    """A general motion's F shows parallax far beyond chance; under a parallax test that no F
+    can pass, the H is selected, and the H-or-F evidence says why."""
+    sc = scene("g1f2s1c2t4R4u12Z3a2", np.random.default_rng(5), n=400, noise=0.5, outliers=0.2)
+    base = analyze(sc.x1, sc.x2, image_size=sc.image_size, cases=False)
+    strict = analyze(sc.x1, sc.x2, image_size=sc.image_size, cases=False,
+                     options=AnalyzeOptions(selection=SelectionOptions(parallax_z=1e9)))  # fmt: skip
+    assert base.selected.kind == "F" and base.h_vs_f["parallax"]["z"] > 3
+    assert strict.selected.kind == "H" and strict.h_vs_f["why"] == "no parallax"
