@@ -88,7 +88,7 @@ def test_selection_options_reach_the_decision():
     can pass, the H is selected, and the H-or-F evidence says why."""
     sc = scene("g1f2s1c2t4R4u12Z3a2", np.random.default_rng(5), n=400, noise=0.5, outliers=0.2)
     base = analyze(sc.x1, sc.x2, image_size=sc.image_size, cases=False)
-    strict = analyze(sc.x1, sc.x2, image_size=sc.image_size, cases=False,
-                     options=AnalyzeOptions(selection=SelectionOptions(parallax_z=1e9)))  # fmt: skip
+    opts = AnalyzeOptions(selection=SelectionOptions(parallax_z=1e9))
+    strict = analyze(sc.x1, sc.x2, image_size=sc.image_size, cases=False, options=opts)
     assert base.selected.kind == "F" and base.h_vs_f["parallax"]["z"] > 3
     assert strict.selected.kind == "H" and strict.h_vs_f["why"] == "no parallax"
