@@ -49,8 +49,11 @@ class BacktrackOptions:
     #: A form of more cases than this (the general F: 87 000) keeps only its simplest ones as
     #: candidates (whole parameterisations).
     max_candidate_cases: int = 2000
-    #: Random starts of the fit of a parameterisation to the form's estimate.
+    #: Random starts of the fit of a parameterisation to the form's estimate, at most; they
+    #: stop once ``agreeing_starts`` of them have ended at the same lowest cost (within 1e-6 of
+    #: it: the basin found again), or one has reached the form's estimate.
     starts: int = 6
+    agreeing_starts: int = 2
     #: Half the squared distance between unit-norm matrices below which a start has reached
     #: the form's estimate (whose own noise is about 1e-4 per entry): no other start needed.
     algebraic_tol: float = 1e-6
@@ -86,7 +89,8 @@ class BacktrackOptions:
     runners_up: int = 2
 
     def check(self) -> BacktrackOptions:
-        _positive(self, "simplest", "max_candidate_cases", "starts", "max_common",
+        _positive(self, "simplest", "max_candidate_cases", "starts", "agreeing_starts",
+                  "max_common",
                   "max_screen", "max_fits", integer=True)  # fmt: skip
         _positive(self, "subsets", "alternative_short", "runners_up", integer=True, zero=True)
         _positive(self, "algebraic_tol", "screen_margin", "gross", "subset_range", "renormalise")

@@ -22,35 +22,47 @@ from numba import njit
 
 from .kernels import _epipolar, _spd_solve
 
-__all__ = ["evaluate", "fit_linear", "fit_sampson", "sampson_jacobian"]
+__all__ = ["evaluate", "fit_linear", "fit_sampson", "sampson_jacobian", "screen_fit"]
 
 
 @njit(error_model="numpy", cache=True)
 def _evaluate(E, C, th, M, J):
-    """M (outputs,) and dM/dth (outputs, k) of the polynomial model at th."""
+    """M (outputs,) and dM/dth (outputs, k) of the polynomial model at th. Each monomial's
+    derivatives from the products of its factors before and after each parameter: O(k) per
+    term."""
     T, k = E.shape
     nq = C.shape[0]
     M[:] = 0.0
     J[:] = 0.0
+    pw = np.empty(k)  # th_i ** e_i
+    dpw = np.empty(k)  # d (th_i ** e_i) / d th_i
+    pre = np.empty(k + 1)
     for t in range(T):
-        mono = 1.0
-        for i in range(k):
-            e = E[t, i]
-            if e:
-                mono *= th[i] ** e
-        for q in range(nq):
-            M[q] += C[q, t] * mono
         for i in range(k):
             e = E[t, i]
             if e == 0:
-                continue
-            d = float(e)
-            for j in range(k):
-                ej = E[t, j] - (1 if j == i else 0)
-                if ej:
-                    d *= th[j] ** ej
-            for q in range(nq):
-                J[q, i] += C[q, t] * d
+                pw[i] = 1.0
+                dpw[i] = 0.0
+            elif e == 1:
+                pw[i] = th[i]
+                dpw[i] = 1.0
+            else:
+                q = th[i] ** (e - 1)
+                pw[i] = q * th[i]
+                dpw[i] = e * q
+        pre[0] = 1.0
+        for i in range(k):
+            pre[i + 1] = pre[i] * pw[i]
+        mono = pre[k]
+        for q in range(nq):
+            M[q] += C[q, t] * mono
+        post = 1.0
+        for i in range(k - 1, -1, -1):
+            if dpw[i] != 0.0:
+                d = pre[i] * dpw[i] * post
+                for q in range(nq):
+                    J[q, i] += C[q, t] * d
+            post *= pw[i]
 
 
 def evaluate(E: np.ndarray, C: np.ndarray, th: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -172,6 +184,44 @@ def fit_linear(E, C, th, A, c, ref, iters: int, rtol: float = 1e-5) -> tuple[np.
     th, cost = _fit_linear(E, C, th, A, np.ascontiguousarray(c, dtype=np.float64),
                            np.ascontiguousarray(ref, dtype=np.float64), iters, rtol)  # fmt: skip
     return th, float(cost)
+
+
+@njit(error_model="numpy", cache=True)
+def _screen_fit(E, C, starts, target, L, tol, agreeing, iters_target, iters_data):
+    k = starts.shape[1]
+    eye = np.eye(9)
+    zero = np.zeros(9)
+    best_th = np.zeros(k)
+    best = np.inf
+    reached = 0  # starts that ended at the lowest cost so far (within 1e-6 of it)
+    for i in range(starts.shape[0]):
+        th, cost = _fit_linear(E, C, starts[i], eye, target, target, iters_target, 1e-5)
+        if cost < best * (1 - 1e-6):
+            reached = 1
+        elif cost <= best * (1 + 1e-6):
+            reached += 1
+        if cost < best:
+            best_th, best = th, cost
+        if best < tol or reached >= agreeing:
+            break
+    if not np.isfinite(best):
+        return best_th, np.inf, False
+    th, cost = _fit_linear(E, C, best_th, L, zero, target, iters_data, 1e-5)
+    return th, cost, True
+
+
+def screen_fit(E, C, starts, target, L, tol: float, agreeing: int, iters_target: int,
+               iters_data: int):  # fmt: skip
+    """The screening's fits in one call: to the unit matrix ``target`` from each start in turn
+    (rows of ``starts``) until one comes within ``tol`` of it or ``agreeing`` starts have
+    ended at the same lowest cost (the basin found again), then from the best to the
+    linearised data ``|L u|^2``. Returns (parameters, linearised cost, whether any start gave
+    a finite fit)."""
+    th, cost, ok = _screen_fit(E, C, np.ascontiguousarray(starts, dtype=np.float64),
+                               np.ascontiguousarray(target, dtype=np.float64),
+                               np.ascontiguousarray(L, dtype=np.float64), float(tol),
+                               int(agreeing), int(iters_target), int(iters_data))  # fmt: skip
+    return th, float(cost), bool(ok)
 
 
 @njit(error_model="numpy", cache=True, inline="always")

@@ -111,19 +111,14 @@ def screen(
     target = unit(M_hat).ravel()
     if k == 0:
         return np.zeros(0), float(np.sum((lin.L @ _unit_at(model, np.zeros(0), target)) ** 2))
-    best_th, best = None, np.inf
     starts = rng.normal(0, 1, (options.starts, k))
-    for i in range(options.starts):
-        th0 = starts[i] * (0.3 if i else 0.05)
-        th, cost = lm.fit_linear(E, C, th0, _EYE9, target, target, 50 * (k + 1))
-        if cost < best:
-            best_th, best = th, cost
-        if best < 2 * options.algebraic_tol:  # the form's matrix reached: no other start needed
-            break
-    if best_th is None or not np.isfinite(best):
-        return np.zeros(k), np.inf
+    starts[0] *= 0.05  # the first near the origin, the others wider
+    starts[1:] *= 0.3
     iters = 30 * (k + 1)
-    th, cost = lm.fit_linear(E, C, best_th, lin.L, _ZERO9, target, iters)
+    th, cost, ok = lm.screen_fit(E, C, starts, target, lin.L, 2 * options.algebraic_tol,
+                                 options.agreeing_starts, 50 * (k + 1), iters)  # fmt: skip
+    if not ok:
+        return np.zeros(k), np.inf
     fits = [th]
     if margin is not None and margin < cost - lin.form_cost <= options.subset_range * margin:
         # an outlier that the form's extra freedom absorbed pulls the whole fit (no single
