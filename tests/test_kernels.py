@@ -164,3 +164,33 @@ def test_smooth_residuals_square_to_sampson(kind, rng):
     r = sampson_residuals(kind, M, x1, x2)
     sq = r**2 if kind == "F" else r[:80] ** 2 + r[80:] ** 2
     np.testing.assert_allclose(sq, sampson(kind, M, x1, x2), rtol=1e-10)
+
+
+def test_public_minimal_solvers_recover_the_truth():
+    """homography_4pt recovers an exact H from 4 matches; one of fundamental_7pt's roots is the
+    true F of a two-camera scene (7 exact matches), all of them rank 2 and through the
+    matches."""
+    rng = np.random.default_rng(7)
+    H = np.array([[1.0, 0.1, 0.2], [-0.05, 1.1, -0.1], [0.05, 0.02, 1.0]])
+    x1 = rng.uniform(-1, 1, (4, 2))
+    y = np.c_[x1, np.ones(4)] @ H.T
+    Hh = K.homography_4pt(x1, y[:, :2] / y[:, 2:])
+    assert np.allclose(Hh / Hh[2, 2], H / H[2, 2], atol=1e-10)
+    assert K.homography_4pt(np.zeros((4, 2)), np.zeros((4, 2))) is None
+    X = np.c_[rng.uniform(-1, 1, (7, 2)), rng.uniform(3, 6, 7)]
+    th = 0.1
+    R = np.array([[np.cos(th), 0, np.sin(th)], [0, 1, 0], [-np.sin(th), 0, np.cos(th)]])
+    t = np.array([0.5, 0.1, 0.05])
+    X2 = X @ R.T + t
+    a, b = X[:, :2] / X[:, 2:], X2[:, :2] / X2[:, 2:]
+    tx = np.array([[0, -t[2], t[1]], [t[2], 0, -t[0]], [-t[1], t[0], 0]])
+    F = tx @ R
+    F /= np.linalg.norm(F)
+    Fs = K.fundamental_7pt(a, b)
+    assert 1 <= len(Fs) <= 3
+    for G in Fs:
+        assert abs(np.linalg.det(G)) < 1e-10
+        assert np.abs(np.sum((np.c_[b, np.ones(7)] @ G) * np.c_[a, np.ones(7)], 1)).max() < 1e-10
+    assert min(min(np.linalg.norm(G - F), np.linalg.norm(G + F)) for G in Fs) < 1e-8
+    with pytest.raises(ValueError, match="7, 2"):
+        K.fundamental_7pt(a[:6], b[:6])

@@ -1,0 +1,161 @@
+"""Sampson distances of many models, capped sums, the linear constraint rows and the (weighted)
+Gram matrices of the matches.
+
+Matrices are passed flat, row-major (``M.reshape(-1, 9)``); ``kind`` is 0 for H, 1 for F.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .common import FAST
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _model(M, s):
+    """Row s of (S, 9) as a tuple (a value: the loops over matches can keep it in registers)."""
+    return (M[s, 0], M[s, 1], M[s, 2], M[s, 3], M[s, 4], M[s, 5], M[s, 6], M[s, 7], M[s, 8])
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _epipolar(m, x, y, u, v):
+    """F x1 (first two entries), F' x2 (first two), x2' F x1 and the squared gradient norm."""
+    a0 = m[0] * x + m[1] * y + m[2]
+    a1 = m[3] * x + m[4] * y + m[5]
+    a2 = m[6] * x + m[7] * y + m[8]
+    b0 = m[0] * u + m[3] * v + m[6]
+    b1 = m[1] * u + m[4] * v + m[7]
+    num = u * a0 + v * a1 + a2
+    den = max(a0 * a0 + a1 * a1 + b0 * b0 + b1 * b1, 1e-300)
+    return a0, a1, b0, b1, num, den
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _sampson1(kind, m, x, y, u, v):
+    """Squared Sampson distance of one match (x, y) -> (u, v) to the model m (9-tuple)."""
+    if kind == 0:
+        p0 = m[0] * x + m[1] * y + m[2]
+        p1 = m[3] * x + m[4] * y + m[5]
+        c = m[6] * x + m[7] * y + m[8]
+        e1 = u * c - p0
+        e2 = v * c - p1
+        j11 = u * m[6] - m[0]
+        j12 = u * m[7] - m[1]
+        j21 = v * m[6] - m[3]
+        j22 = v * m[7] - m[4]
+        c2 = c * c
+        a11 = j11 * j11 + j12 * j12 + c2
+        a22 = j21 * j21 + j22 * j22 + c2
+        a12 = j11 * j21 + j12 * j22
+        det = max(a11 * a22 - a12 * a12, 1e-300)
+        return (a22 * e1 * e1 - 2.0 * a12 * e1 * e2 + a11 * e2 * e2) / det
+    _, _, _, _, num, den = _epipolar(m, x, y, u, v)
+    return num * num / den
+
+
+@njit(error_model="numpy", cache=True, fastmath=FAST)
+def sampson_many(kind, M, P):
+    """(S, 9) models, matches P (4, N) = rows x1, y1, x2, y2 -> (S, N) squared Sampson
+    distances."""
+    S, N = M.shape[0], P.shape[1]
+    X, Y, U, V = P[0], P[1], P[2], P[3]
+    out = np.empty((S, N))
+    for s in range(S):
+        m = _model(M, s)
+        for i in range(N):
+            out[s, i] = _sampson1(kind, m, X[i], Y[i], U[i], V[i])
+    return out
+
+
+@njit(error_model="numpy", cache=True, fastmath=FAST)
+def capped_sums(kind, M, P, cap):
+    """(S, 9) models -> (S,) sums over the matches of min(squared Sampson distance, cap)."""
+    S, N = M.shape[0], P.shape[1]
+    X, Y, U, V = P[0], P[1], P[2], P[3]
+    out = np.zeros(S)
+    for s in range(S):
+        m = _model(M, s)
+        acc = 0.0
+        for i in range(N):
+            acc += min(_sampson1(kind, m, X[i], Y[i], U[i], V[i]), cap)
+        out[s] = acc
+    return out
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _rows(kind, x, y, u, v, r):
+    """The linear constraint rows of one match on vec(M): 2 for H (DLT), 1 for F; returns the
+    number of rows written to r (2, 9)."""
+    if kind == 0:
+        r[0, 0], r[0, 1], r[0, 2] = x, y, 1.0
+        r[0, 3], r[0, 4], r[0, 5] = 0.0, 0.0, 0.0
+        r[0, 6], r[0, 7], r[0, 8] = -u * x, -u * y, -u
+        r[1, 0], r[1, 1], r[1, 2] = 0.0, 0.0, 0.0
+        r[1, 3], r[1, 4], r[1, 5] = x, y, 1.0
+        r[1, 6], r[1, 7], r[1, 8] = -v * x, -v * y, -v
+        return 2
+    r[0, 0], r[0, 1], r[0, 2] = u * x, u * y, u
+    r[0, 3], r[0, 4], r[0, 5] = v * x, v * y, v
+    r[0, 6], r[0, 7], r[0, 8] = x, y, 1.0
+    return 1
+
+
+@njit(error_model="numpy", cache=True)
+def gram9(kind, P, w):
+    """The 9x9 Gram matrix A' W A of the linear system (``w``: per-match weights, or empty;
+    matches of weight 0 are skipped)."""
+    G = np.zeros((9, 9))
+    r = np.empty((2, 9))
+    weighted = w.shape[0] == P.shape[1]
+    for i in range(P.shape[1]):
+        wi = w[i] if weighted else 1.0
+        if wi == 0.0:
+            continue
+        k = _rows(kind, P[0, i], P[1, i], P[2, i], P[3, i], r)
+        for q in range(k):
+            for a in range(9):
+                ra = wi * r[q, a]
+                for b in range(a, 9):
+                    G[a, b] += ra * r[q, b]
+    for a in range(9):
+        for b in range(a):
+            G[a, b] = G[b, a]
+    return G
+
+
+@njit(error_model="numpy", cache=True)
+def weighted_gram(kind, M, P, gate2):
+    """The Gram matrix of the matches whose squared Sampson distance to the flat model M is
+    below ``gate2``, each weighted by the inverse squared gradient norm of its algebraic
+    residual at M (so that the algebraic cost approximates the Sampson one: one step of
+    Sampson-weighted least squares). Returns (G, number of matches used)."""
+    N = P.shape[1]
+    den = np.empty(N)
+    use = np.zeros(N, dtype=np.bool_)
+    top = 0.0
+    m = (M[0], M[1], M[2], M[3], M[4], M[5], M[6], M[7], M[8])
+    for i in range(N):
+        x, y, u, v = P[0, i], P[1, i], P[2, i], P[3, i]
+        if _sampson1(kind, m, x, y, u, v) >= gate2:
+            continue
+        use[i] = True
+        if kind == 0:
+            c = M[6] * x + M[7] * y + M[8]
+            j11 = u * M[6] - M[0]
+            j12 = u * M[7] - M[1]
+            j21 = v * M[6] - M[3]
+            j22 = v * M[7] - M[4]
+            d = (j11 * j11 + j12 * j12 + j21 * j21 + j22 * j22 + 2 * c * c) / 2
+        else:
+            d = _epipolar(m, x, y, u, v)[5]
+        den[i] = d
+        top = max(top, d)
+    floor = 1e-12 * max(top, 1e-300)
+    w = np.zeros(N)
+    count = 0
+    for i in range(N):
+        if use[i]:
+            w[i] = 1.0 / max(den[i], floor)
+            count += 1
+    return gram9(kind, P, w), count
