@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from ..options import LensOptions
 
@@ -84,6 +85,194 @@ def _transfer(h: np.ndarray, a: np.ndarray, b: np.ndarray, lam: float) -> np.nda
     return _transfer_many(h[None], np.array([lam]), a, b)[0]
 
 
+@njit(error_model="numpy", cache=True)
+def _division_residuals(h, lam, a, b, r):
+    """:func:`_transfer` of one parameter set into r (2n,); returns the cost r'r."""
+    cost = 0.0
+    for i in range(a.shape[0]):
+        x, y = a[i, 0], a[i, 1]
+        s = 1.0 + lam * (x * x + y * y)
+        ux, uy = x / s, y / s
+        p0 = h[0] * ux + h[1] * uy + h[2]
+        p1 = h[3] * ux + h[4] * uy + h[5]
+        p2 = h[6] * ux + h[7] * uy + h[8]
+        qx, qy = p0 / p2, p1 / p2
+        d = 1.0 - 4.0 * lam * (qx * qx + qy * qy)
+        f = 2.0 / (1.0 + np.sqrt(d)) if d > 0 else 1e6
+        r[2 * i] = f * qx - b[i, 0]
+        r[2 * i + 1] = f * qy - b[i, 1]
+        cost += r[2 * i] * r[2 * i] + r[2 * i + 1] * r[2 * i + 1]
+    return cost
+
+
+@njit(error_model="numpy", cache=True)
+def _division_jacobian(h, lam, a, JT):
+    """The analytic Jacobian of :func:`_division_residuals`, transposed, into JT (10, 2n): rows
+    0-8 over the entries of h, row 9 over lambda. With u = x / (1 + lam |x|^2), q = H(u) and
+    f(lam, |q|^2) the distortion factor, the root of lam |q|^2 f^2 - f + 1 = 0, df = f^2
+    (|q|^2 dlam + lam d|q|^2) / sqrt(1 - 4 lam |q|^2); where the root is not real f is the
+    constant 1e6 (no derivative)."""
+    for i in range(a.shape[0]):
+        x, y = a[i, 0], a[i, 1]
+        r2 = x * x + y * y
+        s = 1.0 + lam * r2
+        ux, uy = x / s, y / s
+        p0 = h[0] * ux + h[1] * uy + h[2]
+        p1 = h[3] * ux + h[4] * uy + h[5]
+        p2 = h[6] * ux + h[7] * uy + h[8]
+        w = 1.0 / p2
+        qx, qy = p0 * w, p1 * w
+        ru2 = qx * qx + qy * qy
+        d = 1.0 - 4.0 * lam * ru2
+        if d > 0:
+            sd = np.sqrt(d)
+            f = 2.0 / (1.0 + sd)
+            c = f * f / sd  # df = c (|q|^2 dlam + lam d|q|^2)
+        else:
+            f, c = 1e6, 0.0
+        # the residual (f qx - b0, f qy - b1) moves by f dq + q df, df = 2 c lam (q . dq) for H;
+        # per unit of dq = (dx, dy): x row (f + k qx^2, k qx qy), y row (k qx qy, f + k qy^2)
+        k = 2.0 * c * lam
+        kxx, kxy, kyy = f + k * qx * qx, k * qx * qy, f + k * qy * qy
+        i0, i1 = 2 * i, 2 * i + 1
+        # dqx / dh0..2 = (ux, uy, 1) w, dqy / dh3..5 = the same, dq / dh6..8 = -q (ux, uy, 1) w
+        vx, vy, v1 = ux * w, uy * w, w
+        JT[0, i0], JT[1, i0], JT[2, i0] = kxx * vx, kxx * vy, kxx * v1
+        JT[0, i1], JT[1, i1], JT[2, i1] = kxy * vx, kxy * vy, kxy * v1
+        JT[3, i0], JT[4, i0], JT[5, i0] = kxy * vx, kxy * vy, kxy * v1
+        JT[3, i1], JT[4, i1], JT[5, i1] = kyy * vx, kyy * vy, kyy * v1
+        ex = -(kxx * qx + kxy * qy)
+        ey = -(kxy * qx + kyy * qy)
+        JT[6, i0], JT[7, i0], JT[8, i0] = ex * vx, ex * vy, ex * v1
+        JT[6, i1], JT[7, i1], JT[8, i1] = ey * vx, ey * vy, ey * v1
+        # lambda: du / dlam = -u |x|^2 / s, then through H, and the direct term c |q|^2
+        t = -r2 / s
+        dux, duy = ux * t, uy * t
+        e2 = h[6] * dux + h[7] * duy
+        dx = (h[0] * dux + h[1] * duy - qx * e2) * w
+        dy = (h[3] * dux + h[4] * duy - qy * e2) * w
+        cr = c * ru2
+        JT[9, i0] = kxx * dx + kxy * dy + qx * cr
+        JT[9, i1] = kxy * dx + kyy * dy + qy * cr
+
+
+@njit(error_model="numpy", cache=True)
+def _cholesky(A, L):
+    """L L' = A (lower triangle of L written); False where A is not positive definite."""
+    p = A.shape[0]
+    for j in range(p):
+        d = A[j, j]
+        for k in range(j):
+            d -= L[j, k] * L[j, k]
+        if not d > 0:
+            return False
+        d = np.sqrt(d)
+        L[j, j] = d
+        for i in range(j + 1, p):
+            acc = A[i, j]
+            for k in range(j):
+                acc -= L[i, k] * L[j, k]
+            L[i, j] = acc / d
+    return True
+
+
+@njit(error_model="numpy", cache=True)
+def _lm_division(m, a, b, iters, free_lambda, max_lambda):
+    """Levenberg-Marquardt of :func:`fit_homography_division` in one call, from the
+    homography m (9,) scaled to its largest entry h0[j] = 1 (fixed). Returns (h of unit norm,
+    lambda, the standard error of lambda in units of the residuals' scale, the final cost)."""
+    h0 = m / m[np.argmax(np.abs(m))]
+    j = np.argmax(np.abs(h0))
+    n = a.shape[0]
+    npar = 9 if free_lambda else 8
+    free = np.empty(8, np.int64)  # the free entries of h
+    k = 0
+    for i in range(9):
+        if i != j:
+            free[k] = i
+            k += 1
+    col = np.empty(npar, np.int64)  # the parameters' rows of the Jacobian (lambda: 9)
+    col[:8] = free
+    if free_lambda:
+        col[8] = 9
+    p = np.zeros(npar)
+    for k in range(8):
+        p[k] = h0[free[k]]
+    h = h0.copy()
+    h[j] = 1.0
+    hq = h.copy()
+    r = np.empty(2 * n)
+    rq = np.empty(2 * n)
+    JT = np.empty((10, 2 * n))
+    A = np.empty((npar, npar))
+    D = np.empty((npar, npar))
+    L = np.empty((npar, npar))
+    g = np.empty(npar)
+    dp = np.empty(npar)
+    q = np.empty(npar)
+    lam = 0.0
+    cost = _division_residuals(h, lam, a, b, r)
+    mu = 1e-3
+    have_j = False
+    for _ in range(iters):
+        _division_jacobian(h, lam, a, JT)
+        have_j = True
+        G = JT @ JT.T  # over all 9 entries of h and lambda
+        gr = JT @ r
+        for u in range(npar):
+            g[u] = gr[col[u]]
+            for v in range(npar):
+                A[u, v] = G[col[u], col[v]]
+        if free_lambda and not -max_lambda <= p[8] < max_lambda:  # lambda clipped
+            g[8] = 0.0
+            for u in range(npar):
+                A[u, 8] = A[8, u] = 0.0
+        improved = False
+        while True:
+            for u in range(npar):
+                for v in range(npar):
+                    D[u, v] = A[u, v]
+                D[u, u] += mu * (A[u, u] + 1e-12)
+            if _cholesky(D, L):  # solve L L' dp = -g
+                for u in range(npar):
+                    acc = -g[u]
+                    for v in range(u):
+                        acc -= L[u, v] * dp[v]
+                    dp[u] = acc / L[u, u]
+                for u in range(npar - 1, -1, -1):
+                    acc = dp[u]
+                    for v in range(u + 1, npar):
+                        acc -= L[v, u] * dp[v]
+                    dp[u] = acc / L[u, u]
+            else:
+                dp[:] = 0.0
+            for u in range(npar):
+                q[u] = p[u] + dp[u]
+            for k in range(8):
+                hq[free[k]] = q[k]
+            lq = min(max(q[8], -max_lambda), max_lambda) if free_lambda else 0.0
+            cq = _division_residuals(hq, lq, a, b, rq)
+            if cq < cost:
+                p[:] = q
+                h[:] = hq
+                lam = lq
+                r, rq = rq, r
+                mu /= 3
+                improved = cost - cq > 1e-6 * cost
+                cost = cq
+                break
+            mu *= 4
+            if mu > 1e8:
+                break
+        if not improved:
+            break
+    std = np.inf
+    if have_j and free_lambda and _cholesky(A, L):
+        # (A^-1)[8, 8] = 1 / L[8, 8]^2 for the last row of the Cholesky factor
+        std = 1.0 / L[8, 8]
+    return h / np.sqrt((h * h).sum()), lam, std, cost
+
+
 def fit_homography_division(
     M: np.ndarray,
     a: np.ndarray,
@@ -95,8 +284,33 @@ def fit_homography_division(
     """H and lambda minimising the transfer error of the undistorted matches ``a -> b``
     (internal coordinates, inliers only), from the homography ``M``; returns (H of unit norm,
     lambda, its standard error in units of the residuals' scale, i.e. to be multiplied by
-    sigma). Levenberg-Marquardt on 9 parameters (8 with ``free_lambda=False``: the same fit
-    of H alone, for a like-for-like comparison), numerical Jacobian (one fit per pair)."""
+    sigma; inf with ``free_lambda=False`` or where J'J is singular). Levenberg-Marquardt on 9
+    parameters (H with its largest entry of ``M`` fixed to 1, and lambda clipped to
+    [-max_lambda, max_lambda]; 8 with ``free_lambda=False``: the same fit of H alone, for a
+    like-for-like comparison), analytic Jacobian, at most ``iters`` iterations; compiled
+    (:func:`_lm_division`, one call per fit)."""
+    h, lam, std, _ = _lm_division(
+        np.ascontiguousarray(M, dtype=np.float64).reshape(9),
+        np.ascontiguousarray(a, dtype=np.float64),
+        np.ascontiguousarray(b, dtype=np.float64),
+        int(iters),
+        bool(free_lambda),
+        float(max_lambda),
+    )
+    return h.reshape(3, 3), lam, std
+
+
+def _fit_homography_division_numpy(
+    M: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    iters: int = 30,
+    free_lambda: bool = True,
+    max_lambda: float = LensOptions.max_lambda,
+) -> tuple[np.ndarray, float, float]:
+    """The pure-numpy reference of :func:`fit_homography_division` (a Python-level loop, a
+    forward-difference Jacobian of :func:`_transfer_many`): the same fit, kept for the tests
+    of the compiled kernel."""
     H0 = M / M.flat[np.argmax(np.abs(M))]
     j = int(np.argmax(np.abs(H0)))
     free = [i for i in range(9) if i != j]

@@ -50,10 +50,12 @@ def compiled() -> bool:
     once, in about 15 s). Reads numba's cache index files; True when it cannot tell."""
     import os
 
-    from .. import lm
+    from .. import distortion, lm
 
-    kernels = (sampson_many, capped_sums, weighted_gram, fit_subspaces, sample_loop, lm_refine,
-               lm._fit_linear, lm._fit_sampson, lm._screen_fit)  # fmt: skip
+    kernels = (
+        sampson_many, capped_sums, weighted_gram, fit_subspaces, sample_loop, lm_refine,
+        lm._fit_linear, lm._fit_sampson, lm._screen_fit, distortion._lm_division,
+    )  # fmt: skip
     try:
         return all(os.path.exists(fn._cache._cache_file._index_path) for fn in kernels)
     except AttributeError:  # another numba version
