@@ -92,3 +92,26 @@ def test_selection_options_reach_the_decision():
     strict = analyze(sc.x1, sc.x2, image_size=sc.image_size, cases=False, options=opts)
     assert base.selected.kind == "F" and base.h_vs_f["parallax"]["z"] > 3
     assert strict.selected.kind == "H" and strict.h_vs_f["why"] == "no parallax"
+
+
+def test_status_and_reason_codes():
+    """The outcome is a Status that compares with its string; degenerate data carry a reason
+    code; a case not recovered says why as a code too."""
+    from motionforms import Reason, Status
+
+    rng = np.random.default_rng(0)
+    few = analyze(rng.uniform(0, 100, (8, 2)), rng.uniform(0, 100, (8, 2)), image_size=(100, 100))
+    assert few.status is Status.DEGENERATE and few.status == "degenerate"
+    assert few.reason_code is Reason.TOO_FEW_MATCHES
+    d = few.to_dict()
+    assert d["status"] == "degenerate" and d["reason_code"] == "too_few_matches"
+    line = np.c_[np.linspace(0, 99, 50), np.full(50, 40.0)]
+    assert analyze(line, line + 1, image_size=(100, 100)).reason_code is Reason.ON_A_LINE
+    sc = scene("p3g1f2b1B1c1T1t13R4u1Z3a2", np.random.default_rng(1), n=400, noise=0.5,
+               outliers=0.2)  # fmt: skip
+    ok = analyze(sc.x1, sc.x2, image_size=sc.image_size).to_dict()
+    assert ok["reason_code"] is None and ok["parameters"]["case"] is not None
+    # a pan's 708 px focal (a 59-degree field of view) under lenses of 1-1.5 degrees only
+    opts = AnalyzeOptions(plausibility=PlausibilityOptions(fov_deg=(1.0, 1.5)))
+    p = analyze(sc.x1, sc.x2, image_size=sc.image_size, options=opts).to_dict()["parameters"]
+    assert p["case"] is None and p["reason_code"] == "implausible" and "focal" in p["reason"]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import StrEnum
 
 import numpy as np
 
@@ -37,7 +38,15 @@ from .selection.criteria import (
 )
 from .selection.kinds import choose_kind, parallax, plane_noise
 
-__all__ = ["Analysis", "analyze", "analyze_images", "MIN_MATCHES", "DEFAULT_CRITERION"]
+__all__ = [
+    "Analysis",
+    "Reason",
+    "Status",
+    "analyze",
+    "analyze_images",
+    "MIN_MATCHES",
+    "DEFAULT_CRITERION",
+]
 
 #: No form can be estimated robustly from fewer matches (the general H needs 4).
 MIN_MATCHES = 4
@@ -63,9 +72,25 @@ FEATURE_MIN_NOISE_PX = 0.75
 RANKING_SIZE = 10
 
 
+class Status(StrEnum):
+    """An analysis's outcome: a selected form, or data that determine none."""
+
+    OK = "ok"
+    DEGENERATE = "degenerate"
+
+
+class Reason(StrEnum):
+    """Why an analysis is degenerate (``Analysis.reason_code``; ``reason`` says it in words)."""
+
+    TOO_FEW_MATCHES = "too_few_matches"
+    ONE_POINT = "one_point"
+    ON_A_LINE = "on_a_line"
+    CHANCE = "no_better_than_chance"
+
+
 @dataclass
 class Analysis:
-    status: str  # "ok" or "degenerate"
+    status: Status  # compares equal to "ok" / "degenerate"
     reason: str | None
     coordinates: Coordinates
     sigma: float  # noise level, internal units
@@ -78,6 +103,7 @@ class Analysis:
     x2: np.ndarray | None = None
     why: str | None = None  # why the selected form was selected
     distortion: dict | None = None  # the lens distortion test and, if adopted, its model
+    reason_code: Reason | None = None  # why it is degenerate, as a code
 
     @property
     def form(self) -> catalog.Form | None:
@@ -142,8 +168,9 @@ class Analysis:
             sel["why"] = self.why
         return _finite(
             {
-                "status": self.status,
+                "status": str(self.status),
                 "reason": self.reason,
+                "reason_code": None if self.reason_code is None else str(self.reason_code),
                 "selected": sel,
                 "parameters": self.parameters,
                 "ranking": [self._summary(c) for c in self.ranking[:RANKING_SIZE]],
@@ -257,17 +284,19 @@ def _unique_matches(x1: np.ndarray, x2: np.ndarray) -> tuple[np.ndarray, np.ndar
     return x1[keep], x2[keep]
 
 
-def _degeneracy(x1: np.ndarray, x2: np.ndarray, scale: float) -> str | None:
+def _degeneracy(x1: np.ndarray, x2: np.ndarray, scale: float) -> tuple[Reason, str] | None:
+    """Data that no form can be selected from: (the code, the reason in words), or None."""
     n = len(x1)
     if n < RELIABLE_MATCHES:
-        return f"too few matches ({n}) for a reliable selection (at least {RELIABLE_MATCHES})"
+        return Reason.TOO_FEW_MATCHES, (f"too few matches ({n}) for a reliable selection "
+                                        f"(at least {RELIABLE_MATCHES})")  # fmt: skip
     for name, x in (("first", x1), ("second", x2)):
         c = x - x.mean(axis=0)
         s = np.linalg.svd(c, compute_uv=False) / np.sqrt(n)
         if s[0] < 1e-6 * scale:
-            return f"all matches are at one point in the {name} image"
+            return Reason.ONE_POINT, f"all matches are at one point in the {name} image"
         if s[1] < 1e-3 * s[0]:
-            return f"all matches lie on a line in the {name} image"
+            return Reason.ON_A_LINE, f"all matches lie on a line in the {name} image"
     return None
 
 
@@ -329,10 +358,12 @@ def analyze(
         inp["image_size_2"] = list(sizes[1])
     if pps[1] is not None and pps[1] != pps[0]:
         inp["principal_point_2"] = list(pps[1])
-    reason = _degeneracy(x1, x2, coords.scale)
+    degenerate = _degeneracy(x1, x2, coords.scale)
     a, b = coords.to_internal(x1), coords.to_internal2(x2)
-    if reason:
-        return Analysis("degenerate", reason, coords, 0.0, None, [], inp, x1=x1, x2=x2)
+    if degenerate:
+        code, reason = degenerate
+        return Analysis(Status.DEGENERATE, reason, coords, 0.0, None, [], inp, x1=x1, x2=x2,
+                        reason_code=code)  # fmt: skip
     sel = options.selection
     opts = dict(criterion=criterion, scorer=scorer, threshold=threshold_px / coords.scale,
                 min_sigma=min_noise_px / coords.scale, options=options.robust)  # fmt: skip
@@ -374,10 +405,10 @@ def analyze(
     best = ranking[0]
     why = _why_selected(ranking, h_vs_f, sel.tie)
     reason = _chance(a, b, best, res.sigma, seed, threshold_px / coords.scale, sel)
-    status = "degenerate" if reason else "ok"
+    status = Status.DEGENERATE if reason else Status.OK
     out = Analysis(
         status, reason, coords, res.sigma, None if reason else best, ranking, inp,
-        h_vs_f=h_vs_f, x1=x1, x2=x2, why=why,
+        h_vs_f=h_vs_f, x1=x1, x2=x2, why=why, reason_code=Reason.CHANCE if reason else None,
     )  # fmt: skip
     if lens_evidence is not None:
         corner = float(np.hypot(*size)) / 2

@@ -43,7 +43,9 @@ def backtrack(
 ) -> dict:
     """Backtrack the selected form of the analysis ``an`` (its final estimate ``ref``) to its
     cases, and the best case's parameters with standard errors: ``Analysis.parameters``.
-    ``a``, ``b``: the matches in internal coordinates."""
+    ``a``, ``b``: the matches in internal coordinates. Without a case, ``reason`` says why
+    and ``reason_code`` is ``"none_explains"`` (no case tried explains the matches as well as
+    the form) or ``"implausible"`` (those that do are not a real camera's)."""
     opts = options.backtrack
 
     c = ref  # the selected form's polished estimate: its cases are fitted as it is
@@ -130,6 +132,7 @@ def backtrack(
     if not fitting:
         return {
             "case": None,
+            "reason_code": "none_explains",
             "reason": f"none of the {screened} parameterisations of {names}'s cases tried "
             f"(the simplest, the common camera models, then simplest-first; {len(fits)} close "
             "enough to be fitted in full) explains the matches as well as the form; parameters "
@@ -141,6 +144,7 @@ def backtrack(
     if not plausible:
         return {
             "case": None,
+            "reason_code": "implausible",
             "reason": f"the {len(fitting)} parameterisations of {names}'s cases that explain "
             f"the matches as well as the form have implausible parameters (the best: "
             f"{why(fitting[0])}); parameters not recovered",
