@@ -194,3 +194,21 @@ def test_public_minimal_solvers_recover_the_truth():
     assert min(min(np.linalg.norm(G - F), np.linalg.norm(G + F)) for G in Fs) < 1e-8
     with pytest.raises(ValueError, match="7, 2"):
         K.fundamental_7pt(a[:6], b[:6])
+
+
+def test_kind_descriptors_hold_the_chi_square_of_their_codimension():
+    """Each kind's quantiles are those of a chi-square with its codimension's degrees of
+    freedom (scipy's), and the per-kind tables of the modules are read off the descriptors."""
+    from scipy.stats import chi2
+
+    from motionforms.estimation.noise import CODIM
+    from motionforms.kind import KINDS, kind
+    from motionforms.selection.criteria import CHI2_99
+
+    for name, K_ in KINDS.items():
+        assert K_.chi2_99 == pytest.approx(chi2.ppf(0.99, K_.codimension), abs=5e-3)
+        assert K_.chi2_median == pytest.approx(chi2.ppf(0.5, K_.codimension), rel=1e-5)
+        assert CHI2_99[name] == K_.chi2_99 and CODIM[name] == K_.codimension
+        assert K.KIND[name] == K_.code and kind(name) is K_
+    with pytest.raises(ValueError, match="unknown kind"):
+        kind("E")

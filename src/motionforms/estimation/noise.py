@@ -21,10 +21,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..kind import KINDS
+
 __all__ = ["CODIM", "outlier_density", "mixture_scale"]
 
 #: Codimension of each model's variety in the joint image space (the residual's dimension).
-CODIM = {"H": 2, "F": 1}
+CODIM = {k: K.codimension for k, K in KINDS.items()}
 
 
 def outlier_density(kind: str, x2: np.ndarray) -> float:

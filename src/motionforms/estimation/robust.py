@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..kind import KINDS
 from ..options import RobustOptions
 from . import kernels
 from .geometry import capped_sums, packed, sampson, weighted_gram
@@ -20,9 +21,9 @@ __all__ = ["RobustFit", "robust_general", "plane_and_parallax", "CHI2_MEDIAN", "
 
 #: Median of chi-square with 1 and 2 degrees of freedom: Sampson distances to F (codimension 1)
 #: and to H (codimension 2) of Gaussian noise are sigma^2 chi2_1 and sigma^2 chi2_2.
-CHI2_MEDIAN = {"F": 0.454936, "H": 1.386294}
+CHI2_MEDIAN = {k: K.chi2_median for k, K in KINDS.items()}
 #: The 4-point homography and the 7-point fundamental matrix (up to 3 solutions a sample).
-MIN_SAMPLE = {"H": 4, "F": 7}
+MIN_SAMPLE = {k: K.minimal_sample for k, K in KINDS.items()}
 
 
 @dataclass

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..kind import KINDS
 from ..options import SelectionOptions
 
 __all__ = [
@@ -40,12 +41,12 @@ __all__ = [
 
 R_DATA = 4
 LAMBDA3 = 2.0
-MANIFOLD_DIM = {"H": 2, "F": 3}
+MANIFOLD_DIM = {k: K.manifold_dim for k, K in KINDS.items()}
 
 
 #: chi-square 99 % quantiles of the squared Sampson distance over sigma^2 (codimension 2 for
 #: H, 1 for F): the inliers of a final estimate.
-CHI2_99 = {"H": 9.21, "F": 6.63}
+CHI2_99 = {k: K.chi2_99 for k, K in KINDS.items()}
 
 #: The cap of a squared residual (sigma^2 units) within a kind: Torr's lambda3 (r - d) with
 #: d = 2, the homography's.
