@@ -1,0 +1,156 @@
+"""The ``motionforms`` command: a thin layer over the Python API.
+
+Exit codes and error output: ``errors._EXIT_CODES`` (the epilog of ``--help``). The commands
+are in :mod:`.commands`, their text output in :mod:`.text`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from .. import __version__
+from ..errors import MotionformsError
+from .commands import (
+    _cmd_analyze,
+    _cmd_build,
+    _cmd_case,
+    _cmd_form,
+    _cmd_forms,
+    _cmd_stats,
+    _cmd_video,
+)
+from .errors import _EXIT_CODES, CLIError, UsageError, _Parser
+from .text import _print_json
+
+__all__ = ["main"]
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(
+        prog="motionforms",
+        description=__doc__.split("\n\n")[0],
+        epilog=_EXIT_CODES,
+    )
+    p.add_argument("--version", action="version", version=f"motionforms {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
+    cat = sub.add_parser("catalog", help="the case catalog: forms and cases")
+    csub = cat.add_subparsers(dest="catalog_command", required=True)
+
+    s = csub.add_parser("stats", help="counts of cases and forms")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=_cmd_stats)
+
+    s = csub.add_parser("forms", help="list the forms")
+    s.add_argument("--kind", choices=["H", "F"])
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=_cmd_forms)
+
+    s = csub.add_parser("form", help="one form with its cases")
+    s.add_argument("id", help="form id such as F59 or H51")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=_cmd_form)
+
+    s = csub.add_parser("case", help="derive and classify cases by label")
+    s.add_argument("labels", nargs="+", metavar="LABEL")
+    s.add_argument(
+        "--paper", action="store_true", help="read labels as the papers' tables meant them"
+    )
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=_cmd_case)
+
+    s = sub.add_parser("analyze", help="select the particular case of two views' matches")
+    s.add_argument("images", nargs="*", metavar="IMAGE", help="two images (features matched)")
+    s.add_argument("--features", choices=["sift", "orb"], default="sift")
+    s.add_argument("--report", metavar="DIR", help="write an HTML report (images only)")
+    s.add_argument("--example", action="store_true",
+                   help="analyse the bundled example pair (a rectified stereo pair)")  # fmt: skip
+    s.add_argument("--matches", metavar="FILE", help="CSV (x1,y1,x2,y2 header) or .npy (N, 4)")
+    s.add_argument("--image-size", nargs=2, type=float, metavar=("W", "H"))
+    s.add_argument("--image-size-2", nargs=2, type=float, metavar=("W", "H"),
+                   help="the second image's size, where it differs (a portrait frame)")  # fmt: skip
+    s.add_argument("--focal", type=float, help="focal length in pixels, if known")
+    s.add_argument("--principal-point", nargs=2, type=float, metavar=("CX", "CY"))
+    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--criterion", choices=["gric", "g-aic"], default=None)
+    s.add_argument(
+        "--min-noise", type=float, metavar="PX",
+        help="floor of the estimated noise level (default 0.75 px for images, 0.25 for matches)",
+    )  # fmt: skip
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=_cmd_analyze)
+
+    s = sub.add_parser("video", help="the case of every frame pair, and the motion phases")
+    s.add_argument("file", metavar="FILE")
+    s.add_argument("--pairs", choices=["consecutive", "first-last", "both"], default="consecutive")
+    s.add_argument("--step", type=int, default=1, help="keep every K-th frame")
+    s.add_argument("--max-frames", type=int, default=None, metavar="N")
+    s.add_argument("--focal", type=float)
+    s.add_argument("--principal-point", nargs=2, type=float, metavar=("CX", "CY"))
+    s.add_argument("--features", choices=["sift", "orb"], default="sift")
+    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--no-cases", action="store_true", help="skip the backtracking to cases")
+    s.add_argument("--report", metavar="DIR", help="write an HTML report")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=_cmd_video)
+
+    s = csub.add_parser(
+        "build", help="derive the whole catalog into --output PATH (or --check the shipped one)"
+    )
+    s.add_argument("--check", action="store_true", help="re-derive and compare, write nothing")
+    s.add_argument(
+        "--output", metavar="PATH",
+        help="the catalog file to write (required unless --in-package; with --check: the file "
+        "to verify, default the one shipped in the package)",
+    )  # fmt: skip
+    s.add_argument(
+        "--in-package", action="store_true",
+        help="overwrite the catalog shipped in the installed package",
+    )  # fmt: skip
+    s.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    s.add_argument("--no-symbolic", action="store_true", help="skip the symbolic confirmation")
+    s.set_defaults(func=_cmd_build)
+    return p
+
+
+def _note_compilation(args) -> None:
+    if args.func in (_cmd_analyze, _cmd_video):
+        from ..estimation.kernels import compiled
+
+        if not compiled():
+            print("motionforms: compiling the numerical kernels (first run only, about 15 s)",
+                  file=sys.stderr)  # fmt: skip
+
+
+def _report_error(exc: BaseException, as_json: bool, type_name: str | None = None) -> None:
+    """One line on stderr; with ``--json`` also the error as a JSON object on stdout."""
+    message = str(exc)
+    line = f"{getattr(exc, 'prog', 'motionforms')}: error: {message}"
+    print(line, file=sys.stderr)
+    if as_json:
+        name = type_name or getattr(exc, "type_name", None) or type(exc).__name__
+        _print_json({"error": {"type": name, "message": message}})
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = _parser()
+    try:
+        args = parser.parse_args(argv)
+    except UsageError as exc:
+        sys.stderr.write(getattr(exc, "usage", ""))  # as argparse does
+        _report_error(exc, "--json" in argv)
+        return 2
+    as_json = bool(getattr(args, "json", False))
+    try:
+        _note_compilation(args)
+        return args.func(args)
+    except (CLIError, MotionformsError) as exc:
+        _report_error(exc, as_json)
+        return 2
+    except FileNotFoundError as exc:
+        _report_error(exc, as_json)
+        return 1
+    except BrokenPipeError:  # pragma: no cover - e.g. piping into head
+        return 0
