@@ -11,6 +11,7 @@ from motionforms import catalog
 from motionforms.analysis import analyze
 from motionforms.errors import InvalidInputError, TooFewMatchesError
 from motionforms.estimation.geometry import sampson
+from motionforms.estimation.linear import bank
 from motionforms.synthetic import scene
 
 # a dozen forms of both kinds, as labels (their forms come from the catalog)
@@ -68,19 +69,16 @@ def test_selection_on_particular_scenes(label, what):
     assert hits >= 2, what
 
 
-@pytest.mark.parametrize(
-    "label, form",
-    [("p3g1f3b1B1c1T1t13R1u4Z3a2", "H120"), ("p3g1f1b1B1c1T1t13R4u9Z3a2", "H24")],
-)
+@pytest.mark.parametrize("label", ["p3g1f3b1B1c1T1t13R1u4Z3a2", "p3g1f1b1B1c1T1t13R4u9Z3a2"])
 @pytest.mark.parametrize("seed", range(6))
-def test_image_centre_in_either_pixel_convention(label, form, seed):
+def test_image_centre_in_either_pixel_convention(label, seed):
     """A zoom and a rotation about the optical axis made with the principal point at (W/2, H/2)
     (the pixel-corner convention, half a pixel off the default centre) still select their
     forms; the centre the data favour is reported."""
     sc = scene(label, np.random.default_rng(seed), n=500, noise=0.5, outliers=0.2,
                principal_point=(400.0, 300.0))  # fmt: skip
     a = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=seed, cases=False)
-    assert sc.image_size == (800, 600) and a.selected.form == form
+    assert sc.image_size == (800, 600) and a.selected.form == catalog.case(label).form
     assert a.to_dict()["coordinates"]["origin"] in ([400.0, 300.0], [399.5, 299.5])
 
 
@@ -148,7 +146,8 @@ def test_zoom_with_rotation_about_the_optical_axis_backtracks_to_its_case(seed):
                outliers=0.2)  # fmt: skip
     d = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=seed).to_dict()
     p = d["parameters"]
-    assert d["selected"]["form"] == "H71" and p["case"] is not None, p.get("reason")
+    own = catalog.case("p3g1f3b1B1c2T1t13R4u9Z3a2").form  # H71, a similarity
+    assert d["selected"]["form"] == own and p["case"] is not None, p.get("reason")
     ratio = p["focal_ratio"]
     assert abs(ratio["value"] - sc.K2[0, 0] / sc.K1[0, 0]) < 5 * ratio["std"] + 1e-3
     got = _rotation_vector(p["rotation_angle_deg"]["value"], p["rotation_axis"]["value"])
@@ -462,8 +461,8 @@ def test_focal_sibling_of_another_form():
     p1, p2 = _camera_matches(np.random.default_rng(3), K, R, n=600)
     d = analyze(p1, p2, image_size=(w, h)).to_dict()
     p = d["parameters"]
-    assert d["selected"]["form"] == "H23"
-    assert "f2" in p["case"] and p["case_form"] == "H148"
+    assert d["selected"]["form"] == catalog.case("p3g1f1b1B1c1T1t13R4u1Z3a2").form  # H23
+    assert "f2" in p["case"] and p["case_form"] == catalog.case("p3g1f2b1B1c1T1t13R4u1Z3a2").form
     assert abs(p["focal_px"]["value"] - f) < 4 * p["focal_px"]["std"] + 2
     assert abs(p["rotation_angle_deg"]["value"] - 5.0) < 0.05
 
@@ -555,7 +554,7 @@ def test_runner_up_form_backtracked_when_the_selected_has_no_case():
     x1, x2 = particular.make_scene(rng, cfg)
     d = analyze(x1, x2, image_size=tuple(cfg["size"]), seed=1009 * gi + 4).to_dict()
     p = d["parameters"]
-    assert p["case_form"] == "H24"
+    assert p["case_form"] == catalog.case("p3g1f1b1B1c1T1t13R4u9Z3a2").form  # H24, a roll
     assert abs(p["rotation_angle_deg"]["value"] - abs(cfg["rotvec_deg"][2])) < 0.02
 
 
@@ -613,7 +612,8 @@ def test_a_plane_seen_from_a_general_motion_has_no_case(seed, trial):
     focal = cfg["f1"] if cfg["focal_mode"] == "given" else None
     d = analyze(x1, x2, image_size=tuple(cfg["size"]), focal=focal,
                 seed=seed * 100003 + 1009 * gi + trial).to_dict()  # fmt: skip
-    assert d["selected"]["form"] == "H108" and d["parameters"]["case"] is None
+    general = bank("H").general.id  # H108
+    assert d["selected"]["form"] == general and d["parameters"]["case"] is None
 
 
 def test_assumptions_of_the_reported_case_are_said():
