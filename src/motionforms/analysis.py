@@ -284,6 +284,13 @@ def _unique_matches(x1: np.ndarray, x2: np.ndarray) -> tuple[np.ndarray, np.ndar
     return x1[keep], x2[keep]
 
 
+def _frozen(x: np.ndarray) -> np.ndarray:
+    """The analysis's matches are read-only: the kernels' packed copy of them is then made
+    once (:func:`.estimation.geometry.packed`)."""
+    x.flags.writeable = False
+    return x
+
+
 def _degeneracy(x1: np.ndarray, x2: np.ndarray, scale: float) -> tuple[Reason, str] | None:
     """Data that no form can be selected from: (the code, the reason in words), or None."""
     n = len(x1)
@@ -359,7 +366,7 @@ def analyze(
     if pps[1] is not None and pps[1] != pps[0]:
         inp["principal_point_2"] = list(pps[1])
     degenerate = _degeneracy(x1, x2, coords.scale)
-    a, b = coords.to_internal(x1), coords.to_internal2(x2)
+    a, b = _frozen(coords.to_internal(x1)), _frozen(coords.to_internal2(x2))
     if degenerate:
         code, reason = degenerate
         return Analysis(Status.DEGENERATE, reason, coords, 0.0, None, [], inp, x1=x1, x2=x2,
@@ -374,7 +381,7 @@ def analyze(
     if lens is not None and candidate:
         # a lens that explains the plane's residuals is adopted where it removes the F's
         # parallax: the F had been absorbing the distortion, not a 3-D scene's depth
-        au, bu = undistort(a, lens.lam), undistort(b, lens.lam)
+        au, bu = _frozen(undistort(a, lens.lam)), _frozen(undistort(b, lens.lam))
         res_u = fit_forms(au, bu, np.random.default_rng(seed), **opts)
         g0, g1 = res.general, res_u.general
         before = parallax(g0["H"], g0["F"], opts["min_sigma"], sel)
@@ -386,7 +393,7 @@ def analyze(
         else:
             lens = None
     elif lens is not None:  # every form fitted again to the undistorted matches
-        a, b = undistort(a, lens.lam), undistort(b, lens.lam)
+        a, b = _frozen(undistort(a, lens.lam)), _frozen(undistort(b, lens.lam))
         res = fit_forms(a, b, np.random.default_rng(seed), **opts)
     if lens is None and principal_point is None:
         res, coords, a, b = _centre_convention(res, x1, x2, a, b, coords, sizes, opts, sel)
@@ -598,7 +605,7 @@ def _centre_convention(res: FitResult, x1, x2, a, b, coords: Coordinates, sizes,
                       None if coords.origin2 is None else (w2 / 2.0, h2 / 2.0))  # fmt: skip
     shift = (np.array(alt.origin) - np.array(coords.origin)) / coords.scale
     shift2 = (np.array(alt.second_origin) - np.array(coords.second_origin)) / coords.scale
-    a2, b2 = alt.to_internal(x1), alt.to_internal2(x2)
+    a2, b2 = _frozen(alt.to_internal(x1)), _frozen(alt.to_internal2(x2))
     moved = linear_best_moved(res, a2, b2, (shift, shift2), "H", opts["criterion"],
                               opts["options"].shortlist)  # fmt: skip
     margin = sel.centre_margin * parameter_penalty(opts["criterion"], len(x1))

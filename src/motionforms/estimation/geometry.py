@@ -7,6 +7,8 @@ reference they are tested against.
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 from . import kernels
@@ -106,11 +108,26 @@ def sampson_weights(kind: str, M: np.ndarray, x1: np.ndarray, x2: np.ndarray) ->
     return 1.0 / np.maximum(den, 1e-12 * max(float(np.max(den)), 1e-300))
 
 
+_PACKED: dict = {}
+
+
 def packed(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
-    """The matches as the kernels take them: (4, N), rows x1, y1, x2, y2."""
+    """The matches as the kernels take them: (4, N), rows x1, y1, x2, y2. Read-only arrays
+    (an analysis freezes its matches) are packed once: the same pair is scored hundreds of
+    times per analysis."""
+    frozen = (isinstance(x1, np.ndarray) and isinstance(x2, np.ndarray)
+              and not x1.flags.writeable and not x2.flags.writeable)  # fmt: skip
+    if frozen:
+        hit = _PACKED.get((id(x1), id(x2)))
+        if hit is not None and hit[0]() is x1 and hit[1]() is x2:
+            return hit[2]
     P = np.empty((4, len(x1)))
     P[:2] = np.asarray(x1, dtype=np.float64).T
     P[2:] = np.asarray(x2, dtype=np.float64).T
+    if frozen:
+        if len(_PACKED) >= 8:
+            _PACKED.pop(next(iter(_PACKED)))
+        _PACKED[(id(x1), id(x2))] = (weakref.ref(x1), weakref.ref(x2), P)
     return P
 
 
