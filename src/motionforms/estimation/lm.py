@@ -264,7 +264,7 @@ def _sampson_residuals(kind, m, P, sigma, r):
 @njit(error_model="numpy", cache=True)
 def _sampson_system(kind, E, C, th, P, sigma, r, Jr, M, J, jac):
     """Sampson residuals (H: 2 per match, F: 1) of the model at th, in units of sigma, and
-    their Jacobian in th: analytic in the entries for F, central differences for H, chained
+    their Jacobian in th: analytic in the entries for F, forward differences for H, chained
     with the model's analytic Jacobian. False where the residuals are not finite."""
     _evaluate(E, C, th, M, J)
     k = th.shape[0]
@@ -303,17 +303,15 @@ def _sampson_system(kind, E, C, th, P, sigma, r, Jr, M, J, jac):
                     elif ll == 1:
                         g -= q * b1 * p2[kk]
                     Jm[i, 3 * kk + ll] = g * f
-    else:
-        rp, rm = np.empty(r.shape[0]), np.empty(r.shape[0])
+    else:  # forward differences in the entries (|m| <= 1): error about 1e-7 of the derivative
+        rp = np.empty(r.shape[0])
         for q in range(9):
-            h = 1e-6
+            h = 1e-7
             mp = m.copy()
             mp[q] += h
             _sampson_residuals(kind, mp, P, sigma, rp)
-            mp[q] -= 2 * h
-            _sampson_residuals(kind, mp, P, sigma, rm)
             for i in range(r.shape[0]):
-                Jm[i, q] = (rp[i] - rm[i]) / (2 * h)
+                Jm[i, q] = (rp[i] - r[i]) / h
     for i in range(r.shape[0]):
         for a in range(k):
             acc = 0.0

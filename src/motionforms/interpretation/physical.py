@@ -18,12 +18,25 @@ from .model import PolynomialMap, polynomial_map, symbols_of
 __all__ = ["physical_parameters", "raw_parameters"]
 
 
+def _polynomials(parts):
+    """th (m, k) -> the polynomials' values (m, outputs): row by row the arithmetic of
+    :meth:`PolynomialMap.values` at one vector (a stacked product: one gemv a row)."""
+    f = PolynomialMap(*parts)
+    E, C = f.exponents[None], f.coefficients.T
+
+    def values(th):
+        mono = np.prod(th[:, None, :] ** E, axis=2)  # (m, terms)
+        return (mono[:, None, :] @ C)[:, 0]
+
+    return values
+
+
 @lru_cache(maxsize=1024)
 def _displacement_functions(sem: Semantics):
-    """th -> the rotation axis (th u's direction, unnormalised) and th -> the translation, of
-    the displacement's first branch: polynomials, compiled once per parameterisation. One
-    that involves symbols the matrix does not have (an axis that does not enter it) is not
-    defined and raises ValueError if called."""
+    """th (m, k) -> the rotation axis (th u's direction, unnormalised) and th -> the
+    translation (m, 3), of the displacement's first branch: polynomials, compiled once per
+    parameterisation. One that involves symbols the matrix does not have (an axis that does
+    not enter it) is not defined and raises ValueError if called."""
 
     def compute():
         from ..derivation.matrices import displacement_branches
@@ -45,8 +58,7 @@ def _displacement_functions(sem: Semantics):
                 raise ValueError(f"the displacement of {sem} is not a function of its matrix")
 
             return undefined
-        f = PolynomialMap(*parts)
-        return f.values
+        return _polynomials(parts)
 
     u, t = store.cached(f"displacement:{sem!r}", compute)
     return function(u), function(t)
@@ -83,23 +95,93 @@ def _intrinsic_factors(sem: Semantics):
     return PQ
 
 
-def _in_front(R: np.ndarray, t: np.ndarray, r1: np.ndarray, r2: np.ndarray) -> int:
+def _in_front_counts(Rs: np.ndarray, t: np.ndarray, r1: np.ndarray, r2: np.ndarray) -> list:
     """How many matches (rays r1, r2 of the two cameras, (N, 3)) triangulate in front of both
-    cameras for X2 = R X1 + t (depths by least squares)."""
-    a = r1 @ R.T
-    A11, A12, A22 = (a * a).sum(1), -(a * r2).sum(1), (r2 * r2).sum(1)
+    cameras for X2 = R X1 + t and for X2 = R X1 - t, R each of Rs (n, 3, 3): [R_0 and t, R_0
+    and -t, R_1 and t, ...] (depths by least squares; those of -t are those of t negated,
+    exactly)."""
+    a = r1 @ Rs.transpose(0, 2, 1)  # (n, N, 3)
+    A11, A12, A22 = (a * a).sum(2), -(a * r2).sum(2), (r2 * r2).sum(1)
     b1, b2 = -(a @ t), r2 @ t
     det = A11 * A22 - A12**2
     ok = np.abs(det) > 1e-12
     l1 = np.where(ok, (b1 * A22 - A12 * b2) / np.where(ok, det, 1.0), 0.0)
     l2 = np.where(ok, (A11 * b2 - A12 * b1) / np.where(ok, det, 1.0), 0.0)
-    return int(((l1 > 0) & (l2 > 0)).sum())
+    front, back = ((l1 > 0) & (l2 > 0)).sum(1), ((l1 < 0) & (l2 < 0)).sum(1)
+    return [int(c) for pair in zip(front, back) for c in pair]
+
+
+def _in_front(R: np.ndarray, t: np.ndarray, r1: np.ndarray, r2: np.ndarray) -> int:
+    """How many matches (rays r1, r2 of the two cameras, (N, 3)) triangulate in front of both
+    cameras for X2 = R X1 + t (depths by least squares)."""
+    return _in_front_counts(R[None], t, r1, r2)[0]
 
 
 def _rays(M: np.ndarray, x: np.ndarray) -> np.ndarray:
-    r = np.c_[x, np.ones(len(x))] @ M.T
+    r = np.concatenate([x, np.ones((len(x), 1))], 1) @ M.T
     z = r[:, 2:]
     return r / np.where(np.abs(z) > 1e-12, z, 1e-12)
+
+
+# Batched versions of the functions of one vector or matrix, row by row the same arithmetic
+# (the same BLAS calls, through stacked matmuls): the quantities at the steps differ from
+# those at one vector by no rounding, and what a parameter does not enter differs by 0
+
+
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a_i . b_i of the rows of a and b (m, n): (m,)."""
+    return (a[:, None, :] @ b[:, :, None])[:, 0, 0]
+
+
+def _norm(v: np.ndarray) -> np.ndarray:
+    """np.linalg.norm of the rows of v (m, n): (m,)."""
+    return np.sqrt(_dot(v, v))
+
+
+def _cross(v: np.ndarray) -> np.ndarray:
+    """:func:`rotations.cross_matrix` of the rows of v (m, 3): (m, 3, 3)."""
+    k = np.zeros((len(v), 3, 3))
+    k[:, 2, 1], k[:, 0, 2], k[:, 1, 0] = v.T
+    k[:, 1, 2], k[:, 2, 0], k[:, 0, 1] = -v.T
+    return k
+
+
+def _rotation(axis: np.ndarray, angle_deg: np.ndarray) -> np.ndarray:
+    """:func:`rotations.rotation` of the rows of axis (m, 3), angles (m,): (m, 3, 3)."""
+    k = _cross(axis / _norm(axis)[:, None])
+    t = np.radians(angle_deg)[:, None, None]
+    return np.eye(3) + np.sin(t) * k + (1 - np.cos(t)) * k @ k
+
+
+def _half_turn(t: np.ndarray) -> np.ndarray:
+    """:func:`rotations.half_turn` of the rows of t (m, 3): (m, 3, 3)."""
+    return 2 * (t[:, :, None] * t[:, None, :]) / _dot(t, t)[:, None, None] - np.eye(3)
+
+
+def _angle_axis(R: np.ndarray) -> np.ndarray:
+    """:func:`rotations.angle_axis` of a stack of rotations (m, 3, 3): rows (angle, axis)
+    (m, 4); near 0 or 180 degrees (the eigenvector of eigenvalue 1) by that function."""
+    w = R[:, [2, 0, 1], [1, 2, 0]] - R[:, [1, 2, 0], [2, 0, 1]]
+    c = np.clip((np.trace(R, axis1=1, axis2=2) - 1) / 2, -1.0, 1.0)
+    n = _norm(w)
+    big = n > 1e-6
+    out = np.empty((len(R), 4))
+    out[:, 0] = np.degrees(np.arctan2(n / 2, c))
+    out[:, 1:] = w / np.where(big, n, 1.0)[:, None]
+    for i in np.flatnonzero(~big):
+        ang, ax = rotations.angle_axis(R[i])
+        out[i] = np.r_[ang, ax]
+    return out
+
+
+def _variances(G: np.ndarray, cov: np.ndarray, null: np.ndarray) -> np.ndarray:
+    """:func:`fitting.variance` of the gradients, rows of G (n, k), row by row its arithmetic;
+    0 for a zero gradient."""
+    var = (G[:, None, :] @ cov @ G[:, :, None])[:, 0, 0]
+    if null.size:
+        seen = np.abs(G[:, None, :] @ null)[:, 0].max(1) > 1e-6 * np.maximum(_norm(G), 1e-300)
+        var = np.where(seen, np.inf, var)
+    return np.where(G.any(1), var, 0.0)
 
 
 def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
@@ -120,133 +202,129 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
     intr = fit.semantics.intrinsics
     s = coords.scale
     out: dict = {}
+    # the parameters and their central differences' steps (relative to the parameters), as
+    # one batch X (2k + 1, k): x, x + step_j e_j (j < k), x - step_j e_j; every quantity is
+    # computed at all of them at once, row by row the arithmetic of one vector
+    k = len(x)
+    step = 1e-6 * np.maximum(np.abs(x), 1e-3)
+    X = np.vstack([x, x + np.diag(step), x - np.diag(step)])
 
-    def put(name, fn, sizes=None):
-        """The quantity fn(th) with its standard errors (the one propagator: central
-        differences, steps relative to the parameters). With ``sizes``, fn returns several
-        quantities concatenated, ``name`` a tuple of their names: one evaluation for all."""
-        raw = fn(x)
-        v = np.atleast_1d(raw).astype(float)
-        g = np.zeros((v.size, len(x)))
-        for j in range(len(x)):
-            e = np.zeros(len(x))
-            e[j] = 1e-6 * max(abs(x[j]), 1e-3)
-            g[:, j] = (np.atleast_1d(fn(x + e)) - np.atleast_1d(fn(x - e))) / (2 * e[j])
-        var = np.array([variance(gi, cov, fit.null) if np.any(gi) else 0.0 for gi in g])
-        std = np.sqrt(np.maximum(var, 0))
+    quantities: list = []  # (name, its values at X (2k + 1, size), scalar)
+
+    def put(name, V):
+        """The quantity ``name`` of values V at X, (2k + 1,) for a scalar, (2k + 1, size) for a
+        vector; all are propagated at once, at the end."""
+        V = np.asarray(V, float)
+        quantities.append((name, V.reshape(len(X), -1), V.ndim == 1))
+
+    def propagate():
+        """The quantities with their standard errors (the one propagator: central
+        differences)."""
+        if not quantities:
+            return
+        V = np.concatenate([q[1] for q in quantities], 1)
+        g = np.ascontiguousarray(((V[1 : k + 1] - V[k + 1 :]) / (2 * step)[:, None]).T)
+        std = np.sqrt(np.maximum(_variances(g, cov, fit.null), 0))
         # a value the data do not determine (infinite std) is arbitrary: not reported
-        vals = [float(u) if np.isfinite(e) else None for u, e in zip(v, std)]
-        names = (name,) if sizes is None else name
-        sizes = (None if np.ndim(raw) == 0 else v.size,) if sizes is None else sizes
+        vals = [float(u) if np.isfinite(e) else None for u, e in zip(V[0], std)]
         at = 0
-        for n, size in zip(names, sizes):
-            if size is None:  # a scalar
-                out[n] = {"value": vals[at], "std": float(std[at])}
-                at += 1
+        for name, q, scalar in quantities:
+            if scalar:
+                out[name] = {"value": vals[at], "std": float(std[at])}
             else:
-                out[n] = {"value": vals[at : at + size], "std": std[at : at + size].tolist()}
-                at += size
+                size = q.shape[1]
+                out[name] = {"value": vals[at : at + size], "std": std[at : at + size].tolist()}
+            at += q.shape[1]
 
-    def val(name, default, th):
-        return th[idx[name]] if name in idx else default
+    def val(name, default):  # a parameter at X (2k + 1,), or its default
+        return X[:, idx[name]] if name in idx else np.full(len(X), default)
 
     # matrices are defined up to sign: focal lengths are reported positive
     for name, label in (("f", "focal_px"), ("f_1", "focal_1_px"), ("f_2", "focal_2_px")):
         if name in idx:
-            put(label, lambda th, n=name: s * abs(th[idx[n]]))
+            put(label, s * np.abs(val(name, 0.0)))
     if "f_1" in idx and "f_2" in idx:
-        put("focal_ratio", lambda th: abs(th[idx["f_2"]] / th[idx["f_1"]]))
+        put("focal_ratio", np.abs(val("f_2", 0.0) / val("f_1", 0.0)))
     for pre, label in (("", "principal_point_px"), ("_1", "principal_point_1_px"),
                        ("_2", "principal_point_2_px")):  # fmt: skip
         if "u0" + pre in idx or "v0" + pre in idx:
             o = coords.second_origin if pre == "_2" else coords.origin
-            put(label, lambda th, p=pre, o=o: np.array(o)
-                + s * np.array([val("u0" + p, 0.0, th), val("v0" + p, 0.0, th)]))  # fmt: skip
+            put(label, np.array(o) + s * np.stack([val("u0" + pre, 0.0), val("v0" + pre, 0.0)], 1))
 
     # K and K D, D = diag(+-1, +-1, 1), give the same matrices up to D acting on the
     # displacement (K D R D K^-1 = K R' K^-1, R' = D R D a rotation): the scale of each image
     # axis (alpha_u, alpha_v) is reported positive, with the skew, the rotation and the
     # translation transformed by D (for a reflection, D [r]x D = -[D r]x)
-    def scales(th, frame):  # (alpha_u, alpha_v) of a frame
-        av = val("f", 1.0, th) if intr.f == 2 else val(f"f_{frame}", 1.0, th)
+    def signs(frame):  # the signs (1 for 0) of (alpha_u, alpha_v) of a frame at X
+        av = val("f", 1.0) if intr.f == 2 else val(f"f_{frame}", 1.0)
         if intr.s == "equal":
-            return av, av
-        if intr.s == "one":
-            return 1.0, av
-        if intr.s == "ratio":
-            return val("k", 1.0, th) * av, av
-        return val(f"fu_{frame}", 1.0, th), av
+            au = av
+        elif intr.s == "one":
+            au = np.ones(len(X))
+        elif intr.s == "ratio":
+            au = val("k", 1.0) * av
+        else:
+            au = val(f"fu_{frame}", 1.0)
+        return np.where(au != 0, np.sign(au), 1.0), np.where(av != 0, np.sign(av), 1.0)
 
-    def flip(th, frame):  # the sign of alpha_v
-        av = scales(th, frame)[1]
-        return np.sign(av) if av else 1.0
+    D: dict = {}
 
-    def S_of(th, frame):
-        au, av = scales(th, frame)
-        return np.diag([np.sign(au) if au else 1.0, np.sign(av) if av else 1.0, 1.0])
+    def S_of(frame):  # D of a frame at X (2k + 1, 3, 3)
+        if frame not in D:
+            D[frame] = np.zeros((len(X), 3, 3))
+            D[frame][:, 0, 0], D[frame][:, 1, 1] = signs(frame)
+            D[frame][:, 2, 2] = 1.0
+        return D[frame]
 
     for name in ("g", "g_1", "g_2"):
         if name in idx:
-            frame = 2 if name == "g_2" else 1
-            put("skew" + name[1:] + "_px", lambda th, n=name, k=frame: s * th[idx[n]] * flip(th, k))
+            put("skew" + name[1:] + "_px", s * val(name, 0.0) * signs(2 if name == "g_2" else 1)[1])
     axis_of, translation_of = _displacement_functions(fit.semantics)
-
-    # the displacement of the same F that puts the matches in front of both cameras
     free_angle = d.R != 1 and "th" in idx and d.a == "free"
-    if free_angle:
+    has_t = d.t and d.a != "quarter"
+    t = translation_of(X) if has_t else None
+    if free_angle:  # the angle (signed, degrees) and the unit axis at X
+        u = axis_of(X)
+        r = val("th", 0.0) * _norm(u)
+        angle = np.degrees(r if d.R in (2, 3) else 2 * np.arctan(r / 2))
+        unit_axis = np.sign(val("th", 0.0))[:, None] * u / _norm(u)[:, None]
+        if d.R == 4:
+            R = _rotation(unit_axis, np.abs(angle))
 
-        def axis(th):
-            return axis_of(th)
-
-        def angle(th):
-            r = th[idx["th"]] * np.linalg.norm(axis(th))
-            return np.degrees(r if d.R in (2, 3) else 2 * np.arctan(r / 2))
-
-        def unit_axis(th):
-            return np.sign(th[idx["th"]]) * axis(th) / np.linalg.norm(axis(th))
-
-    # the displacement of the same F that puts the matches in front of both cameras
-    sign, twist = 1.0, False
-    if fit.semantics.kind == "F" and d.t and d.a != "quarter" and points is not None:
+    # the displacement of the same F that puts the matches in front of both cameras (chosen
+    # at x, not differentiated)
+    t_sign, twist = 1.0, False
+    if fit.semantics.kind == "F" and has_t and points is not None:
         P, Q = _intrinsic_factors(fit.semantics)(x)
         r1, r2 = _rays(Q, points[0]), _rays(P.T, points[1])
         R0 = np.eye(3)
         if free_angle and d.R == 4:
-            R0 = rotations.rotation(unit_axis(x), abs(angle(x)))
+            R0 = R[0]
         elif free_angle:  # the expansion's matrix, for the depths only
-            k = np.cross(np.eye(3), x[idx["th"]] * axis(x))  # [r]x
-            R0 = np.eye(3) + k + (k @ k / 2 if d.R == 3 else 0.0)
-        t0 = translation_of(x)
-        options = [(1.0, False), (-1.0, False)]
+            kx = np.cross(np.eye(3), x[idx["th"]] * u[0])  # [r]x
+            R0 = np.eye(3) + kx + (kx @ kx / 2 if d.R == 3 else 0.0)
+        options, Rs = [(1.0, False), (-1.0, False)], [R0]
         if free_angle and d.R == 4:
             options += [(1.0, True), (-1.0, True)]
-        counts = [_in_front(rotations.half_turn(t0) @ R0 if tw else R0, sg * t0, r1, r2)
-                  for sg, tw in options]  # fmt: skip
-        sign, twist = options[int(np.argmax(counts))]
+            Rs.append(rotations.half_turn(t[0]) @ R0)
+        counts = _in_front_counts(np.array(Rs), t[0], r1, r2)
+        t_sign, twist = options[int(np.argmax(counts))]
 
-    if d.t and d.a != "quarter":
-
-        def direction(th):
-            t = sign * (S_of(th, 2) @ translation_of(th))
-            return t / np.linalg.norm(t) + 0.0  # no negative zeros
-
-        put("translation_direction", direction)
+    if has_t:
+        tt = t_sign * (S_of(2) @ t[:, :, None])[:, :, 0]
+        put("translation_direction", tt / _norm(tt)[:, None] + 0.0)  # no negative zeros
     if free_angle and d.R == 4:  # exact: R = S2 R' S1 (a half turn about z if they differ)
-
-        def rotation(th):
-            R = rotations.rotation(unit_axis(th), abs(angle(th)))
-            if twist:  # half a turn about the translation: the same F
-                R = rotations.half_turn(translation_of(th)) @ R
-            return S_of(th, 2) @ R @ S_of(th, 1)
-
-        def angle_and_axis(th):
-            ang, ax = rotations.angle_axis(rotation(th))
-            return np.r_[ang, ax]
-
-        put(("rotation_angle_deg", "rotation_axis"), angle_and_axis, (None, 3))
+        if twist:  # half a turn about the translation: the same F
+            R = _half_turn(t) @ R
+        angle_axis = _angle_axis(S_of(2) @ R @ S_of(1))
+        put("rotation_angle_deg", angle_axis[:, 0])
+        put("rotation_axis", angle_axis[:, 1:])
     elif free_angle:  # the expansion's rotation vector th * u: angle >= 0, axis signed
-        put("rotation_angle_deg", lambda th: abs(angle(th)))
-        put("rotation_axis", lambda th: np.linalg.det(S_of(th, 2)) * S_of(th, 2) @ unit_axis(th))
-    elif d.R != 1 and d.a == "quarter":
+        put("rotation_angle_deg", np.abs(angle))
+        S = S_of(2)
+        det = S[:, 0, 0] * S[:, 1, 1]  # np.linalg.det(S), +-1
+        put("rotation_axis", (det[:, None, None] * S @ unit_axis[:, :, None])[:, :, 0])
+    propagate()
+    if d.R != 1 and d.a == "quarter" and not free_angle:
         out["rotation_angle_deg"] = {"value": 90.0, "std": 0.0}
     return out
