@@ -325,6 +325,6 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
         det = S[:, 0, 0] * S[:, 1, 1]  # np.linalg.det(S), +-1
         put("rotation_axis", (det[:, None, None] * S @ unit_axis[:, :, None])[:, :, 0])
     propagate()
-    if d.R != 1 and d.a == "quarter" and not free_angle:
+    if d.R != 1 and d.a == "quarter":  # not free_angle
         out["rotation_angle_deg"] = {"value": 90.0, "std": 0.0}
     return out

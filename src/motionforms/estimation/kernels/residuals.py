@@ -104,23 +104,37 @@ def _rows(kind, x, y, u, v, r):
 @njit(error_model="numpy", cache=True)
 def gram9(kind, P, w):
     """The 9x9 Gram matrix A' W A of the linear system (``w``: per-match weights, or empty;
-    matches of weight 0 are skipped)."""
-    G = np.zeros((9, 9))
-    r = np.empty((2, 9))
+    matches of weight 0 are skipped). From its structure: with X = (x, y, 1), an H match's
+    rows are (X, 0, -u X) and (0, X, -v X), so its Gram is XX' times the 3x3 pattern
+    [[1, 0, -u], [0, 1, -v], [-u, -v, u^2 + v^2]] (Kronecker); an F match's row is
+    (u, v, 1) (x) X, its Gram UU' (x) XX'. Sums of the six distinct entries of XX' times each
+    weight of the pattern: 24 (H) or 36 (F) accumulations a match instead of 90 or 45."""
+    S = np.zeros((6, 6))  # S[p, q] = sum of w * pattern_p * XX'_q
     weighted = w.shape[0] == P.shape[1]
     for i in range(P.shape[1]):
         wi = w[i] if weighted else 1.0
         if wi == 0.0:
             continue
-        k = _rows(kind, P[0, i], P[1, i], P[2, i], P[3, i], r)
-        for q in range(k):
-            for a in range(9):
-                ra = wi * r[q, a]
-                for b in range(a, 9):
-                    G[a, b] += ra * r[q, b]
-    for a in range(9):
-        for b in range(a):
-            G[a, b] = G[b, a]
+        x, y, u, v = P[0, i], P[1, i], P[2, i], P[3, i]
+        xx = (x * x, x * y, x, y * y, y, 1.0)
+        if kind == 0:
+            pat = (wi, 0.0, -wi * u, wi, -wi * v, wi * (u * u + v * v))
+        else:
+            pat = (wi * u * u, wi * u * v, wi * u, wi * v * v, wi * v, wi)
+        for p in range(6):
+            c = pat[p]
+            if c != 0.0:
+                for q in range(6):
+                    S[p, q] += c * xx[q]
+    # the symmetric 3x3 index (a, b) -> position among (00, 01, 02, 11, 12, 22)
+    sym = np.array([[0, 1, 2], [1, 3, 4], [2, 4, 5]])
+    G = np.empty((9, 9))
+    for A in range(3):
+        for B in range(3):
+            p = sym[A, B]
+            for a in range(3):
+                for b in range(3):
+                    G[3 * A + a, 3 * B + b] = S[p, sym[a, b]]
     return G
 
 
