@@ -287,7 +287,8 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
         u = axis_of(X)
         r = val("th", 0.0) * _norm(u)
         angle = np.degrees(r if d.R in (2, 3) else 2 * np.arctan(r / 2))
-        unit_axis = np.sign(val("th", 0.0))[:, None] * u / _norm(u)[:, None]
+        # the axis signed by the angle; an angle of exactly 0 keeps it (np.sign would zero it)
+        unit_axis = np.where(val("th", 0.0) < 0, -1.0, 1.0)[:, None] * u / _norm(u)[:, None]
         if d.R == 4:
             R = _rotation(unit_axis, np.abs(angle))
 
