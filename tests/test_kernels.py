@@ -128,24 +128,31 @@ def test_sampling_loop_bailout_keeps_the_exhaustive_best(kind, rng):
     assert np.isclose(costs[0], full.min(), rtol=1e-12)
 
 
-def test_f_jacobian_is_the_derivative(rng):
+@pytest.mark.parametrize("kind", ["F", "H"])
+def test_sampson_jacobian_of_a_form_is_the_derivative(kind, rng):
+    """The compiled LM's residuals of a linear model (a form: M = B x, here B = I) are the
+    Sampson distances, with the det residual appended, and its Jacobian their derivative."""
+    from motionforms.estimation import lm
+
     sc = scene("g1f2s1c2t4R4u12Z3a2", rng, n=50, noise=1.0, outliers=0.0)
     s = sum(sc.image_size) / 2
     P = packed(sc.x1 / s, sc.x2 / s)
     M = rng.normal(size=9)
-    r0, r1 = np.empty(51), np.empty(51)
-    J = np.zeros((51, 9))
-    K._lm_residuals(1, M, P, 0.01, 3.0, r0, J)
-    num = np.empty((51, 9))
+    E, B = np.eye(9, dtype=np.int64), np.eye(9)
+    r0, J = lm.sampson_jacobian(kind, E, B, M, P, 0.01, w_det=3.0)
+    num = np.empty_like(J)
     for j in range(9):
         h = 1e-7
         Mp = M.copy()
         Mp[j] += h
-        K._lm_residuals(1, Mp, P, 0.01, 3.0, r1, np.zeros((0, 9)))
-        num[:, j] = (r1 - r0) / h
+        num[:, j] = (lm.sampson_jacobian(kind, E, B, Mp, P, 0.01, w_det=3.0)[0] - r0) / h
     np.testing.assert_allclose(J, num, rtol=1e-4, atol=1e-4 * np.abs(num).max())
-    dist = np.sqrt(sampson("F", M.reshape(3, 3), sc.x1 / s, sc.x2 / s))
-    np.testing.assert_allclose(np.abs(r0[:50]) * 0.01, dist)
+    dist = np.sqrt(sampson(kind, M.reshape(3, 3), sc.x1 / s, sc.x2 / s))
+    n = len(sc.x1)
+    got = np.abs(r0[:n]) if kind == "F" else np.hypot(r0[:n], r0[n : 2 * n])
+    np.testing.assert_allclose(got * 0.01, dist, rtol=1e-9)
+    Mn = M / np.linalg.norm(M)
+    assert r0[-1] == pytest.approx(3.0 * np.linalg.det(Mn.reshape(3, 3)), rel=1e-9)
 
 
 def test_median_is_numpys(rng):

@@ -9,9 +9,10 @@ analytic Jacobian and fit it, by one Levenberg-Marquardt loop, either
 
 * to a linear target, ``|A u(th) - c|^2`` with u = M / |M| signed towards a reference (the
   screening of a case against a form's estimate or against linearised data), or
-* to the matches, the Sampson residuals of :func:`.geometry.sampson_residuals` (the case fit).
+* to the matches, the Sampson residuals of :func:`.geometry.sampson_residuals` (the case fit,
+  and a form's refinement, with a det F penalty for the F forms whose pattern leaves it free).
 
-One call per fit: the call overhead of a Python loop over small arrays, which dominated the
+This is the one Levenberg-Marquardt of forms and cases. One call per fit: the call overhead of a Python loop over small arrays, which dominated the
 backtracking, is paid once.
 """
 
@@ -21,6 +22,7 @@ import numpy as np
 from numba import njit
 
 from .kernels import _epipolar, _spd_solve
+from .kernels.minimal import _det3
 
 __all__ = ["evaluate", "fit_linear", "fit_sampson", "sampson_jacobian", "screen_fit"]
 
@@ -262,13 +264,16 @@ def _sampson_residuals(kind, m, P, sigma, r):
 
 
 @njit(error_model="numpy", cache=True)
-def _sampson_system(kind, E, C, th, P, sigma, r, Jr, M, J, jac):
+def _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, jac):
     """Sampson residuals (H: 2 per match, F: 1) of the model at th, in units of sigma, and
     their Jacobian in th: analytic in the entries for F, forward differences for H, chained
-    with the model's analytic Jacobian. False where the residuals are not finite."""
+    with the model's analytic Jacobian. ``w_det > 0`` appends w_det * det(M / |M|) (an F
+    form whose pattern does not make det F = 0), with its analytic derivative. False where
+    the residuals are not finite."""
     _evaluate(E, C, th, M, J)
     k = th.shape[0]
     n = P.shape[1]
+    ns = n * (2 if kind == 0 else 1)
     big = 0.0
     for q in range(9):
         big = max(big, abs(M[q]))
@@ -276,12 +281,36 @@ def _sampson_system(kind, E, C, th, P, sigma, r, Jr, M, J, jac):
         return False
     m = M / big  # the residuals do not depend on the scale
     _sampson_residuals(kind, m, P, sigma, r)
+    cof = np.zeros(9)
+    d = 0.0
+    nrm = 0.0
+    if w_det > 0:
+        for q in range(9):
+            nrm += m[q] * m[q]
+        nrm = np.sqrt(nrm)
+        Mn = m / nrm
+        d = _det3(Mn)
+        r[ns] = w_det * d
+        cof[0] = Mn[4] * Mn[8] - Mn[5] * Mn[7]
+        cof[1] = Mn[5] * Mn[6] - Mn[3] * Mn[8]
+        cof[2] = Mn[3] * Mn[7] - Mn[4] * Mn[6]
+        cof[3] = Mn[2] * Mn[7] - Mn[1] * Mn[8]
+        cof[4] = Mn[0] * Mn[8] - Mn[2] * Mn[6]
+        cof[5] = Mn[1] * Mn[6] - Mn[0] * Mn[7]
+        cof[6] = Mn[1] * Mn[5] - Mn[2] * Mn[4]
+        cof[7] = Mn[2] * Mn[3] - Mn[0] * Mn[5]
+        cof[8] = Mn[0] * Mn[4] - Mn[1] * Mn[3]
+        for q in range(9):  # d det(m / |m|) / d m, at |m| = nrm
+            cof[q] = w_det * (cof[q] - 3 * d * Mn[q]) / nrm
     for i in range(r.shape[0]):
         if not np.isfinite(r[i]):
             return False
     if not jac:
         return True
     Jm = np.zeros((r.shape[0], 9))  # d r / d m
+    if w_det > 0:
+        for q in range(9):
+            Jm[ns, q] = cof[q]
     if kind == 1:
         for i in range(n):
             x, y, u, v = P[0, i], P[1, i], P[2, i], P[3, i]
@@ -310,7 +339,7 @@ def _sampson_system(kind, E, C, th, P, sigma, r, Jr, M, J, jac):
             mp = m.copy()
             mp[q] += h
             _sampson_residuals(kind, mp, P, sigma, rp)
-            for i in range(r.shape[0]):
+            for i in range(ns):
                 Jm[i, q] = (rp[i] - r[i]) / h
     for i in range(r.shape[0]):
         for a in range(k):
@@ -322,14 +351,14 @@ def _sampson_system(kind, E, C, th, P, sigma, r, Jr, M, J, jac):
 
 
 @njit(error_model="numpy", cache=True)
-def _fit_sampson(kind, E, C, th, P, sigma, iters, rtol):
+def _fit_sampson(kind, E, C, th, P, sigma, w_det, iters, rtol):
     k = th.shape[0]
-    mres = P.shape[1] * (2 if kind == 0 else 1)
+    mres = P.shape[1] * (2 if kind == 0 else 1) + (1 if w_det > 0 else 0)
     r, r2 = np.empty(mres), np.empty(mres)
     Jr, Jr2 = np.empty((mres, k)), np.empty((mres, k))
     M, J = np.empty(9), np.empty((9, k))
     th = th.copy()
-    if not _sampson_system(kind, E, C, th, P, sigma, r, Jr, M, J, True):
+    if not _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, True):
         return th, np.inf
     cost = (r**2).sum()
     lam = 1e-3
@@ -337,11 +366,11 @@ def _fit_sampson(kind, E, C, th, P, sigma, iters, rtol):
     for _ in range(iters):
         _solve_damped(Jr, r, lam, step)
         trial = th + step
-        ok = _sampson_system(kind, E, C, trial, P, sigma, r2, Jr2, M, J, False)
+        ok = _sampson_system(kind, E, C, trial, P, sigma, w_det, r2, Jr2, M, J, False)
         c2 = (r2**2).sum() if ok else np.inf
         if np.isfinite(c2) and c2 < cost:
             th = trial
-            _sampson_system(kind, E, C, th, P, sigma, r, Jr, M, J, True)
+            _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, True)
             done = cost - c2 <= rtol * cost
             cost = c2
             lam = max(lam / 3, 1e-12)
@@ -354,21 +383,26 @@ def _fit_sampson(kind, E, C, th, P, sigma, iters, rtol):
     return th, cost
 
 
-def fit_sampson(kind: str, E, C, th, P, sigma: float, iters: int, rtol: float = 1e-10):
+def fit_sampson(kind: str, E, C, th, P, sigma: float, iters: int, rtol: float = 1e-10,
+                w_det: float = 0.0):  # fmt: skip
     """Levenberg-Marquardt on the Sampson residuals of the matches P (4, N: x1, y1, x2, y2)
-    in units of sigma: (parameters, cost)."""
+    in units of sigma, and with ``w_det > 0`` the residual w_det det(M / |M|): (parameters,
+    cost). A form is the model of E the identity and C its basis (M = B x)."""
     th = np.ascontiguousarray(th, dtype=np.float64)
-    th, cost = _fit_sampson(0 if kind == "H" else 1, E, C, th, P, float(sigma), iters, rtol)
+    th, cost = _fit_sampson(0 if kind == "H" else 1, np.ascontiguousarray(E),
+                            np.ascontiguousarray(C, dtype=np.float64), th, P, float(sigma),
+                            float(w_det), iters, rtol)  # fmt: skip
     return th, float(cost)
 
 
-def sampson_jacobian(kind: str, E, C, th, P, sigma: float) -> tuple[np.ndarray, np.ndarray]:
+def sampson_jacobian(kind: str, E, C, th, P, sigma: float,
+                     w_det: float = 0.0) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """The Sampson residuals at th (units of sigma; H: the n first, then the n second
-    components) and their Jacobian in th."""
+    components; with ``w_det > 0`` the det residual last) and their Jacobian in th."""
     th = np.ascontiguousarray(th, dtype=np.float64)
-    mres = P.shape[1] * (2 if kind == "H" else 1)
+    mres = P.shape[1] * (2 if kind == "H" else 1) + (1 if w_det > 0 else 0)
     r, Jr = np.empty(mres), np.empty((mres, len(th)))
-    ok = _sampson_system(0 if kind == "H" else 1, E, C, th, P, float(sigma), r, Jr,
+    ok = _sampson_system(0 if kind == "H" else 1, E, C, th, P, float(sigma), float(w_det), r, Jr,
                          np.empty(9), np.empty((9, len(th))), True)  # fmt: skip
     if not ok:
         r[:] = np.inf

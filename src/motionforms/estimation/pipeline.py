@@ -21,7 +21,7 @@ import numpy as np
 
 from ..options import DEFAULT, RobustOptions
 from ..selection.criteria import CAP, CHI2_99, criterion_from_sum, criterion_value, outlier_cap
-from . import kernels
+from . import lm
 from .geometry import capped_sums, packed, sampson, weighted_gram
 from .linear import bank
 from .noise import mixture_scale, outlier_density
@@ -173,8 +173,10 @@ def _refine(
         # weight grows from round to round (the penalty method's path to the constrained optimum)
         rounds = DET_PENALTY_WEIGHTS if kind == "F" and not form.det_zero else (0.0,)
         P = packed(a, b)
+        E = np.eye(B.shape[1], dtype=np.int64)  # a form is a linear model: M = B x
         for w in rounds:
-            x, _ = kernels.lm_refine(kernels.KIND[kind], B, x, P, sigma, w * np.sqrt(len(a)), iters)
+            x, _ = lm.fit_sampson(kind, E, B, x / np.linalg.norm(x), P, sigma, iters,
+                                  w_det=w * np.sqrt(len(a)))  # fmt: skip
             M = (B @ x).reshape(3, 3)
             M = M / np.linalg.norm(M)
             if w and abs(np.linalg.det(M)) < DET_TOL:

@@ -4,7 +4,8 @@
 * :mod:`.subspaces`: linear fits of many forms from one Gram matrix;
 * :mod:`.minimal`: the minimal solvers, :func:`homography_4pt` and :func:`fundamental_7pt`;
 * :mod:`.sampling`: the robust sampling loop (MSAC / LMedS, adaptive stopping);
-* :mod:`.refine`: Levenberg-Marquardt refinement of a form.
+* :mod:`.linalg`: the small Cholesky solve of the Levenberg-Marquardt loops (the loop itself,
+  for forms and cases alike, is :mod:`motionforms.estimation.lm`).
 
 A profile of the pure-numpy estimator (``bench/speed.py``, 1000 matches) spent its time in numpy
 call overhead on small arrays, not in arithmetic: these kernels do the same computations in
@@ -15,8 +16,8 @@ Matrices are passed flat, row-major (``M.reshape(-1, 9)``); ``kind`` is 0 for H,
 from __future__ import annotations
 
 from .common import FAST, KIND
+from .linalg import _spd_solve
 from .minimal import _minimal, _real_cubic_roots, fundamental_7pt, homography_4pt
-from .refine import _lm_residuals, _spd_solve, lm_refine
 from .residuals import _epipolar, capped_sums, gram9, sampson_many, weighted_gram
 from .sampling import _median, draw_samples, sample_loop
 from .subspaces import fit_subspaces
@@ -31,13 +32,11 @@ __all__ = [
     "fundamental_7pt",
     "gram9",
     "homography_4pt",
-    "lm_refine",
     "sample_loop",
     "sampson_many",
     "weighted_gram",
     # used by the tests and by estimation.lm
     "_epipolar",
-    "_lm_residuals",
     "_median",
     "_minimal",
     "_real_cubic_roots",
@@ -53,7 +52,7 @@ def compiled() -> bool:
     from .. import distortion, lm
 
     kernels = (
-        sampson_many, capped_sums, weighted_gram, fit_subspaces, sample_loop, lm_refine,
+        sampson_many, capped_sums, weighted_gram, fit_subspaces, sample_loop,
         lm._fit_linear, lm._fit_sampson, lm._screen_fit, distortion._lm_division,
     )  # fmt: skip
     try:
