@@ -12,7 +12,8 @@ analytic Jacobian and fit it, by one Levenberg-Marquardt loop, either
 * to the matches, the Sampson residuals of :func:`.geometry.sampson_residuals` (the case fit,
   and a form's refinement, with a det F penalty for the F forms whose pattern leaves it free).
 
-This is the one Levenberg-Marquardt of forms and cases. One call per fit: the call overhead of a Python loop over small arrays, which dominated the
+This is the one Levenberg-Marquardt of forms and cases. One call per fit: the call overhead of
+a Python loop over small arrays, which dominated the
 backtracking, is paid once.
 """
 
@@ -351,7 +352,7 @@ def _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, jac):
 
 
 @njit(error_model="numpy", cache=True)
-def _fit_sampson(kind, E, C, th, P, sigma, w_det, iters, rtol):
+def _fit_sampson(kind, E, C, th, P, sigma, w_det, iters, rtol, homogeneous):
     k = th.shape[0]
     mres = P.shape[1] * (2 if kind == 0 else 1) + (1 if w_det > 0 else 0)
     r, r2 = np.empty(mres), np.empty(mres)
@@ -370,8 +371,11 @@ def _fit_sampson(kind, E, C, th, P, sigma, w_det, iters, rtol):
         c2 = (r2**2).sum() if ok else np.inf
         if np.isfinite(c2) and c2 < cost:
             th = trial
+            small = np.sqrt((step**2).sum()) < 1e-10 * np.sqrt((th**2).sum())
+            if homogeneous:  # a linear model's scale is free: kept at unit norm
+                th = th / np.sqrt((th**2).sum())
             _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, True)
-            done = cost - c2 <= rtol * cost
+            done = cost - c2 <= rtol * cost or small
             cost = c2
             lam = max(lam / 3, 1e-12)
             if done:
@@ -384,14 +388,15 @@ def _fit_sampson(kind, E, C, th, P, sigma, w_det, iters, rtol):
 
 
 def fit_sampson(kind: str, E, C, th, P, sigma: float, iters: int, rtol: float = 1e-10,
-                w_det: float = 0.0):  # fmt: skip
+                w_det: float = 0.0, homogeneous: bool = False):  # fmt: skip
     """Levenberg-Marquardt on the Sampson residuals of the matches P (4, N: x1, y1, x2, y2)
     in units of sigma, and with ``w_det > 0`` the residual w_det det(M / |M|): (parameters,
-    cost). A form is the model of E the identity and C its basis (M = B x)."""
+    cost). A form is the model of E the identity and C its basis (M = B x): ``homogeneous``
+    keeps its parameters at unit norm (the free scale)."""
     th = np.ascontiguousarray(th, dtype=np.float64)
     th, cost = _fit_sampson(0 if kind == "H" else 1, np.ascontiguousarray(E),
                             np.ascontiguousarray(C, dtype=np.float64), th, P, float(sigma),
-                            float(w_det), iters, rtol)  # fmt: skip
+                            float(w_det), iters, rtol, bool(homogeneous))  # fmt: skip
     return th, float(cost)
 
 

@@ -176,7 +176,7 @@ def _refine(
         E = np.eye(B.shape[1], dtype=np.int64)  # a form is a linear model: M = B x
         for w in rounds:
             x, _ = lm.fit_sampson(kind, E, B, x / np.linalg.norm(x), P, sigma, iters,
-                                  w_det=w * np.sqrt(len(a)))  # fmt: skip
+                                  w_det=w * np.sqrt(len(a)), homogeneous=True)  # fmt: skip
             M = (B @ x).reshape(3, 3)
             M = M / np.linalg.norm(M)
             if w and abs(np.linalg.det(M)) < DET_TOL:
