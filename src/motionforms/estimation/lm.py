@@ -13,8 +13,7 @@ analytic Jacobian and fit it, by one Levenberg-Marquardt loop, either
   and a form's refinement, with a det F penalty for the F forms whose pattern leaves it free).
 
 This is the one Levenberg-Marquardt of forms and cases. One call per fit: the call overhead of
-a Python loop over small arrays, which dominated the
-backtracking, is paid once.
+a Python loop over small arrays, which dominated the backtracking, is paid once.
 """
 
 from __future__ import annotations
