@@ -6,7 +6,8 @@
 ``--scenes``: the full analysis with its defaults (``analyze(x1, x2, image_size=...)``: every
 form, the selection, the lens test and the backtracking to cases and parameters) on each scene
 type of ``SCENES``, interleaved with pycolmap's ``estimate_two_view_geometry`` on the same
-matches (medians; the ratio ours / pycolmap, below 1: faster), after a warm-up call of each.
+matches, and with OpenCV's findHomography + findFundamentalMat (USAC_MAGSAC) (medians; the
+ratios ours / peer, below 1: faster), after a warm-up call of each.
 
 Same process, same matches (a general-motion scene, 20 % outliers, 0.5 px noise):
 
@@ -68,19 +69,25 @@ def scenes(sizes, repeat) -> None:
             idx = np.c_[np.arange(n), np.arange(n)].astype(np.uint32)
             a = analyze(x1, x2, image_size=(w, h))
             pycolmap.estimate_two_view_geometry(cam, x1, cam, x2, idx)
-            ours, colmap = [], []
+            ours, colmap, cv = [], [], []
             for _ in range(repeat):
                 t0 = time.perf_counter()
                 pycolmap.estimate_two_view_geometry(cam, x1, cam, x2, idx)
                 t1 = time.perf_counter()
                 a = analyze(x1, x2, image_size=(w, h))
                 t2 = time.perf_counter()
+                cv2.findHomography(x1, x2, cv2.USAC_MAGSAC, 1.0)
+                cv2.findFundamentalMat(x1, x2, cv2.USAC_MAGSAC, 1.0, 0.99)
+                t3 = time.perf_counter()
                 colmap.append(t1 - t0)
                 ours.append(t2 - t1)
+                cv.append(t3 - t2)
             print(json.dumps({
                 "scene": name, "n": n, "analysis_ms": round(1e3 * float(np.median(ours)), 1),
                 "pycolmap_ms": round(1e3 * float(np.median(colmap)), 1),
                 "ratio_vs_pycolmap": round(float(np.median(ours) / np.median(colmap)), 2),
+                "opencv_h_f_ms": round(1e3 * float(np.median(cv)), 1),
+                "ratio_vs_opencv": round(float(np.median(ours) / np.median(cv)), 2),
                 "selected": a.selected.form if a.selected else None,
                 "case": a.parameters.get("case"),
             }), flush=True)  # fmt: skip

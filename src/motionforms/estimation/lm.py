@@ -249,6 +249,46 @@ def _h_whitened(m, x, y, u, v):
     return w1, (e2 - l21 * w1) / l22
 
 
+@njit(error_model="numpy", cache=True, inline="always")
+def _h_whitened_gradient(m, x, y, u, v, sigma, Jm, row1, row2):
+    """d (w1, w2) / d m of :func:`_h_whitened` (over sigma) into rows row1, row2 of Jm."""
+    p0 = m[0] * x + m[1] * y + m[2]
+    p1 = m[3] * x + m[4] * y + m[5]
+    cc = m[6] * x + m[7] * y + m[8]
+    e1 = u * cc - p0
+    e2 = v * cc - p1
+    j11 = u * m[6] - m[0]
+    j12 = u * m[7] - m[1]
+    j21 = v * m[6] - m[3]
+    j22 = v * m[7] - m[4]
+    a11 = j11 * j11 + j12 * j12 + cc * cc
+    a22 = j21 * j21 + j22 * j22 + cc * cc
+    a12 = j11 * j21 + j12 * j22
+    l11 = np.sqrt(max(a11, 1e-300))
+    l21 = a12 / l11
+    l22 = np.sqrt(max(a22 - l21 * l21, 1e-300))
+    w1 = e1 / l11
+    w2 = (e2 - l21 * w1) / l22
+    # derivatives of the terms in the 9 entries (tuples: no allocation per match); the j's are
+    # linear in m: dj11 = u e6 - e0, dj12 = u e7 - e1, dj21 = v e6 - e3, dj22 = v e7 - e4
+    de1 = (-x, -y, -1.0, 0.0, 0.0, 0.0, u * x, u * y, u)
+    de2 = (0.0, 0.0, 0.0, -x, -y, -1.0, v * x, v * y, v)
+    c2 = 2 * cc
+    da11 = (-2 * j11, -2 * j12, 0.0, 0.0, 0.0, 0.0, 2 * j11 * u + c2 * x,
+            2 * j12 * u + c2 * y, c2)  # fmt: skip
+    da22 = (0.0, 0.0, 0.0, -2 * j21, -2 * j22, 0.0, 2 * j21 * v + c2 * x,
+            2 * j22 * v + c2 * y, c2)  # fmt: skip
+    da12 = (-j21, -j22, 0.0, -j11, -j12, 0.0, j21 * u + j11 * v, j22 * u + j12 * v, 0.0)
+    for q in range(9):
+        dl11 = da11[q] / (2 * l11)
+        dl21 = (da12[q] - l21 * dl11) / l11
+        dl22 = (da22[q] - 2 * l21 * dl21) / (2 * l22)
+        dw1 = (de1[q] - w1 * dl11) / l11
+        dw2 = (de2[q] - l21 * dw1 - w1 * dl21 - w2 * dl22) / l22
+        Jm[row1, q] = dw1 / sigma
+        Jm[row2, q] = dw2 / sigma
+
+
 @njit(error_model="numpy", cache=True)
 def _sampson_residuals(kind, m, P, sigma, r):
     n = P.shape[1]
@@ -266,7 +306,7 @@ def _sampson_residuals(kind, m, P, sigma, r):
 @njit(error_model="numpy", cache=True)
 def _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, jac):
     """Sampson residuals (H: 2 per match, F: 1) of the model at th, in units of sigma, and
-    their Jacobian in th: analytic in the entries for F, forward differences for H, chained
+    their Jacobian in th: analytic in the entries (F's signed distance, H's whitened pair), chained
     with the model's analytic Jacobian. ``w_det > 0`` appends w_det * det(M / |M|) (an F
     form whose pattern does not make det F = 0), with its analytic derivative. False where
     the residuals are not finite."""
@@ -332,15 +372,9 @@ def _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, jac):
                     elif ll == 1:
                         g -= q * b1 * p2[kk]
                     Jm[i, 3 * kk + ll] = g * f
-    else:  # forward differences in the entries (|m| <= 1): error about 1e-7 of the derivative
-        rp = np.empty(r.shape[0])
-        for q in range(9):
-            h = 1e-7
-            mp = m.copy()
-            mp[q] += h
-            _sampson_residuals(kind, mp, P, sigma, rp)
-            for i in range(ns):
-                Jm[i, q] = (rp[i] - r[i]) / h
+    else:  # the whitened pair's analytic derivative, by the chain rule through its terms
+        for i in range(n):
+            _h_whitened_gradient(m, P[0, i], P[1, i], P[2, i], P[3, i], sigma, Jm, i, n + i)
     for i in range(r.shape[0]):
         for a in range(k):
             acc = 0.0
