@@ -119,7 +119,7 @@ def _note_compilation(args) -> None:
         from ..estimation.kernels import compiled
 
         if not compiled():
-            print("motionforms: compiling the numerical kernels (first run only, about 15 s)",
+            print("motionforms: compiling the numerical kernels (first run only, about 30 s)",
                   file=sys.stderr)  # fmt: skip
 
 

@@ -46,7 +46,7 @@ __all__ = [
 
 def compiled() -> bool:
     """Whether the kernels are in numba's on-disk cache (else the first call compiles them,
-    once, in about 15 s). Reads numba's cache index files; True when it cannot tell."""
+    once, in about 30 s). Reads numba's cache index files; True when it cannot tell."""
     import os
 
     from .. import distortion, lm
