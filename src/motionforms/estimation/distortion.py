@@ -23,6 +23,7 @@ import numpy as np
 from numba import njit
 
 from ..options import LensOptions
+from .kernels.linalg import _cholesky, _cholesky_solve
 
 __all__ = [
     "Distortion",
@@ -157,26 +158,6 @@ def _division_jacobian(h, lam, a, JT):
 
 
 @njit(error_model="numpy", cache=True)
-def _cholesky(A, L):
-    """L L' = A (lower triangle of L written); False where A is not positive definite."""
-    p = A.shape[0]
-    for j in range(p):
-        d = A[j, j]
-        for k in range(j):
-            d -= L[j, k] * L[j, k]
-        if not d > 0:
-            return False
-        d = np.sqrt(d)
-        L[j, j] = d
-        for i in range(j + 1, p):
-            acc = A[i, j]
-            for k in range(j):
-                acc -= L[i, k] * L[j, k]
-            L[i, j] = acc / d
-    return True
-
-
-@njit(error_model="numpy", cache=True)
 def _lm_division(m, a, b, iters, free_lambda, max_lambda):
     """Levenberg-Marquardt of :func:`fit_homography_division` in one call, from the
     homography m (9,) scaled to its largest entry h0[j] = 1 (fixed). Returns (h of unit norm,
@@ -233,17 +214,8 @@ def _lm_division(m, a, b, iters, free_lambda, max_lambda):
                 for v in range(npar):
                     D[u, v] = A[u, v]
                 D[u, u] += mu * (A[u, u] + 1e-12)
-            if _cholesky(D, L):  # solve L L' dp = -g
-                for u in range(npar):
-                    acc = -g[u]
-                    for v in range(u):
-                        acc -= L[u, v] * dp[v]
-                    dp[u] = acc / L[u, u]
-                for u in range(npar - 1, -1, -1):
-                    acc = dp[u]
-                    for v in range(u + 1, npar):
-                        acc -= L[v, u] * dp[v]
-                    dp[u] = acc / L[u, u]
+            if _cholesky(D, L, False):  # solve L L' dp = -g
+                _cholesky_solve(L, -g, dp)
             else:
                 dp[:] = 0.0
             for u in range(npar):
@@ -267,7 +239,7 @@ def _lm_division(m, a, b, iters, free_lambda, max_lambda):
         if not improved:
             break
     std = np.inf
-    if have_j and free_lambda and _cholesky(A, L):
+    if have_j and free_lambda and _cholesky(A, L, False):
         # (A^-1)[8, 8] = 1 / L[8, 8]^2 for the last row of the Cholesky factor
         std = 1.0 / L[8, 8]
     return h / np.sqrt((h * h).sum()), lam, std, cost

@@ -23,6 +23,7 @@ from numba import njit
 
 from .kernels import _epipolar, _spd_solve
 from .kernels.minimal import _det3
+from .kernels.residuals import _homography_terms
 
 __all__ = ["evaluate", "fit_linear", "fit_sampson", "sampson_jacobian", "screen_fit"]
 
@@ -229,19 +230,7 @@ def screen_fit(E, C, starts, target, L, tol: float, agreeing: int, iters_target:
 @njit(error_model="numpy", cache=True, inline="always")
 def _h_whitened(m, x, y, u, v):
     """The whitened 2-vector of a homography's algebraic error (see sampson_residuals)."""
-    p0 = m[0] * x + m[1] * y + m[2]
-    p1 = m[3] * x + m[4] * y + m[5]
-    cc = m[6] * x + m[7] * y + m[8]
-    e1 = u * cc - p0
-    e2 = v * cc - p1
-    j11 = u * m[6] - m[0]
-    j12 = u * m[7] - m[1]
-    j21 = v * m[6] - m[3]
-    j22 = v * m[7] - m[4]
-    c2 = cc * cc
-    a11 = j11 * j11 + j12 * j12 + c2
-    a22 = j21 * j21 + j22 * j22 + c2
-    a12 = j11 * j21 + j12 * j22
+    e1, e2, _, _, _, _, _, a11, a12, a22 = _homography_terms(m, x, y, u, v)
     l11 = np.sqrt(max(a11, 1e-300))
     l21 = a12 / l11
     l22 = np.sqrt(max(a22 - l21 * l21, 1e-300))
@@ -252,18 +241,7 @@ def _h_whitened(m, x, y, u, v):
 @njit(error_model="numpy", cache=True, inline="always")
 def _h_whitened_gradient(m, x, y, u, v, sigma, Jm, row1, row2):
     """d (w1, w2) / d m of :func:`_h_whitened` (over sigma) into rows row1, row2 of Jm."""
-    p0 = m[0] * x + m[1] * y + m[2]
-    p1 = m[3] * x + m[4] * y + m[5]
-    cc = m[6] * x + m[7] * y + m[8]
-    e1 = u * cc - p0
-    e2 = v * cc - p1
-    j11 = u * m[6] - m[0]
-    j12 = u * m[7] - m[1]
-    j21 = v * m[6] - m[3]
-    j22 = v * m[7] - m[4]
-    a11 = j11 * j11 + j12 * j12 + cc * cc
-    a22 = j21 * j21 + j22 * j22 + cc * cc
-    a12 = j11 * j21 + j12 * j22
+    e1, e2, j11, j12, j21, j22, cc, a11, a12, a22 = _homography_terms(m, x, y, u, v)
     l11 = np.sqrt(max(a11, 1e-300))
     l21 = a12 / l11
     l22 = np.sqrt(max(a22 - l21 * l21, 1e-300))

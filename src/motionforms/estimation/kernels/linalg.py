@@ -7,27 +7,49 @@ from numba import njit
 
 
 @njit(error_model="numpy", cache=True)
-def _spd_solve(A, b):
-    """Solve A x = b for a symmetric positive definite A (Cholesky; A is overwritten)."""
-    p = b.shape[0]
+def _cholesky(A, L, clamp):
+    """L L' = A, the lower triangle of L written (L may be A itself). With ``clamp`` a
+    non-positive pivot is taken as 1e-300 (the solve then stays finite); without, the
+    factorisation stops and returns False where A is not positive definite."""
+    p = A.shape[0]
     for j in range(p):
         d = A[j, j]
         for k in range(j):
-            d -= A[j, k] * A[j, k]
-        d = np.sqrt(max(d, 1e-300))
-        A[j, j] = d
+            d -= L[j, k] * L[j, k]
+        if clamp:
+            d = max(d, 1e-300)
+        elif not d > 0:
+            return False
+        d = np.sqrt(d)
+        L[j, j] = d
         for i in range(j + 1, p):
             acc = A[i, j]
             for k in range(j):
-                acc -= A[i, k] * A[j, k]
-            A[i, j] = acc / d
-    x = b.copy()
+                acc -= L[i, k] * L[j, k]
+            L[i, j] = acc / d
+    return True
+
+
+@njit(error_model="numpy", cache=True)
+def _cholesky_solve(L, b, x):
+    """x with L L' x = b (L from :func:`_cholesky`)."""
+    p = b.shape[0]
     for i in range(p):
+        acc = b[i]
         for k in range(i):
-            x[i] -= A[i, k] * x[k]
-        x[i] /= A[i, i]
+            acc -= L[i, k] * x[k]
+        x[i] = acc / L[i, i]
     for i in range(p - 1, -1, -1):
+        acc = x[i]
         for k in range(i + 1, p):
-            x[i] -= A[k, i] * x[k]
-        x[i] /= A[i, i]
+            acc -= L[k, i] * x[k]
+        x[i] = acc / L[i, i]
+
+
+@njit(error_model="numpy", cache=True)
+def _spd_solve(A, b):
+    """Solve A x = b for a symmetric positive definite A (Cholesky; A is overwritten)."""
+    _cholesky(A, A, True)
+    x = np.empty_like(b)
+    _cholesky_solve(A, b, x)
     return x

@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .linalg import _cholesky_solve
+
 
 @njit(error_model="numpy", cache=True)
 def fit_subspaces(G, param, sign, dinv, nparams, start, exact_below):
@@ -75,17 +77,7 @@ def fit_subspaces(G, param, sign, dinv, nparams, start, exact_below):
                     L[a, b] = acc / L[b, b]
         converged = False
         for _ in range(12):
-            # solve L L' z = y
-            for a in range(p):
-                acc = y[a]
-                for k in range(a):
-                    acc -= L[a, k] * z[k]
-                z[a] = acc / L[a, a]
-            for a in range(p - 1, -1, -1):
-                acc = z[a]
-                for k in range(a + 1, p):
-                    acc -= L[k, a] * z[k]
-                z[a] = acc / L[a, a]
+            _cholesky_solve(L[:p, :p], y[:p], z[:p])  # L L' z = y
             nrm = 0.0
             for a in range(p):
                 nrm += z[a] * z[a]
