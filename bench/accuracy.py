@@ -1,6 +1,7 @@
 """Accuracy benchmark: the selected particular form versus OpenCV's general H or F (USAC_MAGSAC).
 
     python bench/accuracy.py [--trials 10] [--noise 1.0] [--outliers 0.2] [--n 500]
+                             [--option STAGE.FIELD=VALUE ...]
                              [--only "pan, constant focal" ...]
 
 Each scenario is a particular case (``motionforms.synthetic``); both estimators get the same
@@ -27,6 +28,7 @@ import json
 
 import cv2
 import numpy as np
+from common import add_option_argument, options_from
 
 from motionforms.analysis import analyze
 from motionforms.cases.labels import complete, parse_case
@@ -90,7 +92,9 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=500)
     ap.add_argument("--only", nargs="+", choices=sorted(SCENARIOS), metavar="SCENARIO",
                     help="these scenarios only (names as in the output)")  # fmt: skip
+    add_option_argument(ap)
     args = ap.parse_args()
+    opts = options_from(args.option)
     cv2.setRNGSeed(0)
     report = {}
     for name, label in SCENARIOS.items():
@@ -101,7 +105,7 @@ def main() -> None:
             sc = scene(label, np.random.default_rng(k), n=args.n, noise=args.noise,
                        outliers=args.outliers)  # fmt: skip
             clean = scene(label, np.random.default_rng(k), n=300, noise=0.0)
-            a = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=k, cases=True)
+            a = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=k, cases=True, options=opts)
             x1 = sc.x1.astype(np.float64)
             x2 = sc.x2.astype(np.float64)
             if sc.kind == "H":

@@ -1,7 +1,7 @@
 """Backtracking benchmark: from the selected form to a case, on scenes of known case.
 
     python bench/backtracking.py [--per-form 1] [--noise 0.5] [--outliers 0.2] [--n 500]
-                                 [--seed 0] [--limit 0]
+                                 [--seed 0] [--limit 0] [--option STAGE.FIELD=VALUE ...]
 
 For every form with perspective cases, ``--per-form`` cases are drawn (as in
 ``identification.py``) and one scene each is generated and analysed with ``cases=True``. Over the
@@ -21,6 +21,7 @@ import time
 
 import numpy as np
 from accuracy import f_error, h_error
+from common import add_option_argument, options_from
 from identification import perspective_cases, pick
 
 from motionforms import catalog
@@ -36,7 +37,9 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=500)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--limit", type=int, default=0, help="at most this many forms (0: all)")
+    add_option_argument(ap)
     args = ap.parse_args()
+    opts = options_from(args.option)
     rng = np.random.default_rng(args.seed)
     forms = [f for f in catalog.forms() if f.case_count]
     if args.limit:
@@ -51,7 +54,8 @@ def main() -> None:
         except ValueError:  # a scene that cannot be placed in both images
             continue
         t = time.perf_counter()
-        a = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=args.seed + i, cases=True)
+        a = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=args.seed + i, cases=True,
+                    options=opts)  # fmt: skip
         times.append((time.perf_counter() - t, fid))
         if a.selected is None or a.selected.form != fid:
             continue

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["code_version", "jsonable"]
+__all__ = ["add_option_argument", "code_version", "jsonable", "options_from"]
 
 
 def code_version() -> dict:
@@ -45,3 +45,34 @@ def jsonable(o):
     if isinstance(o, float) and not math.isfinite(o):
         return str(o)
     return o
+
+
+def add_option_argument(ap) -> None:
+    """``--option STAGE.FIELD=VALUE`` (repeatable): a field of ``motionforms.options``'
+    dataclasses, e.g. ``--option backtrack.max_screen=48 --option selection.tie=2``; a sweep
+    is a shell loop over values, no monkeypatching."""
+    ap.add_argument("--option", action="append", default=[], metavar="STAGE.FIELD=VALUE",
+                    help="an AnalyzeOptions field (repeatable): backtrack.max_screen=48")  # fmt: skip
+
+
+def options_from(assignments: list[str]):
+    """The AnalyzeOptions with the ``--option`` assignments applied (values read as Python
+    literals: numbers, tuples), checked."""
+    import ast
+    from dataclasses import fields, replace
+
+    from motionforms.options import AnalyzeOptions
+
+    opts = AnalyzeOptions()
+    for a in assignments:
+        key, _, value = a.partition("=")
+        stage, _, name = key.strip().partition(".")
+        part = getattr(opts, stage, None)
+        if part is None or name not in {f.name for f in fields(part)}:
+            raise SystemExit(f"--option {a!r}: no field {key!r} in AnalyzeOptions")
+        try:
+            v = ast.literal_eval(value.strip())
+        except (ValueError, SyntaxError):
+            raise SystemExit(f"--option {a!r}: {value!r} is not a number or a tuple") from None
+        opts = replace(opts, **{stage: replace(part, **{name: v})})
+    return opts.check()

@@ -2,6 +2,7 @@
 
     python bench/identification.py [--per-form 2] [--noise 0.5] [--outliers 0.2] [--n 500]
                                    [--criterion gric|g-aic] [--scorer msac|lmeds]
+                                   [--option STAGE.FIELD=VALUE ...]
 
 For every form with perspective cases (the generator draws p3 scenes), ``--per-form`` cases are
 drawn at random and one scene each is generated (``motionforms.synthetic``), then analysed.
@@ -20,6 +21,7 @@ import json
 import time
 
 import numpy as np
+from common import add_option_argument, options_from
 
 from motionforms import catalog
 from motionforms.analysis import analyze
@@ -66,7 +68,8 @@ def trial(label, seed, args):
     sc = scene(label, rng, n=args.n, noise=args.noise, outliers=args.outliers)
     clean = scene(label, np.random.default_rng(seed), n=args.n, noise=0.0, outliers=0.0)
     a = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=seed, cases=False,
-                criterion=args.criterion, scorer=args.scorer)  # fmt: skip
+                criterion=args.criterion, scorer=args.scorer,
+                options=options_from(args.option))  # fmt: skip
     truth = catalog.case(label).form
     sel = a.selected.form if a.selected else None
     if sel == truth:
@@ -88,6 +91,7 @@ def main() -> None:
     ap.add_argument("--criterion", default="gric", choices=["gric", "g-aic"])
     ap.add_argument("--scorer", default="msac", choices=["msac", "lmeds"])
     ap.add_argument("--limit", type=int, default=0, help="at most this many forms (0: all)")
+    add_option_argument(ap)
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
     jobs = []
