@@ -52,7 +52,7 @@ def add_option_argument(ap) -> None:
     dataclasses, e.g. ``--option backtrack.max_screen=48 --option selection.tie=2``; a sweep
     is a shell loop over values, no monkeypatching."""
     ap.add_argument("--option", action="append", default=[], metavar="STAGE.FIELD=VALUE",
-                    help="an AnalyzeOptions field (repeatable): backtrack.max_screen=48")  # fmt: skip
+                    help="an AnalyzeOptions field (repeatable)")  # fmt: skip
 
 
 def options_from(assignments: list[str]):
