@@ -1,7 +1,7 @@
 """Real two-view data (issue 10): the CMP homogr (GT: H) and kusvod2 (GT: F) pairs.
 
     python bench/realdata.py [--mode matches|images|both] [--pairs NAME ...] [--json FILE]
-                             [--seed 0] [--data DIR]
+                             [--seed 0] [--data DIR] [--option STAGE.FIELD=VALUE ...]
 
 Data: ``../shared/realdata`` (its README states the conventions, checked there). For each of
 the 16 ``cmp_homogr_H`` pairs and the 16 ``cmp_kusvod2_F`` pairs:
@@ -48,7 +48,7 @@ import cv2
 import numpy as np
 import pycolmap
 import scipy.io
-from common import code_version, jsonable
+from common import add_option_argument, code_version, jsonable, options_from
 
 from motionforms.analysis import analyze, analyze_images
 from motionforms.io import match_images
@@ -244,14 +244,18 @@ def compact_params(params: dict) -> str:
     return " ".join(parts)
 
 
+#: The AnalyzeOptions of ``--option`` (the defaults without it).
+OPTIONS = None
+
+
 def run_ours(mode: str, pair: dict, seed: int):
     t0 = time.perf_counter()
     if mode == "matches":
-        an = analyze(pair["xA"], pair["xB"], image_size=pair["sizes"], seed=seed)
+        an = analyze(pair["xA"], pair["xB"], image_size=pair["sizes"], seed=seed, options=OPTIONS)
         xA, xB, sizes = pair["xA"], pair["xB"], pair["sizes"]
     else:
         A, B = pair["images"]
-        an = analyze_images(A, B, seed=seed)
+        an = analyze_images(A, B, seed=seed, options=OPTIONS)
         t_an = time.perf_counter() - t0
         xA, xB, sizes = match_images(A, B, method="sift", both_sizes=True)
         if len(xA) != an.input["matches"]:
@@ -475,7 +479,10 @@ def main() -> None:
     ap.add_argument("--json", help="write every row (and the summaries) to this file")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--data", type=Path, default=DATA)
+    add_option_argument(ap)
     args = ap.parse_args()
+    global OPTIONS
+    OPTIONS = options_from(args.option)
     modes = ["matches", "images"] if args.mode == "both" else [args.mode]
     rows = []
     t0 = time.perf_counter()
