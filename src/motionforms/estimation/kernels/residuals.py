@@ -55,21 +55,8 @@ def _homography_terms(m, x, y, u, v):
 @njit(error_model="numpy", cache=True, inline="always")
 def _sampson1(kind, m, x, y, u, v):
     """Squared Sampson distance of one match (x, y) -> (u, v) to the model m (9-tuple)."""
-    if kind == 0:  # the terms of _homography_terms, written out: the scoring loops then
-        # vectorise (through the helper's tuple the H scores took 1.35x as long)
-        p0 = m[0] * x + m[1] * y + m[2]
-        p1 = m[3] * x + m[4] * y + m[5]
-        c = m[6] * x + m[7] * y + m[8]
-        e1 = u * c - p0
-        e2 = v * c - p1
-        j11 = u * m[6] - m[0]
-        j12 = u * m[7] - m[1]
-        j21 = v * m[6] - m[3]
-        j22 = v * m[7] - m[4]
-        c2 = c * c
-        a11 = j11 * j11 + j12 * j12 + c2
-        a22 = j21 * j21 + j22 * j22 + c2
-        a12 = j11 * j21 + j12 * j22
+    if kind == 0:
+        e1, e2, _, _, _, _, _, a11, a12, a22 = _homography_terms(m, x, y, u, v)
         det = max(a11 * a22 - a12 * a12, 1e-300)
         return (a22 * e1 * e1 - 2.0 * a12 * e1 * e2 + a11 * e2 * e2) / det
     _, _, _, _, num, den = _epipolar(m, x, y, u, v)
