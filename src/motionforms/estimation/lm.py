@@ -282,12 +282,14 @@ def _sampson_residuals(kind, m, P, sigma, r):
 
 
 @njit(error_model="numpy", cache=True)
-def _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, jac):
+def _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, jac, normal_A, normal_g):
     """Sampson residuals (H: 2 per match, F: 1) of the model at th, in units of sigma, and
     their Jacobian in th: analytic in the entries (F's signed distance, H's whitened pair), chained
     with the model's analytic Jacobian. ``w_det > 0`` appends w_det * det(M / |M|) (an F
-    form whose pattern does not make det F = 0), with its analytic derivative. False where
-    the residuals are not finite."""
+    form whose pattern does not make det F = 0), with its analytic derivative. With an empty
+    ``Jr`` the Jacobian is not formed: its normal equations J'J and J'r go into ``normal_A``
+    and ``normal_g`` (through the 9 x 9 Gram matrix of the entries' gradients: fewer
+    operations per match than the k columns). False where the residuals are not finite."""
     _evaluate(E, C, th, M, J)
     k = th.shape[0]
     n = P.shape[1]
@@ -353,6 +355,31 @@ def _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, jac):
     else:  # the whitened pair's analytic derivative, by the chain rule through its terms
         for i in range(n):
             _h_whitened_gradient(m, P[0, i], P[1, i], P[2, i], P[3, i], sigma, Jm, i, n + i)
+    if Jr.shape[0] == 0:  # the normal equations only: (J'J, J'r) into A, g through the 9 entries
+        G = np.zeros((9, 9))
+        gm = np.zeros(9)
+        for i in range(r.shape[0]):
+            for p in range(9):
+                jp = Jm[i, p]
+                if jp != 0.0:
+                    gm[p] += jp * r[i]
+                    for q in range(p, 9):
+                        G[p, q] += jp * Jm[i, q]
+        for p in range(9):
+            for q in range(p):
+                G[p, q] = G[q, p]
+        GJ = G @ J
+        for a in range(k):
+            acc = 0.0
+            for q in range(9):
+                acc += J[q, a] * gm[q]
+            normal_g[a] = acc / big
+            for b in range(k):
+                acc = 0.0
+                for q in range(9):
+                    acc += J[q, a] * GJ[q, b]
+                normal_A[a, b] = acc / (big * big)
+        return True
     for i in range(r.shape[0]):
         for a in range(k):
             acc = 0.0
@@ -367,25 +394,31 @@ def _fit_sampson(kind, E, C, th, P, sigma, w_det, iters, rtol, homogeneous):
     k = th.shape[0]
     mres = P.shape[1] * (2 if kind == 0 else 1) + (1 if w_det > 0 else 0)
     r, r2 = np.empty(mres), np.empty(mres)
-    Jr, Jr2 = np.empty((mres, k)), np.empty((mres, k))
+    none = np.empty((0, k))  # the Jacobian is not formed: its normal equations are
+    A, g = np.empty((k, k)), np.empty(k)
     M, J = np.empty(9), np.empty((9, k))
     th = th.copy()
-    if not _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, True):
+    if not _sampson_system(kind, E, C, th, P, sigma, w_det, r, none, M, J, True, A, g):
         return th, np.inf
     cost = (r**2).sum()
     lam = 1e-3
     step = np.empty(k)
+    D = np.empty((k, k))
     for _ in range(iters):
-        _solve_damped(Jr, r, lam, step)
+        for a in range(k):
+            for b in range(k):
+                D[a, b] = A[a, b]
+            D[a, a] += lam * (A[a, a] + 1e-12)
+        step[:] = _spd_solve(D, -g)
         trial = th + step
-        ok = _sampson_system(kind, E, C, trial, P, sigma, w_det, r2, Jr2, M, J, False)
+        ok = _sampson_system(kind, E, C, trial, P, sigma, w_det, r2, none, M, J, False, A, g)
         c2 = (r2**2).sum() if ok else np.inf
         if np.isfinite(c2) and c2 < cost:
             th = trial
             small = np.sqrt((step**2).sum()) < 1e-10 * np.sqrt((th**2).sum())
             if homogeneous:  # a linear model's scale is free: kept at unit norm
                 th = th / np.sqrt((th**2).sum())
-            _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, True)
+            _sampson_system(kind, E, C, th, P, sigma, w_det, r, none, M, J, True, A, g)
             done = cost - c2 <= rtol * cost or small
             cost = c2
             lam = max(lam / 3, 1e-12)
@@ -419,7 +452,8 @@ def sampson_jacobian(kind: str, E, C, th, P, sigma: float,
     mres = P.shape[1] * (2 if kind == "H" else 1) + (1 if w_det > 0 else 0)
     r, Jr = np.empty(mres), np.empty((mres, len(th)))
     ok = _sampson_system(0 if kind == "H" else 1, E, C, th, P, float(sigma), float(w_det), r, Jr,
-                         np.empty(9), np.empty((9, len(th))), True)  # fmt: skip
+                         np.empty(9), np.empty((9, len(th))), True, np.empty((0, 0)),
+                         np.empty(0))  # fmt: skip
     if not ok:
         r[:] = np.inf
         Jr[:] = 0.0
