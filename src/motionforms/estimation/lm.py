@@ -416,7 +416,10 @@ def _fit_sampson(kind, E, C, th, P, sigma, w_det, iters, rtol, homogeneous):
         if np.isfinite(c2) and c2 < cost:
             th = trial
             small = np.sqrt((step**2).sum()) < 1e-10 * np.sqrt((th**2).sum())
-            if homogeneous:  # a linear model's scale is free: kept at unit norm
+            if homogeneous:  # a linear model's scale is free: kept at unit norm (scaled
+                # first: a step along the free scale can be huge, its square overflow)
+                big_th = np.abs(th).max()
+                th = th / big_th
                 th = th / np.sqrt((th**2).sum())
             _sampson_system(kind, E, C, th, P, sigma, w_det, r, none, M, J, True, A, g)
             done = cost - c2 <= rtol * cost or small
