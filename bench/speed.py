@@ -56,17 +56,24 @@ SCENES = {
 }
 
 
+def matches_and_camera(label: str, n: int):
+    """A scene's matches (contiguous float64, as the peers take them), its image size, and
+    pycolmap's SIMPLE_PINHOLE camera with its match indices."""
+    sc = scene(label, np.random.default_rng(n), n=n, noise=0.5, outliers=0.2)
+    x1 = np.ascontiguousarray(sc.x1, dtype=np.float64)
+    x2 = np.ascontiguousarray(sc.x2, dtype=np.float64)
+    w, h = sc.image_size
+    cam = pycolmap.Camera(model="SIMPLE_PINHOLE", width=w, height=h,
+                          params=[(w + h) / 2, w / 2, h / 2])  # fmt: skip
+    idx = np.c_[np.arange(n), np.arange(n)].astype(np.uint32)
+    return x1, x2, (w, h), cam, idx
+
+
 def scenes(sizes, repeat) -> None:
     """The full default analysis against pycolmap, interleaved, on every scene type."""
     for n in sizes:
         for name, label in SCENES.items():
-            sc = scene(label, np.random.default_rng(n), n=n, noise=0.5, outliers=0.2)
-            x1 = np.ascontiguousarray(sc.x1, dtype=np.float64)
-            x2 = np.ascontiguousarray(sc.x2, dtype=np.float64)
-            w, h = sc.image_size
-            cam = pycolmap.Camera(model="SIMPLE_PINHOLE", width=w, height=h,
-                                  params=[(w + h) / 2, w / 2, h / 2])  # fmt: skip
-            idx = np.c_[np.arange(n), np.arange(n)].astype(np.uint32)
+            x1, x2, (w, h), cam, idx = matches_and_camera(label, n)
             a = analyze(x1, x2, image_size=(w, h))
             pycolmap.estimate_two_view_geometry(cam, x1, cam, x2, idx)
             ours, colmap, cv = [], [], []
@@ -105,13 +112,7 @@ def main() -> None:
         return
     out = []
     for n in args.sizes:
-        sc = scene(args.label, np.random.default_rng(n), n=n, noise=0.5, outliers=0.2)
-        x1 = np.ascontiguousarray(sc.x1, dtype=np.float64)
-        x2 = np.ascontiguousarray(sc.x2, dtype=np.float64)
-        w, h = sc.image_size
-        cam = pycolmap.Camera(model="SIMPLE_PINHOLE", width=w, height=h,
-                              params=[(w + h) / 2, w / 2, h / 2])  # fmt: skip
-        idx = np.c_[np.arange(n), np.arange(n)].astype(np.uint32)
+        x1, x2, (w, h), cam, idx = matches_and_camera(args.label, n)
 
         def colmap(cam=cam, x1=x1, x2=x2, idx=idx):
             pycolmap.estimate_two_view_geometry(cam, x1, cam, x2, idx)

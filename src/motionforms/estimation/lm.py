@@ -121,6 +121,19 @@ def _linear_residuals(E, C, th, A, c, ref, r, Jr, M, J, jac):
 
 
 @njit(error_model="numpy", cache=True)
+def _damped_step(A, g, lam, step):
+    """The Marquardt step from the normal equations A = J'J, g = J'r:
+    (A + lam (diag A + 1e-12)) step = -g (A is left as it is)."""
+    k = g.shape[0]
+    D = np.empty((k, k))
+    for a in range(k):
+        for b in range(k):
+            D[a, b] = A[a, b]
+        D[a, a] += lam * (A[a, a] + 1e-12)
+    step[:] = _spd_solve(D, -g)
+
+
+@njit(error_model="numpy", cache=True)
 def _solve_damped(Jr, r, lam, step):
     """The Marquardt step (J'J + lam (diag J'J + 1e-12)) step = -J'r."""
     m, k = Jr.shape
@@ -130,16 +143,14 @@ def _solve_damped(Jr, r, lam, step):
         acc = 0.0
         for i in range(m):
             acc += Jr[i, a] * r[i]
-        g[a] = -acc
+        g[a] = acc
         for b in range(a + 1):
             acc = 0.0
             for i in range(m):
                 acc += Jr[i, a] * Jr[i, b]
             A[a, b] = acc
             A[b, a] = acc
-    for a in range(k):
-        A[a, a] += lam * (A[a, a] + 1e-12)
-    step[:] = _spd_solve(A, g)
+    _damped_step(A, g, lam, step)
 
 
 @njit(error_model="numpy", cache=True)
@@ -403,13 +414,8 @@ def _fit_sampson(kind, E, C, th, P, sigma, w_det, iters, rtol, homogeneous):
     cost = (r**2).sum()
     lam = 1e-3
     step = np.empty(k)
-    D = np.empty((k, k))
     for _ in range(iters):
-        for a in range(k):
-            for b in range(k):
-                D[a, b] = A[a, b]
-            D[a, a] += lam * (A[a, a] + 1e-12)
-        step[:] = _spd_solve(D, -g)
+        _damped_step(A, g, lam, step)
         trial = th + step
         ok = _sampson_system(kind, E, C, trial, P, sigma, w_det, r2, none, M, J, False, A, g)
         c2 = (r2**2).sum() if ok else np.inf

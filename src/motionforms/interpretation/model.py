@@ -42,7 +42,9 @@ class PolynomialMap:
         one = th.ndim == 1
         th = np.atleast_2d(th)
         mono = np.prod(th[:, None, :] ** self.exponents[None], axis=2)  # (m, terms)
-        out = mono @ self.coefficients.T
+        # a stacked product: each row the same arithmetic as a single vector's (a batch of
+        # central-difference steps then differs from the point by the steps alone)
+        out = (mono[:, None, :] @ self.coefficients.T)[:, 0]
         return out[0] if one else out
 
     def jacobian(self, th: np.ndarray) -> np.ndarray:

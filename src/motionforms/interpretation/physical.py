@@ -18,19 +18,6 @@ from .model import PolynomialMap, polynomial_map, symbols_of
 __all__ = ["physical_parameters", "raw_parameters"]
 
 
-def _polynomials(parts):
-    """th (m, k) -> the polynomials' values (m, outputs): row by row the arithmetic of
-    :meth:`PolynomialMap.values` at one vector (a stacked product: one gemv a row)."""
-    f = PolynomialMap(*parts)
-    E, C = f.exponents[None], f.coefficients.T
-
-    def values(th):
-        mono = np.prod(th[:, None, :] ** E, axis=2)  # (m, terms)
-        return (mono[:, None, :] @ C)[:, 0]
-
-    return values
-
-
 @lru_cache(maxsize=1024)
 def _displacement_functions(sem: Semantics):
     """th (m, k) -> the rotation axis (th u's direction, unnormalised) and th -> the
@@ -58,7 +45,7 @@ def _displacement_functions(sem: Semantics):
                 raise ValueError(f"the displacement of {sem} is not a function of its matrix")
 
             return undefined
-        return _polynomials(parts)
+        return PolynomialMap(*parts).values
 
     u, t = store.cached(f"displacement:{sem!r}", compute)
     return function(u), function(t)
