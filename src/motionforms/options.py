@@ -22,6 +22,8 @@ __all__ = [
     "PlausibilityOptions",
     "RobustOptions",
     "SelectionOptions",
+    "TrackingOptions",
+    "VideoOptions",
 ]
 
 
@@ -257,3 +259,65 @@ class AnalyzeOptions:
 
 
 DEFAULT = AnalyzeOptions()
+
+
+@dataclass(frozen=True)
+class TrackingOptions:
+    """Lucas–Kanade tracks through a video (:mod:`motionforms.video.tracking`)."""
+
+    #: Corners wanted (Shi–Tomasi, ``cv2.goodFeaturesToTrack``) and their quality level.
+    corners: int = 800
+    quality: float = 0.01
+    #: Smallest distance between corners, as a share of the image's larger side.
+    min_distance: float = 0.015
+    block: int = 7
+    #: Lucas–Kanade window (px) and pyramid levels above the image.
+    window: int = 21
+    levels: int = 3
+    #: A track is kept when tracking it back returns within this many pixels (the
+    #: forward-backward check; codec noise leaves good tracks under 0.1 px).
+    fb_max_px: float = 1.0
+    #: New corners are detected when fewer than this share of ``corners`` survive.
+    redetect_share: float = 0.7
+
+    def check(self) -> TrackingOptions:
+        _positive(self, "corners", "window", "block", integer=True)
+        _positive(self, "levels", integer=True, zero=True)
+        _positive(self, "quality", "min_distance", "fb_max_px", "redetect_share")
+        if self.redetect_share > 1:
+            raise InvalidInputError(
+                f"TrackingOptions.redetect_share must be <= 1, got {self.redetect_share!r}"
+            )
+        return self
+
+
+@dataclass(frozen=True)
+class VideoOptions:
+    """The camera moves of a video (:func:`motionforms.video.analyze_video`)."""
+
+    tracking: TrackingOptions = field(default_factory=TrackingOptions)
+    #: Each stage of the key pairs' analysis (the papers' forms, selection and cases).
+    analysis: AnalyzeOptions = field(default_factory=AnalyzeOptions)
+    #: A component of the motion is named when its rate is this many standard errors from 0.
+    significance: float = 3.0
+    #: A key pair spans frames that still share this share of the first key frame's tracks.
+    key_shared: float = 0.5
+    #: Tracks a pair needs for its motion to be fitted.
+    min_tracks: int = 12
+    #: A phase's focal estimate is used when its relative standard error is below this.
+    focal_rel_std: float = 0.1
+    #: 2-point samples of the LMedS start of each pair's rotation fit.
+    samples: int = 200
+
+    def check(self) -> VideoOptions:
+        if not isinstance(self.tracking, TrackingOptions):
+            raise InvalidInputError("VideoOptions.tracking must be a TrackingOptions")
+        if not isinstance(self.analysis, AnalyzeOptions):
+            raise InvalidInputError("VideoOptions.analysis must be an AnalyzeOptions")
+        self.tracking.check()
+        self.analysis.check()
+        _positive(self, "significance", "key_shared", "focal_rel_std")
+        _positive(self, "min_tracks", "samples", integer=True)
+        if self.min_tracks < 6:
+            raise InvalidInputError(f"VideoOptions.min_tracks must be >= 6, got {self.min_tracks}")
+        return self

@@ -1,0 +1,100 @@
+"""Point tracks through a video: pyramidal Lucas–Kanade with a forward-backward check.
+
+Consecutive frames move by a few pixels, so tracking corners (Shi–Tomasi) with pyramidal
+Lucas–Kanade is both faster and more accurate than detecting and matching descriptors on every
+frame. A track is kept only if tracking it back from the new frame returns within
+``fb_max_px`` of where it started (Kalal et al.'s forward-backward error): occlusions,
+pedestrians' edges and drifting points fail it. When fewer than ``redetect_share`` of the
+wanted corners survive, new corners are detected away from the living tracks. Any two frames
+are then matched by the tracks they share, which gives the long baselines for free.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..options import TrackingOptions
+
+__all__ = ["Tracks", "Tracker"]
+
+
+@dataclass
+class Tracks:
+    """Track ids and positions per kept frame (``ids[k]`` sorted, ``xy[k]`` (N, 2) pixels)."""
+
+    frames: list[int] = field(default_factory=list)
+    ids: list[np.ndarray] = field(default_factory=list)
+    xy: list[np.ndarray] = field(default_factory=list)
+
+    def position(self, frame: int) -> int:
+        return self.frames.index(frame)
+
+    def matches(self, a: int, b: int) -> tuple[np.ndarray, np.ndarray]:
+        """Positions (x1, x2) of the tracks alive in both kept frames ``a`` and ``b``
+        (positions in :attr:`frames`, not frame numbers)."""
+        ia, ib = self.ids[a], self.ids[b]
+        common, pa, pb = np.intersect1d(ia, ib, assume_unique=True, return_indices=True)
+        return self.xy[a][pa], self.xy[b][pb]
+
+    def shared(self, a: int, b: int) -> int:
+        return int(np.intersect1d(self.ids[a], self.ids[b], assume_unique=True).size)
+
+
+class Tracker:
+    """Feed grey frames in order with :meth:`add`; the tracks grow in :attr:`tracks`."""
+
+    def __init__(self, size: tuple[int, int], options: TrackingOptions | None = None):
+        import cv2
+
+        self._cv2 = cv2
+        self.options = (options or TrackingOptions()).check()
+        o = self.options
+        w, h = size
+        self.min_distance = max(3.0, o.min_distance * max(w, h))
+        stop = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 20, 0.03)
+        self.lk = dict(winSize=(o.window, o.window), maxLevel=o.levels, criteria=stop)
+        self.tracks = Tracks()
+        self._prev: np.ndarray | None = None
+        self._next_id = 0
+
+    def _detect(self, grey: np.ndarray, ids: np.ndarray, xy: np.ndarray):
+        cv2, o = self._cv2, self.options
+        want = o.corners - len(ids)
+        if want <= 0:
+            return ids, xy
+        mask = np.full(grey.shape, 255, np.uint8)
+        for x, y in xy.astype(int):
+            cv2.circle(mask, (int(x), int(y)), int(self.min_distance), 0, -1)
+        pts = cv2.goodFeaturesToTrack(grey, want, o.quality, self.min_distance, mask=mask,
+                                      blockSize=o.block)  # fmt: skip
+        if pts is None:
+            return ids, xy
+        new = pts.reshape(-1, 2).astype(np.float64)
+        new_ids = np.arange(self._next_id, self._next_id + len(new))
+        self._next_id += len(new)
+        return np.concatenate([ids, new_ids]), np.concatenate([xy, new])
+
+    def add(self, frame: int, grey: np.ndarray) -> None:
+        cv2, o = self._cv2, self.options
+        t = self.tracks
+        if self._prev is None or not t.ids or len(t.ids[-1]) == 0:
+            ids, xy = self._detect(grey, np.zeros(0, np.int64), np.zeros((0, 2)))
+        else:
+            p0 = t.xy[-1].astype(np.float32).reshape(-1, 1, 2)
+            p1, st, _ = cv2.calcOpticalFlowPyrLK(self._prev, grey, p0, None, **self.lk)
+            back, st2, _ = cv2.calcOpticalFlowPyrLK(grey, self._prev, p1, None, **self.lk)
+            h, w = grey.shape
+            p1 = p1.reshape(-1, 2).astype(np.float64)
+            fb = np.linalg.norm(back.reshape(-1, 2) - p0.reshape(-1, 2), axis=1)
+            inside = (p1[:, 0] >= 0) & (p1[:, 1] >= 0) & (p1[:, 0] <= w - 1) & (p1[:, 1] <= h - 1)
+            keep = (st.ravel() == 1) & (st2.ravel() == 1) & (fb < o.fb_max_px) & inside
+            ids, xy = t.ids[-1][keep], p1[keep]
+            if len(ids) < o.redetect_share * o.corners:
+                ids, xy = self._detect(grey, ids, xy)
+        order = np.argsort(ids, kind="stable")
+        t.frames.append(frame)
+        t.ids.append(ids[order])
+        t.xy.append(xy[order])
+        self._prev = grey
