@@ -43,18 +43,29 @@ def phases_video(tmp_path_factory):
 
 @pytest.mark.slow
 def test_segments_follow_the_motion_phases(phases_video):
+    """The content turns clockwise on screen by 2 degrees a frame (the camera rolls
+    counter-clockwise), then grows by 3 % a frame (zoom in)."""
     v = analyze_video(phases_video, pairs="both", cases=True, progress=False)
     d = v.to_dict()
-    assert d["video"]["frames_read"] == 16 and len(d["pairs"]) == 16  # 15 consecutive + first-last
+    assert d["video"]["frames_read"] == 16
     segs = v.segments
     assert [s["frames"] for s in segs] == [[0, 7], [7, 15]]
-    assert "rotation about the optical axis" in segs[0]["description"]
-    assert "free focal" in segs[1]["description"] and "no rotation" in segs[1]["description"]
+    assert [s["primitives"] for s in segs] == [["roll-ccw"], ["zoom-in"]]
+    roll, zoom = segs[0], segs[1]
+    assert abs(roll["rates"]["roll_deg"]["value"] + 2.0) < 0.02
+    assert abs(roll["totals"]["roll_deg"]["value"] + 14.0) < 0.1
+    assert abs(zoom["rates"]["zoom"]["value"] - 1.03) < 0.001
+    assert abs(zoom["totals"]["zoom"]["value"] - 1.03**8) < 0.01
+    assert "rotation about the optical axis" in roll["description"]
+    assert "free focal" in zoom["description"] and "no rotation" in zoom["description"]
+    assert "roll counter-clockwise 2 deg/frame" in v.summary()
+    kinds = [p["kind_of_pair"] for p in d["pairs"]]
+    assert kinds.count("consecutive") == 15 and kinds.count("first-last") == 1
+    assert kinds.count("key") >= 2
+    for p in d["pairs"]:  # the JSON contract: every pair names its moves and rates
+        assert p["primitives"] and {"pan_deg", "tilt_deg", "roll_deg"} <= set(p["rates"])
     rot = [p for p in d["pairs"] if p["frames"] == [0, 1]][0]
-    assert abs(abs(rot["parameters"]["rotation_angle_deg"]["value"]) - 2.0) < 0.1
-    zoom = [p for p in d["pairs"] if p["frames"] == [10, 11]][0]
-    assert zoom["selected"]["pattern"] == ["x1", "0", "0", "0", "x1", "0", "0", "0", "x9"]
-    assert abs(zoom["parameters"]["focal_ratio"]["value"] - 1.03) < 0.005
+    assert abs(rot["rates"]["roll_deg"]["value"] + 2.0) < 0.02
     assert d["timing"]["frames_per_s"] > 0
 
 
@@ -83,7 +94,8 @@ def test_truncated_video_keeps_the_frames_that_decode(phases_video, tmp_path):
 
 def test_video_step_and_max_frames(phases_video):
     v = analyze_video(phases_video, step=2, max_frames=4, cases=False, progress=False)
-    assert [p["frames"] for p in v.pairs] == [[0, 2], [2, 4], [4, 6]]
+    cons = [p["frames"] for p in v.pairs if p["kind_of_pair"] == "consecutive"]
+    assert cons == [[0, 2], [2, 4], [4, 6]]
 
 
 def test_a_single_image_is_not_a_video(tmp_path, capsys):

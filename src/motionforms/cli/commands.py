@@ -243,13 +243,17 @@ def _cmd_video(args) -> int:
         _print_json(v.to_dict())
         return 0
     t = v.timing
-    fps, bare = t["frames_per_s"], t["frames_per_s_without_features"]
-    print(f"{v.path}: {v.frames_read} frames read, {len(v.pairs)} pairs, {fps} frames/s "
-          f"({bare} without feature extraction)")  # fmt: skip
+    f = v.focal
+    std = f" +- {f['std_px']}" if f.get("std_px") is not None else ""
+    print(f"{v.path}: {v.frames_read} frames read, {t['frames_per_s']} frames/s; focal "
+          f"{f['value_px']}{std} px ({f['source']})")  # fmt: skip
     if v.bad_frames:
         print(f"  frames that did not decode: {v.bad_frames[:10]}")
+    print(v.summary())
     for s in v.segments:
-        print(f"  frames {s['frames'][0]}-{s['frames'][1]}: {s['form'] or '-'}  {s['description']}")
+        form = f"{s['form']} ({s['description']})" if s["form"] else "no form"
+        print(f"  frames {s['frames'][0]}-{s['frames'][1]}: {', '.join(s['primitives']) or '-'}"
+              f"; key pairs: {form}")  # fmt: skip
     for p in v.pairs:
         if p["kind_of_pair"] == "first-last":
             sel = p["selected"]

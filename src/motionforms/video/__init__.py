@@ -73,11 +73,11 @@ class VideoAnalysis:
         }  # fmt: skip
 
 
-def _frames(cap, step: int, max_frames: int | None, max_bad: int = 50):
-    """(index, grey) of the kept frames, and the list of frames that did not decode."""
+def _frames(cap, step: int, max_frames: int | None, stats: dict, max_bad: int = 50):
+    """(index, grey) of the kept frames; ``stats`` counts the frames read and lists those
+    that did not decode."""
     import cv2
 
-    bad: list[int] = []
     index, kept, run = -1, 0, 0
     total = cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0
     while max_frames is None or kept < max_frames:
@@ -87,14 +87,15 @@ def _frames(cap, step: int, max_frames: int | None, max_bad: int = 50):
             # end of the stream, or a frame that does not decode: try to go past it
             run += 1
             if index < total - 1 and run <= max_bad:
-                bad.append(index)
+                stats["bad"].append(index)
                 continue
             break
         run = 0
+        stats["read"] += 1
         if index % step:
             continue
         kept += 1
-        yield index, (cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY) if frame.ndim == 3 else frame), bad
+        yield index, (cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY) if frame.ndim == 3 else frame)
 
 
 def _rate(value: float, std: float, digits: int = 6) -> dict:
@@ -159,11 +160,11 @@ def analyze_video(
     thumbs: dict[int, np.ndarray] = {}
     first = last = None
     size = centre = None
-    bad: list[int] = []
-    read, f0 = 0, 0.0
+    stats: dict = {"read": 0, "bad": []}
+    bad = stats["bad"]
+    f0 = 0.0
     t_track = t_fit = 0.0
-    for index, grey, bad in _frames(cap, step, max_frames):
-        read += 1
+    for index, grey in _frames(cap, step, max_frames, stats):
         if size is None:
             size = (grey.shape[1], grey.shape[0])
             centre = (np.array(principal_point, float) if principal_point is not None
@@ -192,6 +193,7 @@ def analyze_video(
     cap.release()
     if not frames:
         raise VideoError(f"{path}: no frame could be decoded")
+    read = stats["read"]
     if len(frames) < 2:
         raise _too_few(path, read, len(frames), step)
     result = VideoAnalysis(str(path), fps, size, read, bad)
@@ -206,6 +208,8 @@ def analyze_video(
                  "matches": len(x1)}  # fmt: skip
         entry.update(_analysed(x1, x2, size, focal, principal_point, cases, seed, opts,
                                FEATURE_MIN_NOISE_PX))  # fmt: skip
+        entry.update(_reading(entry.pop("_analysis", None), x1, x2, centre,
+                              result.focal["value_px"], len(frames) - 1, size, opts))  # fmt: skip
         result.pairs.append(entry)
     for s in result.segments:  # a thumbnail per phase, with the tracks' flow drawn
         k = frames.index(s["frames"][0])
@@ -234,6 +238,42 @@ def _analysed(x1, x2, size, focal, principal_point, cases, seed, opts, floor) ->
     out = {k: d[k] for k in ("status", "reason", "selected", "parameters", "noise_px")}
     out["_analysis"] = a
     return out
+
+
+def _floors(px: float, f: float, size) -> dict:
+    """The smallest visible rates: ``px`` pixels of image motion per frame, at the centre for
+    a pan or tilt, at the border for a roll or a zoom (:mod:`.primitives`)."""
+    border = float(np.hypot(*size)) / 2
+    return {"pan_deg": np.degrees(px / f), "tilt_deg": np.degrees(px / f),
+            "roll_deg": np.degrees(px / border), "zoom": px / border}  # fmt: skip
+
+
+def _reading(an, x1, x2, centre, f, frames: int, size, opts) -> dict:
+    """Primitives and per-frame rates of a pair on its own (the first frame against the last):
+    the translation case where its analysis selected an F, else the rotation-and-zoom case."""
+    rates: dict = {}
+    floors = None
+    if an is not None and an.status == "ok" and an.selected.kind == "F":
+        F = an.matrix_px()
+        u1, u2 = an.undistort_px(x1, 1), an.undistort_px(x2, 2)
+        inl = np.abs(_sampson_px(F, u1, u2)) <= 3 * max(an.sigma * an.coordinates.scale, 1e-3)
+        t = fit_translation(u1[inl], u2[inl], centre, f, F)
+        if t is not None:
+            rates["translation_direction"] = {"value": [round(float(v), 5) for v in t.C],
+                                              "std": [round(float(v), 5) for v in
+                                                      np.sqrt(np.diag(t.cov_C))]}  # fmt: skip
+            rho, srho = t.rho, np.sqrt(np.diag(t.cov_rho))
+    if not rates:
+        m = fit_rotation(x1, x2, centre, f, samples=opts.samples) if len(x1) >= 4 else None
+        if m is None:
+            return {"primitives": [], "rates": {}}
+        rho, srho = m.rho, m.std[:3]
+        floors = _floors(opts.significance * m.sigma / frames, f, size)
+        s = m.s ** (1 / frames)
+        rates["zoom"] = _rate(s, s * m.std[3] / frames, 8)
+    for i, key in zip((1, 0, 2), ("pan_deg", "tilt_deg", "roll_deg")):
+        rates[key] = _rate(np.degrees(rho[i]) / frames, np.degrees(srho[i]) / frames)
+    return {"primitives": name_primitives(rates, opts.significance, floors), "rates": rates}
 
 
 def _keyframes(tracks: Tracks, a: int, b: int, share: float) -> list[int]:
@@ -447,13 +487,8 @@ def _phase(result, tracks, motions, per_pair, a, b, fitted, entries, centre, foc
                 rates[key] = _rate(tot / n, se / n)
                 totals[key] = _rate(tot, se)
         model = "rotation and zoom (p3g1f3s1c1, R4, T1)"
-    # the smallest visible rates: z point-noises of image motion at the border over the phase
     noise = float(np.median([motions[k].sigma for k in range(a, b)]))
-    border = float(np.hypot(*result.size)) / 2
-    px = opts.significance * noise / n
-    f = focal_at(a)
-    floors = {"pan_deg": np.degrees(px / f), "tilt_deg": np.degrees(px / f),
-              "roll_deg": np.degrees(px / border), "zoom": px / border}  # fmt: skip
+    floors = _floors(opts.significance * noise / n, focal_at(a), result.size)
     prims = name_primitives(rates, opts.significance, floors)
     key = next((e for e in entries if e.get("selected")), None)
     form = key["selected"]["form"] if key else None
