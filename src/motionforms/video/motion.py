@@ -87,6 +87,7 @@ class TranslationMotion:
     cov_C: np.ndarray
     sigma: float  # Sampson distance's standard deviation, px
     inliers: np.ndarray
+    flow_px: float  # median image motion of the matches due to the translation alone, px
 
 
 def _predict(p: np.ndarray, u1: np.ndarray, f: float | np.ndarray) -> np.ndarray:
@@ -230,10 +231,13 @@ def fit_translation(
     centre: np.ndarray,
     focal: float,
     F: np.ndarray,
+    *,
+    rotation: bool = True,
 ) -> TranslationMotion | None:
     """The rotation-and-translation case fitted to inlier matches (pixels), started from the
     pair's fundamental matrix ``F`` (``x2' F x1 = 0``): of the four decompositions of the
-    essential matrix, the one that puts most points in front of both cameras."""
+    essential matrix, the one that puts most points in front of both cameras. Without
+    ``rotation`` the case is a pure translation (the rotation held at 0)."""
     if len(x1) < 6:
         return None
     K = np.array([[focal, 0, centre[0]], [0, focal, centre[1]], [0, 0, 1.0]])
@@ -261,28 +265,34 @@ def fit_translation(
             if n > front:
                 best, front = (R, t), n
     R, t = best
-    rho = -rotvec(R)
+    rho = -rotvec(R) if rotation else np.zeros(3)
     C = -R.T @ t
     C /= np.linalg.norm(C)
+    k = 3 if rotation else 0  # the rotation's parameters
     for _ in range(3):  # re-centre the tangent basis of the direction
         B = _tangent(C)
 
-        def residual(P, C=C, B=B):
-            d = C[None] + P[:, 3:] @ B.T
+        def residual(P, C=C, B=B, rho=rho):
+            d = C[None] + P[:, k:] @ B.T
             d /= np.linalg.norm(d, axis=1, keepdims=True)
-            return focal * _sampson(P[:, :3], d, m1, m2)
+            r = P[:, :3] if k else np.broadcast_to(rho, (len(P), 3))
+            return focal * _sampson(r, d, m1, m2)
 
-        p, JtJ = _gauss_newton(residual, np.concatenate([rho, [0.0, 0.0]]))
-        rho = p[:3]
-        C = C + B @ p[3:]
+        p, JtJ = _gauss_newton(residual, np.concatenate([rho[:k], [0.0, 0.0]]))
+        rho = p[:3] if k else rho
+        C = C + B @ p[k:]
         C /= np.linalg.norm(C)
-        if np.abs(p[3:]).max() < 1e-9:
+        if np.abs(p[k:]).max() < 1e-9:
             break
-    r = residual(np.concatenate([rho, [0.0, 0.0]])[None])[0]
-    sigma = float(np.sqrt((r @ r) / max(len(r) - 5, 1)))
+    r = residual(np.concatenate([rho[:k], [0.0, 0.0]])[None])[0]
+    sigma = float(np.sqrt((r @ r) / max(len(r) - k - 2, 1)))
     try:
         cov = sigma**2 * np.linalg.inv(JtJ)
     except np.linalg.LinAlgError:
-        cov = np.full((5, 5), np.inf)
+        cov = np.full((k + 2, k + 2), np.inf)
+    if not k:
+        cov = np.block([[np.zeros((3, 3)), np.zeros((3, 2))], [np.zeros((2, 3)), cov]])
+    turned = _predict(np.concatenate([rho, [0.0]])[None], x1 - centre, focal)[0]
+    flow = float(np.median(np.linalg.norm(x2 - centre - turned, axis=1)))
     return TranslationMotion(rho, C, cov[:3, :3], B @ cov[3:, 3:] @ B.T, sigma,
-                             np.ones(len(x1), bool))  # fmt: skip
+                             np.ones(len(x1), bool), flow)  # fmt: skip

@@ -8,8 +8,11 @@ for its extra parameters, by optimal partitioning (dynamic programming) with the
 ``(d + 1) ln n`` per phase (``d`` means and one change point), on the motions standardised by
 their noise. The noise of each component is measured from the data (the median absolute
 successive difference, robust to the change points themselves), never below the fits' own
-standard errors; isolated jumps (a codec's key frame, a re-detection) are first replaced by
-their neighbours' median when they lie beyond ``GATE`` noise levels (a Hampel filter).
+standard errors. Real per-pair motions have heavy tails (a codec's key frame every 12 frames,
+a re-detection of the tracks): each pair's deviation from the running median of five is
+clipped at ``HUBER`` noise levels first (Huber's idea applied to the residuals of a robust
+smoother, which follows a true change within two pairs), so that no one or two odd pairs can
+pay for a phase of their own.
 """
 
 from __future__ import annotations
@@ -18,9 +21,9 @@ import numpy as np
 
 __all__ = ["change_points", "combine"]
 
-#: A pair's motion is an isolated jump when it lies this many noise levels from the median of
-#: the two pairs on either side.
-GATE = 5.0
+#: A pair's deviation from the median of the two pairs on either side counts at most this
+#: many noise levels (so at most d HUBER^2 in a phase's cost, under its penalty (d+1) ln n).
+HUBER = 2.0
 
 
 def _rolling_median(y: np.ndarray, half: int) -> np.ndarray:
@@ -46,7 +49,7 @@ def change_points(y: np.ndarray, std: np.ndarray) -> list[tuple[int, int]]:
     sigma = noise_levels(y, std)
     z = y / sigma
     med = _rolling_median(z, 2)
-    z = np.where(np.abs(z - med) > GATE, med, z)
+    z = med + np.clip(z - med, -HUBER, HUBER)
     s1 = np.vstack([np.zeros(d), np.cumsum(z, axis=0)])
     s2 = np.concatenate([[0.0], np.cumsum((z**2).sum(axis=1))])
     pen = (d + 1) * np.log(max(n, 2))

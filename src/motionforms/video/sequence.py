@@ -1,0 +1,463 @@
+"""From the pairs' motions to the phases of the sequence: key pairs, focal, readings, names.
+
+:class:`Sequence` holds what the reading of any run of frames needs (the tracks, the
+consecutive pairs' fits, the focal) and reads a phase (:meth:`Sequence.read`): its key pairs
+analysed by the papers' method, its model (the camera turned and zoomed, or it moved), its
+rates, totals and names. :meth:`Sequence.phases` reads the change points' phases and merges
+neighbours that read the same, or that both moved: a translation's image motion changes with
+the depth it comes nearer to (a dolly's expansion accelerates), so its change points cut one
+move in several.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import catalog
+from ..analysis import DEFAULT_MIN_NOISE_PX, MIN_MATCHES, analyze
+from ..options import VideoOptions
+from .motion import RotationMotion, TranslationMotion, fit_rotation, fit_translation
+from .phases import change_points, combine
+from .primitives import name_primitives
+from .tracking import Tracks
+
+__all__ = ["Sequence", "analysed", "sampson_px", "rate", "reading"]
+
+_ROT = ("pan_deg", "tilt_deg", "roll_deg")
+_AXIS = {"pan_deg": 1, "tilt_deg": 0, "roll_deg": 2}  # the rotation vector's component
+
+
+def rate(value: float, std: float, digits: int = 6) -> dict:
+    return {"value": round(float(value), digits), "std": round(float(std), digits)}
+
+
+def _direction(C, std) -> dict:
+    return {"value": [round(float(v), 5) for v in C], "std": [round(float(v), 5) for v in std]}
+
+
+def sampson_px(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    p1, p2 = np.c_[x1, np.ones(len(x1))], np.c_[x2, np.ones(len(x2))]
+    l2, l1 = p1 @ F.T, p2 @ F
+    num = np.einsum("ij,ij->i", p2, l2)
+    return num / np.sqrt(l2[:, 0] ** 2 + l2[:, 1] ** 2 + l1[:, 0] ** 2 + l1[:, 1] ** 2)
+
+
+def analysed(x1, x2, size, focal, principal_point, cases, seed, opts, floor) -> dict:
+    """The papers' analysis of one pair, as the JSON's pair fields (and ``_analysis``)."""
+    if len(x1) < max(MIN_MATCHES, opts.min_tracks):
+        return {"status": "degenerate", "reason": f"only {len(x1)} matches", "selected": None}
+    a = analyze(x1, x2, image_size=size, focal=focal, principal_point=principal_point,
+                seed=seed, cases=cases, min_noise_px=floor, options=opts.analysis)  # fmt: skip
+    d = a.to_dict()
+    out = {k: d[k] for k in ("status", "reason", "selected", "parameters", "noise_px")}
+    par = (a.h_vs_f or {}).get("parallax")
+    out["parallax_z"] = None if not par else par.get("z")
+    out["_analysis"] = a
+    return out
+
+
+def moving_f(an, z: float):
+    """The F of a pair whose analysis shows that the camera moved, or None: the selected F,
+    or the best F where its parallax is significant although the criterion preferred an H (a
+    rotating camera gives no parallax whatever the scene, so parallax means translation; the
+    criterion judges the matrix, and over a few frames a dolly's H explains most matches
+    within the noise)."""
+    if an is None or an.status != "ok":
+        return None
+    if an.selected.kind == "F":
+        return an.selected
+    par = (an.h_vs_f or {}).get("parallax") or {}
+    if par.get("z", 0) >= z:
+        return next((c for c in an.ranking if c.form == an.h_vs_f["f"]), None)
+    return None
+
+
+def turns(form: str) -> bool:
+    """Whether some case of the form rotates (the catalog's common description of its cases
+    says "no rotation" where none does)."""
+    return "no rotation" not in catalog.form(form).common.split("; ")
+
+
+def translation(an, cand, x1, x2, centre, f) -> TranslationMotion | None:
+    """The rotation-and-translation case fitted to the F's inliers (through its lens model);
+    a pure translation where no case of the F's form rotates (the papers' selection said so:
+    over a long baseline a wrong focal would otherwise turn into a spurious rotation)."""
+    F = an.matrix_px(cand)
+    u1, u2 = an.undistort_px(x1, 1), an.undistort_px(x2, 2)
+    inl = np.abs(sampson_px(F, u1, u2)) <= 3 * max(an.sigma * an.coordinates.scale, 1e-3)
+    return fit_translation(u1[inl], u2[inl], centre, f, F, rotation=turns(cand.form))
+
+
+def floors(px: float, f: float, size) -> dict:
+    """The smallest visible rates: ``px`` pixels of image motion per frame, at the centre for
+    a pan or tilt, at the border for a roll or a zoom (:mod:`.primitives`)."""
+    border = float(np.hypot(*size)) / 2
+    return {"pan_deg": np.degrees(px / f), "tilt_deg": np.degrees(px / f),
+            "roll_deg": np.degrees(px / border), "zoom": px / border}  # fmt: skip
+
+
+def reading(an, x1, x2, centre, f, frames: int, size, opts) -> dict:
+    """Primitives and per-frame rates of a pair on its own (the first frame against the last):
+    the translation case where it shows that the camera moved, else the rotation-and-zoom."""
+    rates: dict = {}
+    z = opts.significance
+    cand = moving_f(an, z)
+    t = translation(an, cand, x1, x2, centre, f) if cand is not None else None
+    if t is not None:
+        rates["translation_direction"] = _direction(t.C, np.sqrt(np.diag(t.cov_C)))
+        rho, srho = t.rho, np.sqrt(np.diag(t.cov_rho))
+        lim = floors(z * t.sigma / frames, f, size)
+        lim["translation"] = z * t.sigma / max(t.flow_px, 1e-12)
+    else:
+        m = fit_rotation(x1, x2, centre, f, samples=opts.samples) if len(x1) >= 4 else None
+        if m is None:
+            return {"primitives": [], "rates": {}}
+        rho, srho = m.rho, m.std[:3]
+        lim = floors(z * m.sigma / frames, f, size)
+        s = m.s ** (1 / frames)
+        rates["zoom"] = rate(s, s * m.std[3] / frames, 8)
+    for key in _ROT:
+        i = _AXIS[key]
+        rates[key] = rate(np.degrees(rho[i]) / frames, np.degrees(srho[i]) / frames)
+    return {"primitives": name_primitives(rates, z, lim), "rates": rates}
+
+
+def keyframes(tracks: Tracks, a: int, b: int, share: float) -> list[int]:
+    """Key frames (positions) from ``a`` to ``b``: each as far from the previous as keeps
+    ``share`` of its tracks."""
+    keys = [a]
+    while keys[-1] < b:
+        k = keys[-1]
+        n = len(tracks.ids[k])
+        j = k + 1
+        while j < b and tracks.shared(k, j + 1) >= share * n:
+            j += 1
+        keys.append(j)
+    return keys
+
+
+@dataclass
+class Reading:
+    """A phase read: its JSON segment, its pairs' entries, whether the camera moved."""
+
+    a: int
+    b: int
+    segment: dict
+    rows: list[dict]
+    moved: bool = False
+    fitted: bool = True
+    keys: list = field(default_factory=list)
+
+
+@dataclass
+class Sequence:
+    """Everything the reading of a run of frames needs (see the module docstring)."""
+
+    size: tuple[int, int]
+    fps: float
+    tracks: Tracks
+    motions: list[RotationMotion | None]
+    centre: np.ndarray
+    f0: float  # the working focal the pairs were fitted at
+    focal: float | None  # the user's
+    cases: bool
+    seed: int
+    opts: VideoOptions
+    bar: object = None
+    _keys: dict = field(default_factory=dict)
+    focal_info: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        logs = np.array([np.log(m.s) if m else 0.0 for m in self.motions])
+        self.zoom_at = np.concatenate([[0.0], np.cumsum(logs)])  # log focal ratio to frame 0
+        self.f_ref, self.rel = np.log(self.focal or self.f0), 0.0
+
+    # ---------------------------------------------------------------------------- key pairs
+
+    def key(self, ka: int, kb: int) -> dict:
+        """The papers' analysis of the pair of kept frames ``ka``, ``kb`` (cached)."""
+        if (ka, kb) not in self._keys:
+            fr = self.tracks.frames
+            x1, x2 = self.tracks.matches(ka, kb)
+            e = {"frames": [fr[ka], fr[kb]], "kind_of_pair": "key", "matches": len(x1)}
+            e.update(analysed(x1, x2, self.size, self.focal, self.centre, self.cases,
+                              self.seed, self.opts, DEFAULT_MIN_NOISE_PX))  # fmt: skip
+            e["_x"] = (x1, x2, ka, kb)
+            e["_moving"] = moving_f(e.get("_analysis"), self.opts.significance)
+            self._keys[ka, kb] = e
+        return self._keys[ka, kb]
+
+    def keys(self, a: int, b: int) -> list[dict]:
+        ks = keyframes(self.tracks, a, b, self.opts.key_shared)
+        return [self.key(ka, kb) for ka, kb in zip(ks, ks[1:])]
+
+    @staticmethod
+    def _moved(entries: list[dict]) -> bool:
+        """Most of the key pairs' baseline shows that the camera moved."""
+        span = sum(e["_x"][3] - e["_x"][2] for e in entries) or 1
+        return sum(e["_x"][3] - e["_x"][2] for e in entries if e["_moving"]) > span / 2
+
+    def focal_at(self, k: int) -> float:
+        return float(np.exp(self.f_ref + self.zoom_at[k]))
+
+    # -------------------------------------------------------------------------------- focal
+
+    def estimate_focal(self, runs: list[tuple[int, int]]) -> dict:
+        """The focal from the key pairs of the phases that turned (Hartley), carried to frame
+        0 by the zoom ratios; a focal outside the plausible fields of view is not a camera's."""
+        opts = self.opts
+        lo, hi = opts.analysis.plausibility.fov_deg
+        w = self.size[0]
+        f_lo, f_hi = w / 2 / np.tan(np.radians(hi) / 2), w / 2 / np.tan(np.radians(lo) / 2)
+        est = []
+        for a, b in runs if not self.focal else []:
+            entries = self.keys(a, b)
+            if self._moved(entries):
+                continue
+            for e in entries:
+                if e.get("_analysis") is None:
+                    continue
+                x1, x2, ka, kb = e["_x"]
+                m = fit_rotation(x1, x2, self.centre, self.f0, estimate_focal=True,
+                                 samples=opts.samples, seed=self.seed)  # fmt: skip
+                if m is None or not np.isfinite(m.focal_std or np.inf):
+                    continue
+                e["focal_px"] = rate(m.focal, m.focal_std, 2)
+                if m.focal_std < opts.focal_rel_std * m.focal and f_lo <= m.focal <= f_hi:
+                    est.append((np.log(m.focal) - self.zoom_at[ka], m.focal_std / m.focal))
+        if self.focal:
+            source, rel = "given", 0.0
+        elif est:
+            v, s = np.array(est).T
+            wt = 1 / s**2
+            self.f_ref, rel, source = (wt * v).sum() / wt.sum(), 1 / np.sqrt(wt.sum()), "estimated"
+        else:
+            rel, source = None, "assumed (the image diagonal): angles uncertain"
+        self.rel = rel or 0.0
+        f = float(np.exp(self.f_ref))
+        self.focal_info = {"value_px": round(f, 2),
+                           "std_px": None if rel is None else round(float(f * rel), 2),
+                           "source": source, "at_frame": self.tracks.frames[0]}  # fmt: skip
+        return self.focal_info
+
+    def pair_rates(self, k: int) -> dict | None:
+        """Consecutive pair ``k`` read as a turn and zoom, at the focal of its frame:
+        {key: (value, std)} per frame, ``log_zoom`` for the zoom."""
+        m = self.motions[k]
+        if m is None:
+            return None
+        c = self.f0 / self.focal_at(k)  # the shift measured is f0 * rho at the working focal
+        out = {}
+        for key in _ROT:
+            i = _AXIS[key]
+            v, s = np.degrees(m.rho[i]), np.degrees(m.std[i])
+            if key != "roll_deg":
+                v, s = v * c, float(np.hypot(s * c, v * c * self.rel))
+            out[key] = (float(v), float(s))
+        out["log_zoom"] = (float(np.log(m.s)), float(m.std[3]))
+        return out
+
+    # ------------------------------------------------------------------------------ phases
+
+    def phases(self) -> list[Reading]:
+        """Change points, readings, and the merging of neighbours that read alike."""
+        motions, n = self.motions, len(self.motions)
+        half = float(np.hypot(*self.size)) / 2
+        f0 = self.f0
+        y, sd = np.zeros((n, 4)), np.ones((n, 4))
+        for k, m in enumerate(motions):  # image motion in px: shift x, shift y, turn, scale
+            if m is not None:
+                y[k] = [f0 * m.rho[1], f0 * m.rho[0], half * m.rho[2], half * np.log(m.s)]
+                sd[k] = m.std[[1, 0, 2, 3]] * [f0, f0, half, half]
+        runs, k = [], 0  # runs of fitted pairs, cut by the pairs that could not be fitted
+        while k < n:
+            j = k
+            while j < n and (motions[j] is None) == (motions[k] is None):
+                j += 1
+            runs.append((k, j, motions[k] is not None))
+            k = j
+        cuts = []
+        for a, b, fitted in runs:
+            if fitted:
+                cuts += [(a + p, a + q, True) for p, q in change_points(y[a:b], sd[a:b])]
+            else:
+                cuts.append((a, b, False))
+        self.estimate_focal([(a, b) for a, b, fitted in cuts if fitted])
+        done: list[Reading] = []
+        for i, (a, b, fitted) in enumerate(cuts):
+            r = self.read(a, b) if fitted else self.unfitted(a, b)
+            while done and fitted and done[-1].fitted and self._alike(done[-1], r):
+                r = self.read(done.pop().a, b)
+            done.append(r)
+            if self.bar:
+                self.bar(i + 1, len(cuts))
+        return done
+
+    def _alike(self, p: Reading, q: Reading) -> bool:
+        """Neighbours are one phase when they read the same, when both moved, or when one
+        moved and the other is too short to have shown it: the parallax's significance grows
+        with the baseline, and at the moving neighbour's rate the other's longest key pair
+        would stay under the significance level (no evidence that the camera stopped)."""
+        if p.segment["primitives"] == q.segment["primitives"] or (p.moved and q.moved):
+            return True
+        if p.moved == q.moved:
+            return False
+        mover, other = (p, q) if p.moved else (q, p)
+        zs = [e["parallax_z"] / (e["_x"][3] - e["_x"][2]) for e in mover.keys
+              if e["_moving"] is not None and e.get("parallax_z")]  # fmt: skip
+        base = max((e["_x"][3] - e["_x"][2] for e in other.keys), default=0)
+        return bool(zs) and float(np.median(zs)) * base < self.opts.significance
+
+    def unfitted(self, a: int, b: int) -> Reading:
+        fr = self.tracks.frames
+        seg = self._segment(a, b)
+        seg.update(primitives=[], rates={}, totals={}, model=None, form=None, case=None,
+                   description="too few tracks", words="not enough tracks to say")  # fmt: skip
+        rows = [{"frames": [fr[k], fr[k + 1]], "kind_of_pair": "consecutive", "matches": 0,
+                 "status": "degenerate", "reason": "too few tracks", "primitives": [],
+                 "rates": {}} for k in range(a, b)]  # fmt: skip
+        return Reading(a, b, seg, rows, fitted=False)
+
+    def _segment(self, a: int, b: int) -> dict:
+        fr, fps = self.tracks.frames, self.fps
+        times = [round(fr[a] / fps, 3), round(fr[b] / fps, 3)] if fps else None
+        return {"frames": [fr[a], fr[b]], "pairs": b - a, "time_s": times}
+
+    def read(self, a: int, b: int) -> Reading:
+        """One phase: its model (turned or moved), rates, totals, names; its pairs' entries."""
+        z = self.opts.significance
+        entries = self.keys(a, b)
+        n = b - a
+        rates: dict = {}
+        totals: dict = {}
+        moved = self._moved(entries)
+        moving = []
+        if moved:
+            for e in entries:
+                if e["_moving"] is not None:
+                    x1, x2, ka, kb = e["_x"]
+                    t = translation(e["_analysis"], e["_moving"], x1, x2, self.centre,
+                                    self.focal_at(ka))  # fmt: skip
+                    if t is not None:
+                        moving.append((t, kb - ka))
+            moved = bool(moving)
+        if moved:
+            lim = self._translation(moving, n, rates, totals)
+            model = "rotation and translation (p3g1f2s1c1, R4, T2)"
+        else:
+            lim = self._rotation(entries, a, b, rates, totals)
+            model = "rotation and zoom (p3g1f3s1c1, R4, T1)"
+        prims = name_primitives(rates, z, lim)
+        key = next((e for e in entries if e.get("selected")), None)
+        form = key["selected"]["form"] if key else None
+        case = (key.get("parameters") or {}).get("case") if key else None
+        seg = self._segment(a, b)
+        seg.update(primitives=prims, rates=rates, totals=totals, model=model, form=form,
+                   case=case, description=catalog.form(form).description if form else
+                   "no form selected", words=_words(prims, rates, totals))  # fmt: skip
+        rows = []
+        fr = self.tracks.frames
+        for k in range(a, b):
+            m, p = self.motions[k], self.pair_rates(k)
+            row = {"frames": [fr[k], fr[k + 1]], "kind_of_pair": "consecutive",
+                   "matches": int(m.inliers.size), "inliers": int(m.inliers.sum()),
+                   "noise_px": round(m.sigma, 4), "status": "ok", "primitives": prims}  # fmt: skip
+            if moved:
+                row["rates"] = {k_: rates[k_] for k_ in ("translation_direction", *_ROT)}
+                row["rates_from"] = "the phase's key pairs (a translation shows over many frames)"
+            else:
+                row["rates"] = {k_: rate(*p[k_]) for k_ in _ROT}
+                lz, slz = p["log_zoom"]
+                row["rates"]["zoom"] = rate(np.exp(lz), np.exp(lz) * slz, 8)
+            rows.append(row)
+        for e in entries:
+            rows.append({**e, "primitives": prims, "rates": rates, "rates_from": "the phase"})
+        return Reading(a, b, seg, rows, moved, keys=entries)
+
+    def _translation(self, moving, n, rates, totals) -> dict:
+        """A moving phase's direction (the key pairs' unit directions averaged with weights
+        1 / their variance: a unit vector's covariance is singular along it), its rotation, and
+        the smallest visible rates: over the phase, z times the key pairs' noise (a rotation),
+        or that noise against the translation's own image motion (a direction component)."""
+        w = np.array([1 / max(np.trace(t.cov_C), 1e-18) for t, _ in moving])
+        w /= w.sum()
+        C = sum(wk * t.C for wk, (t, _) in zip(w, moving))
+        C /= np.linalg.norm(C)
+        cov = sum(wk**2 * t.cov_C for wk, (t, _) in zip(w, moving))
+        rates["translation_direction"] = _direction(C, np.sqrt(np.maximum(np.diag(cov), 0)))
+        frames = sum(bl for _, bl in moving)
+        rho = np.degrees(sum(t.rho for t, _ in moving))
+        srho = np.degrees(np.sqrt(sum(np.diag(t.cov_rho) for t, _ in moving)))
+        for key in _ROT:
+            i = _AXIS[key]
+            rates[key] = rate(rho[i] / frames, srho[i] / frames)
+            totals[key] = rate(rho[i] * n / frames, srho[i] * n / frames)
+        noise = float(np.median([t.sigma for t, _ in moving]))
+        z = self.opts.significance
+        lim = floors(z * noise / frames, self.focal_at(0), self.size)
+        lim["translation"] = z * noise / max(sum(t.flow_px for t, _ in moving), 1e-12)
+        return lim
+
+    def _rotation(self, entries, a, b, rates, totals) -> dict:
+        """A turning phase's rates and totals. Two measures of its totals: the sum of its
+        consecutive pairs, and the chain of its key pairs (long baselines, less drift); the
+        key pairs' is reported, and the gap between the two is added to its standard error as
+        the systematic error. The smallest visible rates: z point-noises over the phase."""
+        n = b - a
+        pp = [p for p in (self.pair_rates(k) for k in range(a, b)) if p]
+        keyrot = []
+        for e in entries:
+            x1, x2, ka, kb = e["_x"]
+            m = fit_rotation(x1, x2, self.centre, self.focal_at(ka), samples=self.opts.samples)
+            if m is None:
+                keyrot = None
+                break
+            keyrot.append(m)
+        for key in (*_ROT, "log_zoom"):
+            tot, se = combine([p[key][0] for p in pp], [p[key][1] for p in pp])[:2]
+            if keyrot:
+                if key == "log_zoom":
+                    kt = sum(np.log(m.s) for m in keyrot)
+                    ks = np.sqrt(sum(m.std[3] ** 2 for m in keyrot))
+                else:
+                    i = _AXIS[key]
+                    kt = sum(np.degrees(m.rho[i]) for m in keyrot)
+                    ks = np.sqrt(sum(np.degrees(m.std[i]) ** 2 for m in keyrot))
+                    if key != "roll_deg":
+                        ks = float(np.hypot(ks, kt * self.rel))
+                tot, se = kt, float(np.hypot(ks, kt - tot))
+            if key == "log_zoom":
+                rates["zoom"] = rate(np.exp(tot / n), np.exp(tot / n) * se / n, 8)
+                totals["zoom"] = rate(np.exp(tot), np.exp(tot) * se)
+            else:
+                rates[key] = rate(tot / n, se / n)
+                totals[key] = rate(tot, se)
+        noise = float(np.median([self.motions[k].sigma for k in range(a, b)]))
+        return floors(self.opts.significance * noise / n, self.focal_at(a), self.size)
+
+
+_WORDS = {"pan_deg": ("pan", "right", "left", "deg"), "tilt_deg": ("tilt", "up", "down", "deg"),
+          "roll_deg": ("roll", "clockwise", "counter-clockwise", "deg")}  # fmt: skip
+
+
+def _words(prims: list[str], rates: dict, totals: dict) -> str:
+    if prims == ["static"]:
+        return "static"
+    out = []
+    for key, (noun, pos, neg, unit) in _WORDS.items():
+        if any(p.startswith(noun) for p in prims):
+            v, t = rates[key]["value"], totals[key]["value"]
+            out.append(f"{noun} {pos if v > 0 else neg} {abs(v):.3g} {unit}/frame "
+                       f"({abs(t):.3g} {unit} in all)")  # fmt: skip
+    if any(p.startswith("zoom") for p in prims):
+        v, t = rates["zoom"]["value"], totals["zoom"]["value"]
+        out.append(f"zoom {'in' if v > 1 else 'out'} {100 * abs(v - 1):.3g} %/frame "
+                   f"(x{t:.3g} in all)")  # fmt: skip
+    moves = [p for p in prims if p.split("-")[0] in ("dolly", "truck", "pedestal")]
+    if moves:
+        c = rates["translation_direction"]["value"]
+        out.append(" and ".join(m.replace("-", " ") for m in moves)
+                   + f" (direction {c[0]:+.2f}, {c[1]:+.2f}, {c[2]:+.2f})")  # fmt: skip
+    return ", with ".join(out)
