@@ -297,7 +297,11 @@ def main() -> None:
                     help="clips whose name contains NAME (repeatable)")  # fmt: skip
     ap.add_argument("--frames", type=int, default=40, help="frames of each single-move clip")
     ap.add_argument("--json", help="write the summary, GT and per-clip results to this file")
+    ap.add_argument("--reuse", action="store_true",
+                    help="with --clips: analyse the clips already there again")  # fmt: skip
     args = ap.parse_args()
+    if args.reuse and not (args.clips and (args.clips / "gt.json").exists()):
+        ap.error("--reuse needs --clips DIR with a gt.json from an earlier run")
     if args.frames < 3:
         ap.error("--frames must be at least 3")
     t0 = time.perf_counter()
@@ -309,8 +313,12 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         folder = args.clips or Path(tmp)
         folder.mkdir(parents=True, exist_ok=True)
-        gt = make_clips(specs, folder)
-        (folder / "gt.json").write_text(json.dumps(jsonable(gt), indent=1))
+        if args.reuse:
+            gt = {k: v for k, v in json.loads((folder / "gt.json").read_text()).items()
+                  if k in specs}  # fmt: skip
+        else:
+            gt = make_clips(specs, folder)
+            (folder / "gt.json").write_text(json.dumps(jsonable(gt), indent=1))
         render_s = time.perf_counter() - t0
         rows = []
         for name, g in gt.items():

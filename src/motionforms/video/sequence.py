@@ -18,6 +18,7 @@ import numpy as np
 from .. import catalog
 from ..analysis import DEFAULT_MIN_NOISE_PX, MIN_MATCHES, analyze
 from ..options import VideoOptions
+from ..selection.criteria import CHI2_99
 from .motion import RotationMotion, TranslationMotion, fit_rotation, fit_translation
 from .phases import change_points, combine
 from .primitives import name_primitives
@@ -58,20 +59,38 @@ def analysed(x1, x2, size, focal, principal_point, cases, seed, opts, floor) -> 
     return out
 
 
-def moving_f(an, z: float):
-    """The F of a pair whose analysis shows that the camera moved, or None: the selected F,
-    or the best F where its parallax is significant although the criterion preferred an H (a
-    rotating camera gives no parallax whatever the scene, so parallax means translation; the
-    criterion judges the matrix, and over a few frames a dolly's H explains most matches
-    within the noise)."""
+def moving_f(an, x1, x2, opts: VideoOptions):
+    """The F of a pair that shows that the camera moved, or None: the selected F, or the best
+    F where the matches show *gross* parallax although the criterion preferred an H.
+
+    A rotating camera gives no parallax whatever the scene, so parallax means translation; but
+    the criterion judges the matrix, and where one far surface holds most tracks (a wall behind
+    a plant) a dolly's H explains most of them within the noise at any baseline. Parallax is
+    counted as in :func:`motionforms.selection.kinds.parallax` (matches off the H that lie on
+    the F's lines, beyond what chance puts there), but only of matches ``parallax_gross`` times
+    the H's 99 % gate off it: those are no Gaussian noise of the H (p < 1e-5), whereas a zoom's
+    tracking errors just outside the gate lie along its radial flow, where a zoom's F puts its
+    lines, and fool the test that counts them."""
     if an is None or an.status != "ok":
         return None
     if an.selected.kind == "F":
         return an.selected
-    par = (an.h_vs_f or {}).get("parallax") or {}
-    if par.get("z", 0) >= z:
-        return next((c for c in an.ranking if c.form == an.h_vs_f["f"]), None)
-    return None
+    h = next((c for c in an.ranking if c.kind == "H"), None)
+    f = next((c for c in an.ranking if c.kind == "F"), None)
+    if h is None or f is None:
+        return None
+    x1, x2 = an.undistort_px(x1, 1), an.undistort_px(x2, 2)
+    sigma = an.sigma * an.coordinates.scale
+    H = an.matrix_px(h)
+    q = np.c_[x1, np.ones(len(x1))] @ H.T
+    rho = np.linalg.norm(q[:, :2] / q[:, 2:] - x2, axis=1)
+    d = np.abs(sampson_px(an.matrix_px(f), x1, x2))
+    off = rho > opts.parallax_gross * np.sqrt(CHI2_99["H"]) * sigma
+    w = np.sqrt(CHI2_99["F"]) * sigma
+    p = (2 / np.pi) * np.arcsin(np.minimum(1.0, w / np.maximum(rho[off], 1e-300)))
+    k = int((off & (d <= w)).sum())
+    z = (k - 2 - p.sum()) / np.sqrt(max(float((p * (1 - p)).sum()), 0.25))
+    return f if z >= opts.significance else None
 
 
 def turns(form: str) -> bool:
@@ -103,7 +122,7 @@ def reading(an, x1, x2, centre, f, frames: int, size, opts) -> dict:
     the translation case where it shows that the camera moved, else the rotation-and-zoom."""
     rates: dict = {}
     z = opts.significance
-    cand = moving_f(an, z)
+    cand = moving_f(an, x1, x2, opts)
     t = translation(an, cand, x1, x2, centre, f) if cand is not None else None
     if t is not None:
         rates["translation_direction"] = _direction(t.C, np.sqrt(np.diag(t.cov_C)))
@@ -173,6 +192,7 @@ class Sequence:
         logs = np.array([np.log(m.s) if m else 0.0 for m in self.motions])
         self.zoom_at = np.concatenate([[0.0], np.cumsum(logs)])  # log focal ratio to frame 0
         self.f_ref, self.rel = np.log(self.focal or self.f0), 0.0
+        self.fitted_at = [self.f0] * len(self.motions)  # the focal each pair was fitted at
 
     # ---------------------------------------------------------------------------- key pairs
 
@@ -185,7 +205,7 @@ class Sequence:
             e.update(analysed(x1, x2, self.size, self.focal, self.centre, self.cases,
                               self.seed, self.opts, DEFAULT_MIN_NOISE_PX))  # fmt: skip
             e["_x"] = (x1, x2, ka, kb)
-            e["_moving"] = moving_f(e.get("_analysis"), self.opts.significance)
+            e["_moving"] = moving_f(e.get("_analysis"), x1, x2, self.opts)
             self._keys[ka, kb] = e
         return self._keys[ka, kb]
 
@@ -236,11 +256,29 @@ class Sequence:
         else:
             rel, source = None, "assumed (the image diagonal): angles uncertain"
         self.rel = rel or 0.0
+        self.focal_known = rel is not None
         f = float(np.exp(self.f_ref))
         self.focal_info = {"value_px": round(f, 2),
                            "std_px": None if rel is None else round(float(f * rel), 2),
                            "source": source, "at_frame": self.tracks.frames[0]}  # fmt: skip
         return self.focal_info
+
+    def _refit(self) -> None:
+        """The consecutive pairs fitted again at the focal of their frame, where it is known
+        and not the working one: the perspective terms of a pan at a wrong focal bias it (5 %
+        at 40 % off)."""
+        if not self.focal_known:
+            return
+        for k, m in enumerate(self.motions):
+            f = self.focal_at(k)
+            if m is None or abs(np.log(f / self.fitted_at[k])) < 1e-6:
+                continue
+            x1, x2 = self.tracks.matches(k, k + 1)
+            c = self.fitted_at[k] / f
+            start = RotationMotion(m.rho * [c, c, 1], m.s, f, m.cov, m.sigma, m.inliers, m.cost)
+            new = fit_rotation(x1, x2, self.centre, f, start=start)
+            if new is not None:
+                self.motions[k], self.fitted_at[k] = new, f
 
     def pair_rates(self, k: int) -> dict | None:
         """Consecutive pair ``k`` read as a turn and zoom, at the focal of its frame:
@@ -248,7 +286,7 @@ class Sequence:
         m = self.motions[k]
         if m is None:
             return None
-        c = self.f0 / self.focal_at(k)  # the shift measured is f0 * rho at the working focal
+        c = self.fitted_at[k] / self.focal_at(k)  # the shift measured is f * rho
         out = {}
         for key in _ROT:
             i = _AXIS[key]
@@ -285,6 +323,7 @@ class Sequence:
             else:
                 cuts.append((a, b, False))
         self.estimate_focal([(a, b) for a, b, fitted in cuts if fitted])
+        self._refit()
         done: list[Reading] = []
         for i, (a, b, fitted) in enumerate(cuts):
             r = self.read(a, b) if fitted else self.unfitted(a, b)
