@@ -116,3 +116,64 @@ def test_video_step_leaving_one_frame(phases_video):
         analyze_video(phases_video, step=20, cases=False, progress=False)
     with pytest.raises(VideoError, match="max_frames must be at least 2"):
         analyze_video(phases_video, max_frames=1, cases=False, progress=False)
+
+
+def _layered_clip(path, n, centre_step=(0.0, 0.0, 0.0), zoom=1.0):
+    """A scene of two planes (a wall at 5 m, a poster at 2 m in front of its centre), the
+    camera moving by ``centre_step`` metres a frame (x right, y down, z forward) or zooming:
+    real parallax between the two depths, rendered exactly by a homography per plane."""
+    cv2 = pytest.importorskip("cv2")
+    wall = cv2.imread(str(PHOTO))
+    poster = cv2.imread(str(DATA / "cmp_kusvod2_F" / "bookshB.png"))
+    w, h, f = 480, 336, 420.0
+    C = np.array([[1, 0, (w - 1) / 2], [0, 1, (h - 1) / 2], [0, 0, 1.0]])
+
+    # the wall's texture seen from frame 0 (scaled to cover the view), the poster half the view
+    def texture(img, width, height):
+        return cv2.resize(img, (width, height), interpolation=cv2.INTER_AREA)
+
+    W0, P0 = texture(wall, int(w * 1.6), int(h * 1.6)), texture(poster, w // 2, h // 2)
+    to_w = np.array([[1, 0, -(W0.shape[1] - 1) / 2], [0, 1, -(W0.shape[0] - 1) / 2], [0, 0, 1]])
+    to_p = np.array([[1, 0, -(P0.shape[1] - 1) / 2], [0, 1, -(P0.shape[0] - 1) / 2], [0, 0, 1]])
+    out = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 25.0, (w, h))
+    for k in range(n):
+        c = np.array(centre_step) * k
+        s = zoom**k
+        frame = None
+        for tex, shift, d in ((W0, to_w, 5.0), (P0, to_p, 2.0)):
+            # centred pixel u in frame 0 -> s * (u d - f c_xy) / (d - c_z) in frame k
+            Hc = np.array([[s * d, 0, -s * f * c[0]], [0, s * d, -s * f * c[1]], [0, 0, d - c[2]]])
+            H = C @ Hc @ shift
+            img = cv2.warpPerspective(tex, H, (w, h), flags=cv2.INTER_LINEAR)
+            mask = cv2.warpPerspective(np.full(tex.shape[:2], 255, np.uint8), H, (w, h))
+            frame = img if frame is None else np.where(mask[..., None] > 127, img, frame)
+        out.write(frame)
+    out.release()
+    return path
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "move,want",
+    [
+        ({"centre_step": (0.02, 0, 0)}, ["truck-right"]),
+        ({"centre_step": (0, 0, 0.04)}, ["dolly-in"]),
+        ({"zoom": 1.006}, ["zoom-in"]),
+    ],
+    ids=["truck-right", "dolly-in", "zoom-in"],
+)
+def test_translation_and_zoom_told_apart(tmp_path, move, want):
+    """CameraBench's confusion: between consecutive frames a dolly is a zoom and a truck a pan;
+    the parallax over the key pairs tells them apart."""
+    if not PHOTO.exists():
+        pytest.skip("shared/realdata is not beside the repo")
+    clip = _layered_clip(tmp_path / "clip.avi", 30, **move)
+    v = analyze_video(clip, progress=False)
+    assert [s["primitives"] for s in v.segments] == [want]
+    seg = v.segments[0]
+    if "zoom" in move:
+        assert abs(seg["rates"]["zoom"]["value"] - 1.006) < 0.0005
+    else:
+        d = np.array(seg["rates"]["translation_direction"]["value"])
+        truth = np.array(move["centre_step"]) / np.linalg.norm(move["centre_step"])
+        assert np.degrees(np.arccos(d @ truth)) < 5
