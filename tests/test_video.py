@@ -157,7 +157,7 @@ def _layered_clip(path, n, centre_step=(0.0, 0.0, 0.0), zoom=1.0):
     "move,want",
     [
         ({"centre_step": (0.02, 0, 0)}, ["truck-right"]),
-        ({"centre_step": (0, 0, 0.04)}, ["dolly-in"]),
+        ({"centre_step": (0, 0, 0.02)}, ["dolly-in"]),
         ({"zoom": 1.006}, ["zoom-in"]),
     ],
     ids=["truck-right", "dolly-in", "zoom-in"],

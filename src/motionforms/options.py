@@ -308,10 +308,6 @@ class VideoOptions:
     focal_rel_std: float = 0.1
     #: 2-point samples of the LMedS start of each pair's rotation fit.
     samples: int = 200
-    #: Parallax that shows a translation the criterion did not select is counted only of
-    #: matches this many 99 % gates off the H: no Gaussian noise of it (p < 1e-5), as
-    #: :attr:`BacktrackOptions.gross`.
-    parallax_gross: float = 3.0
 
     def check(self) -> VideoOptions:
         if not isinstance(self.tracking, TrackingOptions):
@@ -320,7 +316,7 @@ class VideoOptions:
             raise InvalidInputError("VideoOptions.analysis must be an AnalyzeOptions")
         self.tracking.check()
         self.analysis.check()
-        _positive(self, "significance", "key_shared", "focal_rel_std", "parallax_gross")
+        _positive(self, "significance", "key_shared", "focal_rel_std")
         _positive(self, "min_tracks", "samples", integer=True)
         if self.min_tracks < 6:
             raise InvalidInputError(f"VideoOptions.min_tracks must be >= 6, got {self.min_tracks}")

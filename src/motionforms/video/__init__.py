@@ -201,7 +201,7 @@ def analyze_video(
     result.segments = [r.segment for r in readings]
     result.pairs = [row for r in readings for row in r.rows]
     for p in result.pairs:
-        for k in ("_analysis", "_x", "_moving"):
+        for k in ("_analysis", "_x", "_moving", "_moving_of"):
             p.pop(k, None)
     result.pairs.sort(key=lambda p: (p["frames"][0], p["kind_of_pair"] != "consecutive"))
     t_key = time.perf_counter() - t1

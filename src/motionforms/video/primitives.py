@@ -48,8 +48,8 @@ def _z(value: float, std: float) -> float:
 def name_primitives(rates: dict, z: float, floors: dict | None = None) -> list[str]:
     """The primitives that ``rates`` (``{"pan_deg": {"value", "std"}, ...}``) show at ``z``
     standard errors and above ``floors`` (the smallest visible rate of each key, for ``zoom``
-    of its distance from 1, for ``translation`` of a direction's component); ``["static"]``
-    when none does."""
+    of its distance from 1, for ``translation`` of each component of the direction, a
+    3-sequence); ``["static"]`` when none does."""
     floors = floors or {}
     out = []
     for key, pos, neg in _ROTATIONS:
@@ -64,7 +64,8 @@ def name_primitives(rates: dict, z: float, floors: dict | None = None) -> list[s
         out.append("zoom-in" if r["value"] > 1 else "zoom-out")
     r = rates.get("translation_direction")
     if r is not None:
-        for (pos, neg), v, s in zip(_TRANSLATIONS, r["value"], r["std"]):
-            if _z(v, s) >= z and abs(v) >= floors.get("translation", 0):
+        lim = floors.get("translation", (0.0, 0.0, 0.0))
+        for (pos, neg), v, s, m in zip(_TRANSLATIONS, r["value"], r["std"], lim):
+            if _z(v, s) >= z and abs(v) >= m:
                 out.append(pos if v > 0 else neg)
     return out or ["static"]

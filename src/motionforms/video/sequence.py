@@ -18,7 +18,6 @@ import numpy as np
 from .. import catalog
 from ..analysis import DEFAULT_MIN_NOISE_PX, MIN_MATCHES, analyze
 from ..options import VideoOptions
-from ..selection.criteria import CHI2_99
 from .motion import RotationMotion, TranslationMotion, fit_rotation, fit_translation
 from .phases import change_points, combine
 from .primitives import name_primitives
@@ -59,38 +58,11 @@ def analysed(x1, x2, size, focal, principal_point, cases, seed, opts, floor) -> 
     return out
 
 
-def moving_f(an, x1, x2, opts: VideoOptions):
-    """The F of a pair that shows that the camera moved, or None: the selected F, or the best
-    F where the matches show *gross* parallax although the criterion preferred an H.
-
-    A rotating camera gives no parallax whatever the scene, so parallax means translation; but
-    the criterion judges the matrix, and where one far surface holds most tracks (a wall behind
-    a plant) a dolly's H explains most of them within the noise at any baseline. Parallax is
-    counted as in :func:`motionforms.selection.kinds.parallax` (matches off the H that lie on
-    the F's lines, beyond what chance puts there), but only of matches ``parallax_gross`` times
-    the H's 99 % gate off it: those are no Gaussian noise of the H (p < 1e-5), whereas a zoom's
-    tracking errors just outside the gate lie along its radial flow, where a zoom's F puts its
-    lines, and fool the test that counts them."""
-    if an is None or an.status != "ok":
+def moving_f(an):
+    """The F of a pair whose analysis selected one (the camera moved), or None."""
+    if an is None or an.status != "ok" or an.selected.kind != "F":
         return None
-    if an.selected.kind == "F":
-        return an.selected
-    h = next((c for c in an.ranking if c.kind == "H"), None)
-    f = next((c for c in an.ranking if c.kind == "F"), None)
-    if h is None or f is None:
-        return None
-    x1, x2 = an.undistort_px(x1, 1), an.undistort_px(x2, 2)
-    sigma = an.sigma * an.coordinates.scale
-    H = an.matrix_px(h)
-    q = np.c_[x1, np.ones(len(x1))] @ H.T
-    rho = np.linalg.norm(q[:, :2] / q[:, 2:] - x2, axis=1)
-    d = np.abs(sampson_px(an.matrix_px(f), x1, x2))
-    off = rho > opts.parallax_gross * np.sqrt(CHI2_99["H"]) * sigma
-    w = np.sqrt(CHI2_99["F"]) * sigma
-    p = (2 / np.pi) * np.arcsin(np.minimum(1.0, w / np.maximum(rho[off], 1e-300)))
-    k = int((off & (d <= w)).sum())
-    z = (k - 2 - p.sum()) / np.sqrt(max(float((p * (1 - p)).sum()), 0.25))
-    return f if z >= opts.significance else None
+    return an.selected
 
 
 def turns(form: str) -> bool:
@@ -117,18 +89,26 @@ def floors(px: float, f: float, size) -> dict:
             "roll_deg": np.degrees(px / border), "zoom": px / border}  # fmt: skip
 
 
+def _direction_floors(share: float, f: float, size) -> list[float]:
+    """The smallest visible components of a translation's direction, when the translation's
+    image motion is ``1 / share`` noise levels: a sideways or vertical component moves the
+    image by ``f |C| / Z``, a forward one by ``r |C| / Z`` at the border ``r`` only."""
+    r = float(np.hypot(*size)) / 2
+    return [share, share, share * max(f / r, 1.0)]
+
+
 def reading(an, x1, x2, centre, f, frames: int, size, opts) -> dict:
     """Primitives and per-frame rates of a pair on its own (the first frame against the last):
     the translation case where it shows that the camera moved, else the rotation-and-zoom."""
     rates: dict = {}
     z = opts.significance
-    cand = moving_f(an, x1, x2, opts)
+    cand = moving_f(an)
     t = translation(an, cand, x1, x2, centre, f) if cand is not None else None
     if t is not None:
         rates["translation_direction"] = _direction(t.C, np.sqrt(np.diag(t.cov_C)))
         rho, srho = t.rho, np.sqrt(np.diag(t.cov_rho))
         lim = floors(z * t.sigma / frames, f, size)
-        lim["translation"] = z * t.sigma / max(t.flow_px, 1e-12)
+        lim["translation"] = _direction_floors(z * t.sigma / max(t.flow_px, 1e-12), f, size)
     else:
         m = fit_rotation(x1, x2, centre, f, samples=opts.samples) if len(x1) >= 4 else None
         if m is None:
@@ -205,19 +185,48 @@ class Sequence:
             e.update(analysed(x1, x2, self.size, self.focal, self.centre, self.cases,
                               self.seed, self.opts, DEFAULT_MIN_NOISE_PX))  # fmt: skip
             e["_x"] = (x1, x2, ka, kb)
-            e["_moving"] = moving_f(e.get("_analysis"), x1, x2, self.opts)
+            e["_moving"] = e if moving_f(e.get("_analysis")) is not None else None
             self._keys[ka, kb] = e
         return self._keys[ka, kb]
+
+    def moving(self, e: dict) -> dict | None:
+        """The pair that shows that the camera moved over key pair ``e``: itself where the
+        papers' criterion selects an F, else the first of its halves from its start that does.
+
+        As Torr's and libmv's key frames, the baseline is where the evidence for an F is: a
+        translation's parallax grows with the baseline, but so does the loss of the tracks
+        that carry it (near points move fastest, out of the image or of the tracker's reach),
+        and where one far surface keeps most of the remaining tracks a dolly's H explains them
+        within the noise. Halving down to 2 frames costs at most log2 of the baseline
+        analyses; a rotating camera gives an H at every baseline."""
+        if "_moving_of" not in e:
+            x1, x2, ka, kb = e["_x"]
+            found, span = e["_moving"], (kb - ka) // 2
+            while found is None and span >= 2:
+                sub = self.key(ka, ka + span)
+                found, span = sub["_moving"], span // 2
+            e["_moving_of"] = found
+        return e["_moving_of"]
+
+    def shown_at(self, e: dict) -> int | None:
+        """The shortest baseline (halving from ``e``'s start) at which the move shows."""
+        m = self.moving(e)
+        if m is None:
+            return None
+        ka, kb = m["_x"][2], m["_x"][3]
+        while (kb - ka) // 2 >= 2 and self.key(ka, ka + (kb - ka) // 2)["_moving"] is not None:
+            kb = ka + (kb - ka) // 2
+        return kb - ka
 
     def keys(self, a: int, b: int) -> list[dict]:
         ks = keyframes(self.tracks, a, b, self.opts.key_shared)
         return [self.key(ka, kb) for ka, kb in zip(ks, ks[1:])]
 
-    @staticmethod
-    def _moved(entries: list[dict]) -> bool:
+    def _moved(self, entries: list[dict]) -> bool:
         """Most of the key pairs' baseline shows that the camera moved."""
         span = sum(e["_x"][3] - e["_x"][2] for e in entries) or 1
-        return sum(e["_x"][3] - e["_x"][2] for e in entries if e["_moving"]) > span / 2
+        moved = sum(e["_x"][3] - e["_x"][2] for e in entries if self.moving(e) is not None)
+        return moved > span / 2
 
     def focal_at(self, k: int) -> float:
         return float(np.exp(self.f_ref + self.zoom_at[k]))
@@ -336,18 +345,18 @@ class Sequence:
 
     def _alike(self, p: Reading, q: Reading) -> bool:
         """Neighbours are one phase when they read the same, when both moved, or when one
-        moved and the other is too short to have shown it: the parallax's significance grows
-        with the baseline, and at the moving neighbour's rate the other's longest key pair
-        would stay under the significance level (no evidence that the camera stopped)."""
+        moved and the other is too short to have shown it: its longest key pair is shorter
+        than the shortest baseline at which the mover's move showed (no evidence that the
+        camera stopped; a translation's image motion changes as the tracks on the near and
+        the far surfaces come and go, which cuts one move in several)."""
         if p.segment["primitives"] == q.segment["primitives"] or (p.moved and q.moved):
             return True
         if p.moved == q.moved:
             return False
         mover, other = (p, q) if p.moved else (q, p)
-        zs = [e["parallax_z"] / (e["_x"][3] - e["_x"][2]) for e in mover.keys
-              if e["_moving"] is not None and e.get("parallax_z")]  # fmt: skip
+        shown = [b for b in (self.shown_at(e) for e in mover.keys) if b is not None]
         base = max((e["_x"][3] - e["_x"][2] for e in other.keys), default=0)
-        return bool(zs) and float(np.median(zs)) * base < self.opts.significance
+        return bool(shown) and base < min(shown)
 
     def unfitted(self, a: int, b: int) -> Reading:
         fr = self.tracks.frames
@@ -375,10 +384,11 @@ class Sequence:
         moving = []
         if moved:
             for e in entries:
-                if e["_moving"] is not None:
-                    x1, x2, ka, kb = e["_x"]
-                    t = translation(e["_analysis"], e["_moving"], x1, x2, self.centre,
-                                    self.focal_at(ka))  # fmt: skip
+                m = self.moving(e)
+                if m is not None:
+                    x1, x2, ka, kb = m["_x"]
+                    an = m["_analysis"]
+                    t = translation(an, an.selected, x1, x2, self.centre, self.focal_at(ka))
                     if t is not None:
                         moving.append((t, kb - ka))
             moved = bool(moving)
@@ -436,7 +446,8 @@ class Sequence:
         noise = float(np.median([t.sigma for t, _ in moving]))
         z = self.opts.significance
         lim = floors(z * noise / frames, self.focal_at(0), self.size)
-        lim["translation"] = z * noise / max(sum(t.flow_px for t, _ in moving), 1e-12)
+        flow = max(sum(t.flow_px for t, _ in moving), 1e-12)
+        lim["translation"] = _direction_floors(z * noise / flow, self.focal_at(0), self.size)
         return lim
 
     def _rotation(self, entries, a, b, rates, totals) -> dict:
@@ -473,7 +484,11 @@ class Sequence:
             else:
                 rates[key] = rate(tot / n, se / n)
                 totals[key] = rate(tot, se)
+        # the noise of a point in the measures that gave the totals (the key pairs' residuals
+        # hold the model's own errors too: a principal point a little off, over many frames)
         noise = float(np.median([self.motions[k].sigma for k in range(a, b)]))
+        if keyrot:
+            noise = max(noise, float(np.median([m.sigma for m in keyrot])))
         return floors(self.opts.significance * noise / n, self.focal_at(a), self.size)
 
 
