@@ -182,7 +182,9 @@ def analyze_video(
             x1, x2 = tracker.tracks.matches(len(frames) - 2, len(frames) - 1)
             m = None
             if len(x1) >= opts.min_tracks:
-                m = fit_rotation(x1, x2, centre, f0, samples=opts.samples, seed=seed)
+                prior = motions[-1] if motions else None
+                m = fit_rotation(x1, x2, centre, f0, samples=opts.samples, seed=seed,
+                                 prior=prior)  # fmt: skip
             motions.append(m)
             t_fit += time.perf_counter() - t1
     cap.release()
@@ -201,7 +203,7 @@ def analyze_video(
     result.segments = [r.segment for r in readings]
     result.pairs = [row for r in readings for row in r.rows]
     for p in result.pairs:
-        for k in ("_analysis", "_x", "_moving", "_moving_of"):
+        for k in ("_analysis", "_x", "_moving", "_moving_of", "_cases"):
             p.pop(k, None)
     result.pairs.sort(key=lambda p: (p["frames"][0], p["kind_of_pair"] != "consecutive"))
     t_key = time.perf_counter() - t1

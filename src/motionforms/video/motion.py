@@ -163,11 +163,23 @@ def fit_rotation(
     samples: int = 200,
     seed: int = 0,
     min_sigma: float = 0.0,
+    prior: RotationMotion | None = None,
 ) -> RotationMotion | None:
-    """The rotation-and-zoom case fitted to matches in pixels (``None`` with under 4)."""
+    """The rotation-and-zoom case fitted to matches in pixels (``None`` with under 4).
+
+    ``start`` gives the start and the inliers; ``prior`` (the previous pair's motion, at the
+    same focal) is the start when it explains most matches (what LMedS assumes of its own
+    answer), and the LMedS search is skipped."""
     if len(x1) < 4:
         return None
     u1, u2 = x1 - centre, x2 - centre
+    if start is None and prior is not None and prior.focal == focal and not estimate_focal:
+        p = np.concatenate([prior.rho, [np.log(prior.s)]])
+        r = np.linalg.norm(_predict(p[None], u1, focal)[0] - u2, axis=1)
+        inl = r <= GATE * max(prior.sigma, min_sigma, 1e-3)
+        if inl.mean() > 0.5:
+            start = RotationMotion(prior.rho, prior.s, focal, prior.cov, prior.sigma, inl,
+                                   prior.cost)  # fmt: skip
     if start is None:
         z1, z2 = u1[:, 0] + 1j * u1[:, 1], u2[:, 0] + 1j * u2[:, 1]
         a, b, sig = _lmeds_similarity(z1, z2, samples, np.random.default_rng(seed))

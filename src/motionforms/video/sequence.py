@@ -176,15 +176,19 @@ class Sequence:
 
     # ---------------------------------------------------------------------------- key pairs
 
-    def key(self, ka: int, kb: int) -> dict:
-        """The papers' analysis of the pair of kept frames ``ka``, ``kb`` (cached)."""
+    def key(self, ka: int, kb: int, cases: bool = True) -> dict:
+        """The papers' analysis of the pair of kept frames ``ka``, ``kb`` (cached); without
+        ``cases`` (the halves that only test for a move), no backtracking."""
+        if (ka, kb) in self._keys and cases and not self._keys[ka, kb]["_cases"]:
+            del self._keys[ka, kb]  # analysed for the move only: now with its cases
         if (ka, kb) not in self._keys:
             fr = self.tracks.frames
             x1, x2 = self.tracks.matches(ka, kb)
             e = {"frames": [fr[ka], fr[kb]], "kind_of_pair": "key", "matches": len(x1)}
-            e.update(analysed(x1, x2, self.size, self.focal, self.centre, self.cases,
-                              self.seed, self.opts, DEFAULT_MIN_NOISE_PX))  # fmt: skip
-            e["_x"] = (x1, x2, ka, kb)
+            e.update(analysed(x1, x2, self.size, self.focal, self.centre,
+                              self.cases and cases, self.seed, self.opts,
+                              DEFAULT_MIN_NOISE_PX))  # fmt: skip
+            e["_x"], e["_cases"] = (x1, x2, ka, kb), cases
             e["_moving"] = e if moving_f(e.get("_analysis")) is not None else None
             self._keys[ka, kb] = e
         return self._keys[ka, kb]
@@ -203,7 +207,7 @@ class Sequence:
             x1, x2, ka, kb = e["_x"]
             found, span = e["_moving"], (kb - ka) // 2
             while found is None and span >= 2:
-                sub = self.key(ka, ka + span)
+                sub = self.key(ka, ka + span, cases=False)
                 found, span = sub["_moving"], span // 2
             e["_moving_of"] = found
         return e["_moving_of"]
@@ -214,7 +218,7 @@ class Sequence:
         if m is None:
             return None
         ka, kb = m["_x"][2], m["_x"][3]
-        while (kb - ka) // 2 >= 2 and self.key(ka, ka + (kb - ka) // 2)["_moving"] is not None:
+        while (kb - ka) // 2 >= 2 and self.key(ka, ka + (kb - ka) // 2, False)["_moving"]:
             kb = ka + (kb - ka) // 2
         return kb - ka
 
@@ -272,12 +276,13 @@ class Sequence:
                            "source": source, "at_frame": self.tracks.frames[0]}  # fmt: skip
         return self.focal_info
 
-    def _refit(self) -> None:
+    def _refit(self) -> bool:
         """The consecutive pairs fitted again at the focal of their frame, where it is known
         and not the working one: the perspective terms of a pan at a wrong focal bias it (5 %
         at 40 % off)."""
         if not self.focal_known:
-            return
+            return False
+        changed = False
         for k, m in enumerate(self.motions):
             f = self.focal_at(k)
             if m is None or abs(np.log(f / self.fitted_at[k])) < 1e-6:
@@ -287,7 +292,8 @@ class Sequence:
             start = RotationMotion(m.rho * [c, c, 1], m.s, f, m.cov, m.sigma, m.inliers, m.cost)
             new = fit_rotation(x1, x2, self.centre, f, start=start)
             if new is not None:
-                self.motions[k], self.fitted_at[k] = new, f
+                self.motions[k], self.fitted_at[k], changed = new, f, True
+        return changed
 
     def pair_rates(self, k: int) -> dict | None:
         """Consecutive pair ``k`` read as a turn and zoom, at the focal of its frame:
@@ -308,16 +314,17 @@ class Sequence:
 
     # ------------------------------------------------------------------------------ phases
 
-    def phases(self) -> list[Reading]:
-        """Change points, readings, and the merging of neighbours that read alike."""
+    def _cuts(self) -> list[tuple[int, int, bool]]:
+        """The change points of the pairs' image motion, neighbours that the consecutive pairs
+        alone name alike joined (before any key pair is analysed)."""
         motions, n = self.motions, len(self.motions)
         half = float(np.hypot(*self.size)) / 2
-        f0 = self.f0
         y, sd = np.zeros((n, 4)), np.ones((n, 4))
         for k, m in enumerate(motions):  # image motion in px: shift x, shift y, turn, scale
             if m is not None:
-                y[k] = [f0 * m.rho[1], f0 * m.rho[0], half * m.rho[2], half * np.log(m.s)]
-                sd[k] = m.std[[1, 0, 2, 3]] * [f0, f0, half, half]
+                f = self.fitted_at[k]
+                y[k] = [f * m.rho[1], f * m.rho[0], half * m.rho[2], half * np.log(m.s)]
+                sd[k] = m.std[[1, 0, 2, 3]] * [f, f, half, half]
         runs, k = [], 0  # runs of fitted pairs, cut by the pairs that could not be fitted
         while k < n:
             j = k
@@ -325,14 +332,45 @@ class Sequence:
                 j += 1
             runs.append((k, j, motions[k] is not None))
             k = j
-        cuts = []
+        cuts: list[tuple[int, int, bool]] = []
         for a, b, fitted in runs:
-            if fitted:
-                cuts += [(a + p, a + q, True) for p, q in change_points(y[a:b], sd[a:b])]
-            else:
+            if not fitted:
                 cuts.append((a, b, False))
+                continue
+            for p, q in change_points(y[a:b], sd[a:b]):
+                if (
+                    cuts
+                    and cuts[-1][2]
+                    and cuts[-1][1] == a + p
+                    and (self._pair_names(cuts[-1][0], a + p) == self._pair_names(a + p, a + q))
+                ):
+                    p = cuts.pop()[0] - a
+                cuts.append((a + p, a + q, True))
+        return cuts
+
+    def _pair_names(self, a: int, b: int) -> list[str]:
+        """The names the consecutive pairs ``a .. b`` give as a turn and zoom."""
+        pp = [p for p in (self.pair_rates(k) for k in range(a, b)) if p]
+        rates = {}
+        for key in (*_ROT, "log_zoom"):
+            tot, se = combine([p[key][0] for p in pp], [p[key][1] for p in pp])[:2]
+            if key == "log_zoom":
+                rates["zoom"] = {"value": np.exp(tot / (b - a)), "std": se / (b - a)}
+            else:
+                rates[key] = {"value": tot / (b - a), "std": se / (b - a)}
+        noise = float(np.median([self.motions[k].sigma for k in range(a, b)]))
+        z = self.opts.significance
+        return name_primitives(rates, z, floors(z * noise / (b - a), self.focal_at(a), self.size))
+
+    def phases(self) -> list[Reading]:
+        """Change points, readings, and the merging of neighbours that read alike. The focal
+        comes from a first cut (its turning phases' key pairs); the pairs are then fitted at
+        it and cut again (at a wrong focal a pan's perspective terms leak into its scale,
+        which moves as the tracks cross the image)."""
+        cuts = self._cuts()
         self.estimate_focal([(a, b) for a, b, fitted in cuts if fitted])
-        self._refit()
+        if self._refit():
+            cuts = self._cuts()
         done: list[Reading] = []
         for i, (a, b, fitted) in enumerate(cuts):
             r = self.read(a, b) if fitted else self.unfitted(a, b)
