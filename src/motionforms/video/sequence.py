@@ -263,9 +263,11 @@ class Sequence:
         if self.focal:
             source, rel = "given", 0.0
         elif est:
+            # the key pairs' estimates averaged, the error inflated by their dispersion where
+            # it exceeds their own errors (Birge's ratio: the tracks' systematic errors)
             v, s = np.array(est).T
-            wt = 1 / s**2
-            self.f_ref, rel, source = (wt * v).sum() / wt.sum(), 1 / np.sqrt(wt.sum()), "estimated"
+            tot, se, _ = combine(v, s)
+            self.f_ref, rel, source = tot / len(v), se / len(v), "estimated"
         else:
             rel, source = None, "assumed (the image diagonal): angles uncertain"
         self.rel = rel or 0.0
@@ -363,14 +365,17 @@ class Sequence:
         return name_primitives(rates, z, floors(z * noise / (b - a), self.focal_at(a), self.size))
 
     def phases(self) -> list[Reading]:
-        """Change points, readings, and the merging of neighbours that read alike. The focal
-        comes from a first cut (its turning phases' key pairs); the pairs are then fitted at
-        it and cut again (at a wrong focal a pan's perspective terms leak into its scale,
-        which moves as the tracks cross the image)."""
-        cuts = self._cuts()
-        self.estimate_focal([(a, b) for a, b, fitted in cuts if fitted])
-        if self._refit():
-            cuts = self._cuts()
+        """Change points, readings, and the merging of neighbours that read alike; twice when
+        the focal shows. The focal comes from the phases that the first reading found turning
+        (their key pairs, once merged, span the turns); the pairs are then fitted at it and the
+        sequence cut and read again (at a wrong focal a pan's perspective terms leak into its
+        scale, which moves as the tracks cross the image). The key pairs' analyses do not
+        depend on the focal and are reused."""
+        first = self._read_all(self._cuts())
+        self.estimate_focal([(r.a, r.b) for r in first if r.fitted and not r.moved])
+        return self._read_all(self._cuts()) if self._refit() else first
+
+    def _read_all(self, cuts: list[tuple[int, int, bool]]) -> list[Reading]:
         done: list[Reading] = []
         for i, (a, b, fitted) in enumerate(cuts):
             r = self.read(a, b) if fitted else self.unfitted(a, b)
