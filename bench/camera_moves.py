@@ -3,6 +3,7 @@ photos, analysed by ``motionforms.video.analyze_video`` and scored per primitive
 does).
 
     python bench/camera_moves.py [--clips DIR] [--only NAME ...] [--frames 40] [--json FILE]
+    python bench/camera_moves.py --variants N | --variant SEED ... [--clips DIR] [--json FILE]
 
 Clips (``bench/render_moves.py`` renders them and states the conventions, the rendering and its
 choices): 25 fps, 640 x 448, f = 560 px at the first frame, principal point at the image centre,
@@ -32,6 +33,18 @@ exception of the analysis, never a crash):
 The table per primitive counts the clips with that primitive in a phase; its rate error is the
 median over those phases of the error of the primitive's own rate (a missing one counts as
 infinite). ``--clips DIR`` keeps the clips and ``gt.json`` (default: a temporary directory).
+
+Held-out sets (``--variant SEED``, repeatable, or ``--variants N``: seeds 0 .. N-1): instead of
+the default clips, a set drawn from the seed by ``render_moves.variant_specs`` (its docstring
+and the constants above it say what is drawn: other photos at a scale that covers the motion,
+a focal per clip, rates from wider ranges with random signs, lengths, pairs of moves at once,
+composites of 2-4 phases, 3 translations and a DIBR composite with a translation then a
+rotation), nothing of it tuned on the product. Each set is rendered in ``DIR/variant-SEED``
+and scored as the default one; printed per set: the same tables, then each failing clip with
+its GT (rates, focal, photo), the segments predicted with their rates, what is wrong and the
+focal the product used; then the table per primitive and the totals over all sets. Clip
+names are prefixed by their seed (``0:pan-left``); ``--json`` has every set's GT, rows (with
+the product's focal) and tables, and the totals.
 """
 
 from __future__ import annotations
@@ -77,24 +90,33 @@ def check_phase_motion(frames: list, phase: dict) -> dict:
 
 def make_clips(specs: dict, folder: Path) -> dict:
     """Render, write and check every clip; the GT per clip."""
-    photo, scene, gt = rm.load_photo(), None, {}
+    photos, scene, gt = {}, None, {}
     for name, spec in specs.items():
         t0, stats = time.perf_counter(), {}
         if spec["source"] == "aloe" and scene is None:
             scene = rm.DepthScene()
-        frames = rm.render_clip(spec, photo=photo, scene=scene, stats=stats)
+        key = (spec.get("photo", str(rm.PHOTO)), spec.get("photo_scale", rm.PHOTO_SCALE))
+        if spec["source"] == "photo" and key not in photos:
+            photos[key] = rm.load_photo(Path(key[0]), key[1])
+        frames = rm.render_clip(spec, photo=photos.get(key), scene=scene, stats=stats)
         path = folder / f"{name}.mp4"
         back = rm.write_video(path, frames)
         checks = [check_phase_motion(back["frames"], ph) for ph in spec["phases"]]
         gt[name] = {
             "path": str(path), "n_frames": spec["n_frames"], "fps": back["fps"],
-            "size": [rm.W, rm.H], "focal_px_first_frame": rm.FOCAL,
+            "size": [rm.W, rm.H], "focal_px_first_frame": spec.get("focal_px", rm.FOCAL),
             "principal_point": list(rm.PP), "source": spec["source"], "phases": spec["phases"],
             "codec_psnr_db_min_mean": [round(x, 2) for x in back["psnr_db"]],
             "measured_content_motion": checks, "render_s": round(time.perf_counter() - t0, 2),
         }  # fmt: skip
         if "disoccluded" in stats:
             gt[name]["disoccluded_max"] = round(max(stats["disoccluded"]), 4)
+        if "focal_px" in spec:  # a variant's
+            gt[name]["hfov_deg_first_frame"] = round(
+                2 * math.degrees(math.atan(rm.W / 2 / spec["focal_px"])), 2
+            )
+            if spec["source"] == "photo":
+                gt[name] |= {"photo": spec["photo"], "photo_scale": spec["photo_scale"]}
         print(f"rendered {name}: {spec['n_frames']} frames, PSNR {back['psnr_db'][1]:.1f} dB, "
               f"{gt[name]['render_s']} s, content motion {checks[-1]}", flush=True)  # fmt: skip
     return gt
@@ -254,6 +276,18 @@ def per_primitive(rows: list[dict]) -> list[dict]:
     return out
 
 
+def _print_primitives(table: list[dict]) -> None:
+    print(f"\n{'primitive':<14} {'clips':>5} {'named right':>12} {'boundaries ok':>14} "
+          f"{'rates ok':>9} {'rate error (median)':>20}")  # fmt: skip
+    for t in table:
+        e = t["rate_error_median"]
+        unit = "°" if t["unit"] == "deg" else " %"
+        es = "-" if e is None else "n/a" if math.isinf(e) else f"{e:.1f}{unit}"
+        ro = "-" if t["rates_ok"] is None else t["rates_ok"]
+        print(f"{t['primitive']:<14} {t['clips']:>5} {t['named_right']:>12} "
+              f"{t['boundaries_ok']:>14} {ro:>9} {es:>20}")  # fmt: skip
+
+
 def print_report(rows: list[dict], table: list[dict]) -> None:
     def segs(ph):
         return ", ".join(f"{a}-{b} {'+'.join(map(str, p)) if isinstance(p, list | tuple) else '?'}"
@@ -274,20 +308,167 @@ def print_report(rows: list[dict], table: list[dict]) -> None:
               f"{'ok' if s['named'] else 'FAIL'} | {'ok' if s['boundaries'] else 'FAIL'} | "
               f"{rates or '-'} | {100 * s['pairs_right']:.0f} % | {r['analysis_s']:.1f} | "
               f"{fps}")  # fmt: skip
-    print(f"\n{'primitive':<14} {'clips':>5} {'named right':>12} {'boundaries ok':>14} "
-          f"{'rates ok':>9} {'rate error (median)':>20}")  # fmt: skip
-    for t in table:
-        e = t["rate_error_median"]
-        unit = "°" if t["unit"] == "deg" else " %"
-        es = "-" if e is None else "n/a" if math.isinf(e) else f"{e:.1f}{unit}"
-        ro = "-" if t["rates_ok"] is None else t["rates_ok"]
-        print(f"{t['primitive']:<14} {t['clips']:>5} {t['named_right']:>12} "
-              f"{t['boundaries_ok']:>14} {ro:>9} {es:>20}")  # fmt: skip
+    _print_primitives(table)
     n = len(rows)
     tot = {k: sum(r["score"][k] for r in rows) for k in ("named", "boundaries", "rates")}
     print(f"\nclips: named right {tot['named']}/{n}, boundaries ok {tot['boundaries']}/{n}, "
           f"rates within tolerance {tot['rates']}/{n}; analysis errors "
           f"{sum(r['error'] is not None for r in rows)}")  # fmt: skip
+
+
+def totals(rows: list[dict]) -> dict:
+    return {"clips": len(rows), **{k: sum(r["score"][k] for r in rows)
+                                    for k in ("named", "boundaries", "rates")},
+            "analysis_errors": sum(r["error"] is not None for r in rows)}  # fmt: skip
+
+
+def _gt_words(ph: dict) -> str:
+    r = ph["rates"]
+    rates = [f"{k} {v:+.4g}" if k != "zoom" else f"zoom {100 * (v - 1):+.3g} %"
+             for k, v in r.items() if k != TD]  # fmt: skip
+    if "speed_m_per_frame" in ph:
+        rates.append(f"{100 * ph['speed_m_per_frame']:.2g} cm/frame")
+    return f"{ph['frames'][0]}-{ph['frames'][1]} {'+'.join(ph['primitives'])}" + (
+        f" ({', '.join(rates)})" if rates else ""
+    )
+
+
+def print_failures(rows: list[dict], gt: dict) -> None:
+    """Each clip not right on all three counts: its GT (rates, focal, source), the segments
+    predicted with their rates, what is wrong and the focal the product used."""
+    bad = [r for r in rows if not all(r["score"][k] for k in ("named", "boundaries", "rates"))]
+    print(f"\nfailures ({len(bad)} of {len(rows)} clips):")
+    for r in bad:
+        g, s = gt[r["clip"]], r["score"]
+        src = (
+            f"{Path(g['photo']).name} x{g['photo_scale']}"
+            if g.get("photo")
+            else f"aloe DIBR, disoccluded <= {100 * g.get('disoccluded_max', 0):.1f} %"
+        )
+        foc = r.get("focal") or {}
+        print(f"  {r['clip']}: {g['n_frames']} frames, hfov {g.get('hfov_deg_first_frame')} deg "
+              f"(f {g['focal_px_first_frame']} px; product {foc.get('value_px')} px, "
+              f"{foc.get('source')}), {src}")  # fmt: skip
+        print(f"    GT:   {'; '.join(_gt_words(ph) for ph in g['phases'])}")
+        segs = r["result"].get("segments") if isinstance(r["result"], dict) else None
+        for x in segs or []:
+            rates = {k: v.get("value") for k, v in (x.get("rates") or {}).items()
+                     if isinstance(v, dict)}  # fmt: skip
+            words = ", ".join(f"{k} {100 * (v - 1):+.3g} %" if k == "zoom" else
+                              f"{k} {np.round(v, 3).tolist()}" if k == TD else f"{k} {v:+.4g}"
+                              for k, v in rates.items() if v is not None)  # fmt: skip
+            print(f"    pred: {x.get('frames')} {'+'.join(x.get('primitives') or ['?'])} "
+                  f"({words})")  # fmt: skip
+        if r["error"]:
+            print(f"    error: {r['error']}")
+        for ph in s["phases"]:
+            if not ph["named"]:
+                print(f"    phase {ph['frames']} {'+'.join(ph['primitives'])}: segment "
+                      f"{ph['segment']} named {ph['predicted']}")  # fmt: skip
+            for k, e in ph["rates"].items():
+                if not e["ok"]:
+                    print(f"    phase {ph['frames']} {k}: true {e['true']}, predicted "
+                          f"{e['predicted']}, error {_fmt_err(e)}")  # fmt: skip
+        for e in s["extra"]:
+            if not e["tolerated"]:
+                print(f"    extra segment {e['frames']} {e['predicted']}")
+        if not s["boundaries"]:
+            pb = {f for x in segs or [] if isinstance(x, dict) for f in x.get("frames") or []}
+            gtb = sorted({f for p in g["phases"] for f in p["frames"]})
+            miss = [b for b in gtb if not pb or min(abs(b - f) for f in pb) > TOL_FRAMES]
+            print(f"    GT boundaries without a predicted one within {TOL_FRAMES}: {miss}")
+
+
+def run_set(specs: dict, folder: Path, reuse: bool, prefix: str = "") -> tuple[dict, list]:
+    """Render (or reuse) the clips of ``specs`` in ``folder`` and analyse them: the GT and
+    the rows (clip names prefixed by ``prefix``)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    if reuse:
+        gt = {k: v for k, v in json.loads((folder / "gt.json").read_text()).items()
+              if k in specs}  # fmt: skip
+    else:
+        gt = make_clips(specs, folder)
+        (folder / "gt.json").write_text(json.dumps(jsonable(gt), indent=1))
+    rows = []
+    for name, g in gt.items():
+        d, err, dt = analyse(g["path"])
+        score = score_clip(g["phases"], d, g["n_frames"])
+        rows.append({"clip": prefix + name, "phases": g["phases"], "error": err,
+                     "analysis_s": dt, "result": d, "score": score})  # fmt: skip
+        print(f"analysed {prefix}{name}: {dt:.1f} s, named {score['named']}, boundaries "
+              f"{score['boundaries']}, rates {score['rates']}{', ' + err if err else ''}",
+              flush=True)  # fmt: skip
+    return gt, rows
+
+
+def _slim(rows: list[dict]) -> None:
+    for r in rows:  # the pairs are long: the segments and timing are what is scored
+        d = r.pop("result")
+        d = d if isinstance(d, dict) else {}
+        r["segments"], r["timing"] = d.get("segments"), d.get("timing")
+
+
+def run_variants(args, seeds: list[int], t0: float) -> None:
+    """The held-out sets (``render_moves.variant_specs``), each scored as the default one,
+    and the totals over them."""
+    out, every = {}, []
+    with tempfile.TemporaryDirectory() as tmp:
+        for seed in seeds:
+            specs = {k: v for k, v in rm.variant_specs(seed).items()
+                     if not args.only or any(o in k for o in args.only)}  # fmt: skip
+            folder = (args.clips or Path(tmp)) / f"variant-{seed}"
+            if args.reuse and not (folder / "gt.json").exists():
+                raise SystemExit(f"--reuse: no {folder / 'gt.json'}")
+            print(f"\n=== variant {seed}: {len(specs)} clips", flush=True)
+            t1 = time.perf_counter()
+            gt, rows = run_set(specs, folder, args.reuse, prefix=f"{seed}:")
+            for r in rows:
+                r["focal"] = r["result"].get("focal") if isinstance(r["result"], dict) else None
+            gtp = {f"{seed}:{k}": v for k, v in gt.items()}
+            table = per_primitive(rows)
+            print(f"\n=== variant {seed}")
+            print_report(rows, table)
+            print_failures(rows, gtp)
+            every += rows
+            out[seed] = {"gt": gt, "per_primitive": table, "totals": totals(rows),
+                         "wall_s": round(time.perf_counter() - t1, 1), "clips": rows}  # fmt: skip
+    table = per_primitive(every)
+    if len(seeds) > 1:
+        print(f"\n=== all variants ({', '.join(map(str, seeds))}): per primitive")
+        _print_primitives(table)
+        tot = totals(every)
+        for seed in seeds:
+            t = out[seed]["totals"]
+            print(f"variant {seed}: named right {t['named']}/{t['clips']}, boundaries ok "
+                  f"{t['boundaries']}/{t['clips']}, rates {t['rates']}/{t['clips']}")  # fmt: skip
+        n = tot["clips"]
+        print(f"all: named right {tot['named']}/{n}, boundaries ok {tot['boundaries']}/{n}, "
+              f"rates within tolerance {tot['rates']}/{n}; analysis errors "
+              f"{tot['analysis_errors']}")  # fmt: skip
+    meta = {
+        **code_version(), "machine": f"{platform.machine()}, {os.cpu_count()} cores",
+        "opencv": cv2.__version__, "numpy": np.__version__, "variants": seeds,
+        "analysis_s": round(sum(r["analysis_s"] for r in every), 1),
+        "wall_s": round(time.perf_counter() - t0, 1),
+    }  # fmt: skip
+    print(f"\n{json.dumps(meta)}")
+    if args.json:
+        for v in out.values():
+            _slim(v["clips"])
+        drawn = {
+            "size": [rm.W, rm.H], "fps": rm.FPS, "principal_point": list(rm.PP),
+            "photos": [str(p) for p in rm.VARIANT_PHOTOS], "ranges_per_frame": rm.RANGES,
+            "hfov_deg_first_frame": rm.HFOV_DEG, "frame_hfov_deg": rm.FRAME_HFOV_DEG,
+            "clip_frames": rm.CLIP_FRAMES, "phase_pairs": rm.PHASE_FRAMES,
+            "max_zoom_ratio": rm.MAX_ZOOM_RATIO, "max_dibr_path_m": rm.MAX_PATH_M,
+            "max_dibr_offset_m": rm.MAX_OFFSET_M,
+            "aloe": str(rm.ALOE), "aloe_focal_px": rm.ALOE_FOCAL,
+            "depth": f"Z = {rm.ALOE_FB} px m / (d + {rm.ALOE_DOFF} px)",
+        }  # fmt: skip
+        res = {"meta": meta, "drawing": drawn, "per_primitive": table, "totals": totals(every),
+               "variants": out}  # fmt: skip
+        with open(args.json, "w") as fh:
+            json.dump(jsonable(res), fh, indent=1, default=str)
 
 
 def main() -> None:
@@ -299,7 +480,24 @@ def main() -> None:
     ap.add_argument("--json", help="write the summary, GT and per-clip results to this file")
     ap.add_argument("--reuse", action="store_true",
                     help="with --clips: analyse the clips already there again")  # fmt: skip
+    ap.add_argument(
+        "--variant",
+        type=int,
+        action="append",
+        metavar="SEED",
+        help="a held-out set of clips drawn from SEED instead (repeatable)",
+    )
+    ap.add_argument("--variants", type=int, metavar="N",
+                    help="the held-out sets of seeds 0 .. N-1, and their totals")  # fmt: skip
     args = ap.parse_args()
+    if args.variant is not None or args.variants is not None:
+        seeds = sorted(set(args.variant or []) | set(range(args.variants or 0)))
+        if not seeds:
+            ap.error("--variants must be at least 1")
+        if args.reuse and not args.clips:
+            ap.error("--reuse needs --clips DIR with the variants' gt.json from an earlier run")
+        rm.check_conventions()
+        return run_variants(args, seeds, time.perf_counter())
     if args.reuse and not (args.clips and (args.clips / "gt.json").exists()):
         ap.error("--reuse needs --clips DIR with a gt.json from an earlier run")
     if args.frames < 3:

@@ -12,6 +12,10 @@ Per-frame rates, signed, in the camera frame of the first frame of the pair:
 * ``tilt_deg`` > 0 turns it up: ``R <- R Rx(tilt)`` (z toward -y, y is down), content moves down;
 * ``roll_deg`` > 0 turns it clockwise as seen from behind: ``R <- R Rz(roll)`` (x toward +y),
   the content turns counter-clockwise on screen;
+* moves at once (a pan and a roll together) are one angular velocity: ``R <- R exp([w]x)``,
+  ``w = (tilt, pan, roll)`` in radians about the camera's x, y, z axes (the camera's rotation
+  vector per frame; ``Ry(pan) Rz(roll)`` would be ``w`` plus a tilt of ``pan roll / 2``, which
+  a precise enough product sees); one of them alone is exactly ``Ry``, ``Rx`` or ``Rz``;
 * ``zoom``: ``f <- f * zoom`` (> 1 = in);
 * ``translation_direction`` d (unit) with ``speed_m_per_frame`` s: ``C <- C + R d s``;
   dolly-in d = +z, truck-right +x, pedestal-up -y.
@@ -40,10 +44,15 @@ source then only has to cover half the motion each way.
   surface (depth off by > 3 %: disoccluded) the colour is grown in from the background
   neighbours only (those not in front of a farther surface within 3 px), so no foreground
   bleeds in; the backward lookups must all fall inside the source (else ValueError).
+
+Held-out sets (``variant_specs(seed)``): the same renderers with a focal per clip (``focal_px``
+at the first frame, ``camera_path(..., focal=)``) and, for a homography clip, a photo of
+VARIANT_PHOTOS at the smallest scale that covers its whole path (``photo``, ``photo_scale``).
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import cv2
@@ -117,21 +126,28 @@ def rotation(pan: float = 0.0, tilt: float = 0.0, roll: float = 0.0) -> np.ndarr
     return Ry @ Rx @ Rz
 
 
+def turn(pan: float = 0.0, tilt: float = 0.0, roll: float = 0.0) -> np.ndarray:
+    """Camera-to-world increment of a frame turning at the angular velocity (tilt, pan, roll)
+    (degrees about the camera's x, y, z axes): exp([w]x); a single one is ``rotation``'s, bit
+    for bit."""
+    return cv2.Rodrigues(np.radians([tilt, pan, roll]).reshape(3, 1))[0]
+
+
 def intrinsics(f: float, pp=PP) -> np.ndarray:
     return np.array([[f, 0, pp[0]], [0, f, pp[1]], [0, 0, 1.0]])
 
 
-def camera_path(phases: list[dict], n: int, ref: int | None = None):
-    """Per frame R (n, 3, 3; camera to world), C (n, 3) and f (n,), f[0] = FOCAL, anchored at
-    frame ``ref`` (default the middle one): R[ref] = I, C[ref] = 0."""
-    R, C, f = np.empty((n, 3, 3)), np.zeros((n, 3)), np.full(n, FOCAL)
+def camera_path(phases: list[dict], n: int, ref: int | None = None, focal: float = FOCAL):
+    """Per frame R (n, 3, 3; camera to world), C (n, 3) and f (n,), f[0] = ``focal``, anchored
+    at frame ``ref`` (default the middle one): R[ref] = I, C[ref] = 0."""
+    R, C, f = np.empty((n, 3, 3)), np.zeros((n, 3)), np.full(n, float(focal))
     R[0] = np.eye(3)
     for k in range(n - 1):
         ph = next((p for p in phases if p["frames"][0] <= k < p["frames"][1]), {})
         r = ph.get("rates", {})
         d = np.asarray(r.get("translation_direction", (0, 0, 0)), float)
         C[k + 1] = C[k] + R[k] @ d * ph.get("speed_m_per_frame", 0.0)
-        R[k + 1] = R[k] @ rotation(r.get("pan_deg", 0), r.get("tilt_deg", 0), r.get("roll_deg", 0))
+        R[k + 1] = R[k] @ turn(r.get("pan_deg", 0), r.get("tilt_deg", 0), r.get("roll_deg", 0))
         f[k + 1] = f[k] * r.get("zoom", 1.0)
     ref = n // 2 if ref is None else ref
     return R[ref].T @ R, (C - C[ref]) @ R[ref], f
@@ -356,12 +372,16 @@ def render_dibr(scene: DepthScene, R: np.ndarray, C: np.ndarray, f: np.ndarray,
 
 def render_clip(spec: dict, photo: np.ndarray | None = None, scene: DepthScene | None = None,
                 stats: dict | None = None) -> list:  # fmt: skip
-    """The frames (BGR uint8, H x W) of a clip of ``clip_specs``."""
-    R, C, f = camera_path(spec["phases"], spec["n_frames"])
+    """The frames (BGR uint8, H x W) of a clip of ``clip_specs`` or ``variant_specs`` (its
+    ``focal_px`` at the first frame, default FOCAL; its ``photo`` and ``photo_scale`` where
+    ``photo`` is not given)."""
+    R, C, f = camera_path(spec["phases"], spec["n_frames"], focal=spec.get("focal_px", FOCAL))
     ref = spec["n_frames"] // 2
     if spec["source"] == "aloe":
         return render_dibr(scene or DepthScene(), R, C, f, stats)
-    return render_homography(load_photo() if photo is None else photo, R, f, f[ref])
+    if photo is None:
+        photo = load_photo(Path(spec.get("photo", PHOTO)), spec.get("photo_scale", PHOTO_SCALE))
+    return render_homography(photo, R, f, f[ref])
 
 
 def write_video(path: Path, frames: list) -> dict:
@@ -379,3 +399,224 @@ def write_video(path: Path, frames: list) -> dict:
         raise RuntimeError(f"{path}: {len(back)} frames read back of {len(frames)}")
     psnr = [cv2.PSNR(a, b) for a, b in zip(frames, back)]
     return {"frames": back, "fps": cap.get(cv2.CAP_PROP_FPS), "psnr_db": [min(psnr), np.mean(psnr)]}
+
+
+# --------------------------------------------------------------------------------------------
+# held-out variants (``camera_moves.py --variant SEED``): clips drawn from a seed, not tuned on
+
+# real photos large enough to cover a 640 x 448 view (BrusselsA, the default set's, left out;
+# LePoint*, adam, city, corr and plant are narrower than the view: they cannot cover it 1:1)
+VARIANT_PHOTOS = tuple(DATA / p for p in (
+    "cmp_homogr_H/BostonA.jpg", "cmp_homogr_H/BruggeSquareA.jpg",
+    "cmp_homogr_H/CapitalRegionA.jpg", "cmp_homogr_H/ExtremeZoomA.png",
+    "cmp_homogr_H/WhiteBoardA.jpg", "cmp_homogr_H/boatA.png",
+    "opencv_samples/graffiti_H13/graf1.png", "cmp_kusvod2_F/bookshA.png",
+    "cmp_kusvod2_F/castleA.png", "cmp_kusvod2_F/kampaA.png", "cmp_kusvod2_F/leafsA.jpg",
+    "cmp_kusvod2_F/shoutA.png", "cmp_kusvod2_F/zoomA.png",
+    "opencv_samples/leuven_calibrated_pair/leuvenA.jpg"))  # fmt: skip
+# per-frame magnitudes, drawn uniformly (zoom: |ratio - 1|), all above what a camera would still
+# call static; signs drawn with probability 1/2
+RANGES = {"pan_deg": (0.05, 0.5), "tilt_deg": (0.05, 0.5), "roll_deg": (0.1, 1.0),
+          "zoom": (0.002, 0.015), "speed_m_per_frame": (0.005, 0.03)}  # fmt: skip
+HFOV_DEG = (40.0, 90.0)  # the first frame's horizontal field of view, drawn uniformly
+FRAME_HFOV_DEG = (15.0, 120.0)  # every frame's (a zoom's), else drawn again
+CLIP_FRAMES, PHASE_FRAMES = (20, 80), (15, 40)  # frames of a one-phase clip, pairs of a phase
+MAX_ZOOM_RATIO = 2.5  # largest / smallest focal of a clip: the photo is sampled at <= 1.6 px / px
+MAX_PATH_M = 0.8  # a DIBR clip's path length (the default dolly's is 0.78 m)
+MAX_OFFSET_M = 0.4  # and its farthest centre from the source's (the default's: 0.39 m)
+FAMILIES = {"pan": ("pan_deg", "pan-right", "pan-left"),
+            "tilt": ("tilt_deg", "tilt-up", "tilt-down"),
+            "roll": ("roll_deg", "roll-cw", "roll-ccw"),
+            "zoom": ("zoom", "zoom-in", "zoom-out")}  # fmt: skip
+_SIZES: dict = {}
+
+
+def draw_move(rng: np.random.Generator, family: str, sign: int = 0) -> dict:
+    """A move of ``family`` (pan, tilt, roll, zoom, static, translation or one of TRANSLATION's
+    primitives), its rate drawn from RANGES (``sign`` 0: random): {"primitives", "rates"}
+    (and "speed_m_per_frame" for a translation)."""
+    if family == "static":
+        return {"primitives": ["static"], "rates": {}}
+    if family == "translation" or family in TRANSLATION:
+        p = str(rng.choice(list(TRANSLATION))) if family == "translation" else family
+        speed = round(float(rng.uniform(*RANGES["speed_m_per_frame"])), 4)
+        return {"primitives": [p], "speed_m_per_frame": speed,
+                "rates": {"translation_direction": list(map(float, TRANSLATION[p]))}}  # fmt: skip
+    name, pos, neg = FAMILIES[family]
+    sign = sign or (1 if rng.random() < 0.5 else -1)
+    v = sign * float(rng.uniform(*RANGES[name]))
+    return {"primitives": [pos if sign > 0 else neg],
+            "rates": {name: round(1 + v if name == "zoom" else v, 6)}}  # fmt: skip
+
+
+def combine(*moves: dict) -> dict:
+    out = {"primitives": [p for m in moves for p in m["primitives"]], "rates": {}}
+    for m in moves:
+        out["rates"] |= m["rates"]
+        if "speed_m_per_frame" in m:
+            out["speed_m_per_frame"] = m["speed_m_per_frame"]
+    return out
+
+
+def as_phases(moves: list[dict], pairs: list[int]) -> list[dict]:
+    """GT phases of consecutive moves lasting ``pairs`` pairs each."""
+    ends = np.cumsum([0, *pairs])
+    return [{"frames": [int(a), int(b)], **m} for m, a, b in zip(moves, ends[:-1], ends[1:])]
+
+
+def photo_scale_needed(R: np.ndarray, f: np.ndarray, f_ref: float, size) -> float:
+    """The smallest scale of a photo of ``size`` (w, h) that, taken as the anchor's view at
+    ``f_ref`` (``render_homography``), covers every frame of the path with a pixel to spare
+    (inf where a frame looks away from it)."""
+    corners = np.array([[0, 0, 1], [W - 1, 0, 1], [0, H - 1, 1], [W - 1, H - 1, 1.0]]).T
+    q = R @ np.linalg.inv(np.stack([intrinsics(fk) for fk in f])) @ corners  # (n, 3, 4)
+    if (q[:, 2] <= 0).any():
+        return math.inf
+    x, y = (np.abs(f_ref * q[:, i] / q[:, 2]).max() for i in (0, 1))
+    return max((2 * (x + 1) + 1) / size[0], (2 * (y + 1) + 1) / size[1])
+
+
+def aloe_geometry() -> tuple[int, int, float, float]:
+    """The DIBR source's width, height and depth range (m), without building the scene."""
+    if "aloe" not in _SIZES:
+        d = cv2.imread(str(ALOE / "aloeGT.png"), cv2.IMREAD_UNCHANGED)
+        v = d[d > 0].astype(float)
+        _SIZES["aloe"] = (d.shape[1], d.shape[0], ALOE_FB / (v.max() + ALOE_DOFF),
+                          ALOE_FB / (v.min() + ALOE_DOFF))  # fmt: skip
+    return _SIZES["aloe"]
+
+
+def dibr_covers(R: np.ndarray, C: np.ndarray, f: np.ndarray, margin: float = 0.05) -> bool:
+    """Whether ``render_dibr``'s backward lookups stay inside the source on this path: the
+    view's corners on the planes of the nearest and farthest depth (5 % beyond) fall inside it
+    with 2 px to spare (at a fixed depth a view maps to the source by a homography, so its
+    corners bound it; a pixel between the two depths lies between its two images)."""
+    w, h, z0, z1 = aloe_geometry()
+    K = intrinsics(ALOE_FOCAL, ((w - 1) / 2, (h - 1) / 2))
+    corners = np.array([[0, 0, 1], [W - 1, 0, 1], [0, H - 1, 1], [W - 1, H - 1, 1.0]]).T
+    for Rk, Ck, fk in zip(R, C, f):
+        ray = Rk @ np.linalg.inv(intrinsics(fk)) @ corners
+        if (ray[2] <= 0).any():
+            return False
+        for z in (z0 * (1 - margin), z1 * (1 + margin)):
+            t = (z - Ck[2]) / ray[2]
+            if (t <= 0.1).any():
+                return False
+            uv = K @ (Ck[:, None] + t * ray)
+            u, v = uv[0] / uv[2], uv[1] / uv[2]
+            if u.min() < 2 or v.min() < 2 or u.max() > w - 3 or v.max() > h - 3:
+                return False
+    return True
+
+
+def _photo_size(path: Path) -> tuple[int, int]:
+    if path not in _SIZES:
+        im = cv2.imread(str(path))
+        if im is None:
+            raise FileNotFoundError(path)
+        _SIZES[path] = (im.shape[1], im.shape[0])
+    return _SIZES[path]
+
+
+def place(rng: np.random.Generator, spec: dict) -> bool:
+    """Whether the clip can be rendered as drawn: every frame's field of view in
+    FRAME_HFOV_DEG, the zoom within MAX_ZOOM_RATIO; a photo clip gets a photo drawn among those
+    that cover it at a scale <= 1 (the smallest scale that covers it, 2 % to spare: most of
+    the photo is seen) and none is no; a DIBR clip must stay within MAX_PATH_M, MAX_OFFSET_M
+    (its disocclusions then as large as the default set's) and the source."""
+    n = spec["n_frames"]
+    R, C, f = camera_path(spec["phases"], n, focal=spec["focal_px"])
+    hfov = 2 * np.degrees(np.arctan(W / 2 / f))
+    if hfov.min() < FRAME_HFOV_DEG[0] or hfov.max() > FRAME_HFOV_DEG[1]:
+        return False
+    if f.max() / f.min() > MAX_ZOOM_RATIO:
+        return False
+    if spec["source"] == "aloe":
+        path = float(np.linalg.norm(np.diff(C, axis=0), axis=1).sum())
+        offset = float(np.linalg.norm(C, axis=1).max())
+        return path <= MAX_PATH_M and offset <= MAX_OFFSET_M and dibr_covers(R, C, f)
+    need = {p: photo_scale_needed(R, f, f[n // 2], _photo_size(p)) for p in VARIANT_PHOTOS}
+    ok = [p for p, s in need.items() if s <= 1 / 1.02]
+    if not ok:
+        return False
+    p = ok[int(rng.integers(len(ok)))]
+    spec["photo"] = str(p)
+    spec["photo_scale"] = math.ceil(1.02 * need[p] * 1e4) / 1e4
+    return True
+
+
+def variant_specs(seed: int) -> dict[str, dict]:
+    """A held-out set of clips drawn from ``seed`` (numpy's default Generator), named as
+    ``clip_specs``' (each with its ``focal_px`` at the first frame, and ``photo`` /
+    ``photo_scale`` for a photo clip): ``static``; the 8 rotations and zooms alone; 3 pairs of
+    them at once (``pan-left+tilt-up``: 3 of the 6 pairs of families, random signs); 2 photo
+    composites (``composite-1``, ``-2``: 2-4 phases of PHASE_FRAMES pairs each, among static,
+    one move and a pair of moves, consecutive phases named differently); 3 translations (3 of
+    the 6) and ``aloe-composite`` (DIBR: 2-4 phases with a translation followed by a rotation
+    of the same camera, the others static, translations or rotations and zooms). A one-phase
+    clip has CLIP_FRAMES frames; the focal is drawn from HFOV_DEG; a clip that cannot be
+    rendered as drawn (``place``) is drawn again, whole."""
+    rng = np.random.default_rng(seed)
+    specs: dict[str, dict] = {}
+    fams = list(FAMILIES)
+
+    def n_pairs(lo_hi=(CLIP_FRAMES[0] - 1, CLIP_FRAMES[1] - 1)):
+        return int(rng.integers(lo_hi[0], lo_hi[1] + 1))
+
+    def add(name, source, draw):
+        for _ in range(1000):
+            hfov = float(rng.uniform(*HFOV_DEG))
+            phases = draw()
+            spec = {"n_frames": phases[-1]["frames"][1] + 1, "source": source, "phases": phases,
+                    "focal_px": round(W / 2 / math.tan(math.radians(hfov) / 2), 2)}  # fmt: skip
+            if place(rng, spec):
+                specs[name or "+".join(phases[0]["primitives"])] = spec
+                return
+        raise RuntimeError(f"variant {seed}: no renderable draw of {name}")
+
+    def composite(pick, fixed=None):
+        while True:
+            k = int(rng.integers(2, 5))
+            moves = [pick() for _ in range(k)]
+            if fixed:
+                i = int(rng.integers(k - 1))
+                moves[i : i + 2] = fixed()
+            names = [sorted(m["primitives"]) for m in moves]
+            if all(a != b for a, b in zip(names, names[1:])):
+                return as_phases(moves, [n_pairs(PHASE_FRAMES) for _ in moves])
+
+    def photo_phase():
+        kind = str(rng.choice(["static", "one", "pair"], p=[0.25, 0.6, 0.15]))
+        if kind == "static":
+            return draw_move(rng, "static")
+        a, b = rng.choice(fams, 2, replace=False)
+        return draw_move(rng, a) if kind == "one" else combine(draw_move(rng, a), draw_move(rng, b))
+
+    def aloe_phase():
+        kind = str(rng.choice(["static", "translation", *fams], p=[0.3, 0.3, *[0.1] * 4]))
+        return draw_move(rng, kind)
+
+    add("static", "photo", lambda: as_phases([draw_move(rng, "static")], [n_pairs()]))
+    for fam in fams:
+        for sign in (-1, 1) if fam == "pan" else (1, -1):  # clip_specs' order
+            name = FAMILIES[fam][1 if sign > 0 else 2]
+            add(name, "photo", lambda f=fam, s=sign: as_phases([draw_move(rng, f, s)], [n_pairs()]))
+    pairs = [(a, b) for i, a in enumerate(fams) for b in fams[i + 1 :]]
+    for j in rng.choice(len(pairs), 3, replace=False):
+        a, b = pairs[j]
+        draw = rng.choice([-1, 1], 2)
+        add(None, "photo",
+            lambda a=a, b=b, s=draw: as_phases([combine(draw_move(rng, a, int(s[0])),
+                                                        draw_move(rng, b, int(s[1])))],
+                                               [n_pairs()]))  # fmt: skip
+    for i in (1, 2):
+        add(f"composite-{i}", "photo", lambda: composite(photo_phase))
+    for j in rng.choice(len(TRANSLATION), 3, replace=False):
+        t = list(TRANSLATION)[j]
+        add(t, "aloe", lambda t=t: as_phases([draw_move(rng, t)], [n_pairs()]))
+
+    def translate_then_turn():
+        return [draw_move(rng, "translation"), draw_move(rng, str(rng.choice(fams[:3])))]
+
+    add("aloe-composite", "aloe", lambda: composite(aloe_phase, translate_then_turn))
+    return specs
