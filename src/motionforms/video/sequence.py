@@ -59,10 +59,20 @@ def analysed(x1, x2, size, focal, principal_point, cases, seed, opts, floor) -> 
 
 
 def moving_f(an):
-    """The F of a pair whose analysis selected one (the camera moved), or None."""
-    if an is None or an.status != "ok" or an.selected.kind != "F":
+    """The F of a pair that shows that the camera moved, or None: the selected F, or the best
+    F where the criterion prefers it and its parallax is significant although the selection
+    kept the H for its planar share. That share (COLMAP's test, in the selection)
+    guards a reconstruction against a plane's degenerate F; whether the camera moved is
+    asked of the criterion and the parallax, and a far wall holding most tracks behind a near
+    object is a video's common case of a share above it with a translation."""
+    if an is None or an.status != "ok":
         return None
-    return an.selected
+    if an.selected.kind == "F":
+        return an.selected
+    hf = an.h_vs_f or {}  # "planar": the F won by the criterion and showed parallax
+    if hf.get("why") == "planar":
+        return next((c for c in an.ranking if c.form == hf["f"]), None)
+    return None
 
 
 def turns(form: str) -> bool:
@@ -189,37 +199,52 @@ class Sequence:
                               self.cases and cases, self.seed, self.opts,
                               DEFAULT_MIN_NOISE_PX))  # fmt: skip
             e["_x"], e["_cases"] = (x1, x2, ka, kb), cases
-            e["_moving"] = e if moving_f(e.get("_analysis")) is not None else None
+            moved = moving_f(e.get("_analysis"))
+            e["_moving"] = e if moved is not None else None
             self._keys[ka, kb] = e
         return self._keys[ka, kb]
 
     def moving(self, e: dict) -> dict | None:
         """The pair that shows that the camera moved over key pair ``e``: itself where the
-        papers' criterion selects an F, else the first of its halves from its start that does.
+        papers' criterion selects an F, else the first of the shorter baselines from its start
+        that does, in half-octave steps (``ladder``) down to 2 frames.
 
         As Torr's and libmv's key frames, the baseline is where the evidence for an F is: a
         translation's parallax grows with the baseline, but so does the loss of the tracks
         that carry it (near points move fastest, out of the image or of the tracker's reach),
         and where one far surface keeps most of the remaining tracks a dolly's H explains them
-        within the noise. Halving down to 2 frames costs at most log2 of the baseline
-        analyses; a rotating camera gives an H at every baseline."""
+        within the noise. A slow dolly's F wins in a window of baselines (at 36 of 48 frames,
+        not at 24 or 48), which octave steps miss; a rotating camera gives an H at every one."""
         if "_moving_of" not in e:
-            x1, x2, ka, kb = e["_x"]
-            found, span = e["_moving"], (kb - ka) // 2
-            while found is None and span >= 2:
-                sub = self.key(ka, ka + span, cases=False)
-                found, span = sub["_moving"], span // 2
+            ka = e["_x"][2]
+            found = e["_moving"]
+            for span in self.ladder(e["_x"][3] - ka):
+                if found is not None:
+                    break
+                found = self.key(ka, ka + span, cases=False)["_moving"]
             e["_moving_of"] = found
         return e["_moving_of"]
 
+    @staticmethod
+    def ladder(span: int) -> list[int]:
+        """Baselines shorter than ``span`` in half-octave steps, longest first, down to 2."""
+        out, s = [], span / np.sqrt(2)
+        while round(s) >= 2:
+            if not out or round(s) < out[-1]:
+                out.append(round(s))
+            s /= np.sqrt(2)
+        return [b for b in out if b < span]
+
     def shown_at(self, e: dict) -> int | None:
-        """The shortest baseline (halving from ``e``'s start) at which the move shows."""
+        """The shortest baseline (down the ladder from ``e``'s start) at which the move shows."""
         m = self.moving(e)
         if m is None:
             return None
         ka, kb = m["_x"][2], m["_x"][3]
-        while (kb - ka) // 2 >= 2 and self.key(ka, ka + (kb - ka) // 2, False)["_moving"]:
-            kb = ka + (kb - ka) // 2
+        for span in self.ladder(kb - ka):
+            if self.key(ka, ka + span, False)["_moving"] is None:
+                break
+            kb = ka + span
         return kb - ka
 
     def keys(self, a: int, b: int) -> list[dict]:
@@ -387,16 +412,21 @@ class Sequence:
         return done
 
     def _alike(self, p: Reading, q: Reading) -> bool:
-        """Neighbours are one phase when they read the same, when both moved, or when one
-        moved and the other is too short to have shown it: its longest key pair is shorter
-        than the shortest baseline at which the mover's move showed (no evidence that the
-        camera stopped; a translation's image motion changes as the tracks on the near and
-        the far surfaces come and go, which cuts one move in several)."""
-        if p.segment["primitives"] == q.segment["primitives"] or (p.moved and q.moved):
+        """Neighbours are one phase when they read the same, or when one moved and the other
+        moves the image alike (the consecutive pairs name in it a part of what they name in
+        the mover, and not "static") but is too short to
+        have shown the move: its longest key pair is shorter than the shortest baseline at
+        which the mover's move showed. A translation's image motion changes as the tracks on
+        the near and the far surfaces come and go, which cuts one move in several; where the
+        image motion differs (a pedestal, then a tilt the other way), the cut stands."""
+        if p.segment["primitives"] == q.segment["primitives"]:
             return True
         if p.moved == q.moved:
             return False
         mover, other = (p, q) if p.moved else (q, p)
+        names = set(self._pair_names(other.a, other.b))
+        if "static" in names or not names <= set(self._pair_names(mover.a, mover.b)):
+            return False
         shown = [b for b in (self.shown_at(e) for e in mover.keys) if b is not None]
         base = max((e["_x"][3] - e["_x"][2] for e in other.keys), default=0)
         return bool(shown) and base < min(shown)
@@ -431,7 +461,7 @@ class Sequence:
                 if m is not None:
                     x1, x2, ka, kb = m["_x"]
                     an = m["_analysis"]
-                    t = translation(an, an.selected, x1, x2, self.centre, self.focal_at(ka))
+                    t = translation(an, moving_f(an), x1, x2, self.centre, self.focal_at(ka))
                     if t is not None:
                         moving.append((t, kb - ka))
             moved = bool(moving)
