@@ -120,3 +120,11 @@ def test_combine_inflates_by_the_dispersion():
     v = np.r_[np.zeros(5), np.full(5, 2.0)]
     tot, se, ratio = combine(v, np.full(10, 0.1))
     assert tot == pytest.approx(10) and ratio > 5 and se > 5 * 0.1 * np.sqrt(10)
+
+
+def test_key_pair_ladder():
+    """Shorter baselines in half-octave steps: a slow dolly's F wins in a window of them."""
+    from motionforms.video.sequence import Sequence
+
+    assert Sequence.ladder(48) == [34, 24, 17, 12, 8, 6, 4, 3, 2]
+    assert Sequence.ladder(3) == [2] and Sequence.ladder(2) == []
