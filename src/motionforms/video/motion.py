@@ -100,19 +100,25 @@ def _predict(p: np.ndarray, u1: np.ndarray, f: float | np.ndarray) -> np.ndarray
     return scale * q[..., :2] / q[..., 2:3]
 
 
+def _jacobian(residual, p: np.ndarray) -> np.ndarray:
+    """Central differences of the vectorised ``residual`` at ``p``: one call for all."""
+    h = 1e-6 * np.maximum(1.0, np.abs(p))
+    P = np.repeat(p[None], 2 * len(p), axis=0)
+    P[0::2] += np.diag(h)
+    P[1::2] -= np.diag(h)
+    R = residual(P)
+    return ((R[0::2] - R[1::2]) / (2 * h[:, None])).T
+
+
 def _gauss_newton(residual, p: np.ndarray, iterations: int = 8) -> tuple[np.ndarray, np.ndarray]:
     """Levenberg–Marquardt with central-difference Jacobians; returns the parameters and
-    J^T J at them."""
+    J^T J at them. (The compiled LM of :mod:`motionforms.estimation.lm` fits polynomial
+    models; these are rotations, with 2 to 6 parameters.)"""
     lam = 1e-6
     r = residual(p[None])[0]
     cost = r @ r
     for _ in range(iterations):
-        h = 1e-6 * np.maximum(1.0, np.abs(p))
-        P = np.repeat(p[None], 2 * len(p), axis=0)
-        P[0::2] += np.diag(h)
-        P[1::2] -= np.diag(h)
-        R = residual(P)
-        J = ((R[0::2] - R[1::2]) / (2 * h[:, None])).T
+        J = _jacobian(residual, p)
         A, g = J.T @ J, J.T @ r
         improved = False
         for _ in range(6):
@@ -127,12 +133,7 @@ def _gauss_newton(residual, p: np.ndarray, iterations: int = 8) -> tuple[np.ndar
             lam *= 10
         if not improved or np.abs(dp).max() < 1e-10 * (1 + np.abs(p).max()):
             break
-    h = 1e-6 * np.maximum(1.0, np.abs(p))
-    P = np.repeat(p[None], 2 * len(p), axis=0)
-    P[0::2] += np.diag(h)
-    P[1::2] -= np.diag(h)
-    R = residual(P)
-    J = ((R[0::2] - R[1::2]) / (2 * h[:, None])).T
+    J = _jacobian(residual, p)
     return p, J.T @ J
 
 
