@@ -308,6 +308,9 @@ class VideoOptions:
     focal_rel_std: float = 0.1
     #: 2-point samples of the LMedS start of each pair's rotation fit.
     samples: int = 200
+    #: The stream ends after this many unreadable frames in a row (a header may claim
+    #: billions of frames of which a few exist: each is tried and fails).
+    max_unreadable: int = 50
 
     def check(self) -> VideoOptions:
         if not isinstance(self.tracking, TrackingOptions):
@@ -317,7 +320,7 @@ class VideoOptions:
         self.tracking.check()
         self.analysis.check()
         _positive(self, "significance", "key_shared", "focal_rel_std")
-        _positive(self, "min_tracks", "samples", integer=True)
+        _positive(self, "min_tracks", "samples", "max_unreadable", integer=True)
         if self.min_tracks < 6:
             raise InvalidInputError(f"VideoOptions.min_tracks must be >= 6, got {self.min_tracks}")
         return self

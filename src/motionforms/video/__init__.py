@@ -72,7 +72,7 @@ class VideoAnalysis:
         }  # fmt: skip
 
 
-def _frames(cap, step: int, max_frames: int | None, stats: dict, max_bad: int = 50):
+def _frames(cap, step: int, max_frames: int | None, stats: dict, max_bad: int):
     """(index, grey) of the kept frames; ``stats`` counts the frames read and lists those
     that did not decode."""
     import cv2
@@ -159,7 +159,7 @@ def analyze_video(
     bad = stats["bad"]
     f0 = 0.0
     t_track = t_fit = 0.0
-    for index, grey in _frames(cap, step, max_frames, stats):
+    for index, grey in _frames(cap, step, max_frames, stats, opts.max_unreadable):
         if size is None:
             size = (grey.shape[1], grey.shape[0])
             centre = (np.array(principal_point, float) if principal_point is not None
