@@ -214,14 +214,19 @@ class Sequence:
         that carry it (near points move fastest, out of the image or of the tracker's reach),
         and where one far surface keeps most of the remaining tracks a dolly's H explains them
         within the noise. A slow dolly's F wins in a window of baselines (at 36 of 48 frames,
-        not at 24 or 48), which octave steps miss; a rotating camera gives an H at every one."""
+        not at 24 or 48), which octave steps miss; a rotating camera gives an H at every one.
+        The search stops at a baseline without parallax beyond chance (issue 10's test, the
+        analysis's ``h_vs_f``): parallax grows with the baseline, and where none shows there
+        is none for a shorter one to find (most key pairs of a turning camera stop at once)."""
         if "_moving_of" not in e:
             ka = e["_x"][2]
             found = e["_moving"]
+            z = e.get("parallax_z") or 0.0
             for span in self.ladder(e["_x"][3] - ka):
-                if found is not None:
+                if found is not None or z < self.opts.significance:
                     break
-                found = self.key(ka, ka + span, cases=False)["_moving"]
+                sub = self.key(ka, ka + span, cases=False)
+                found, z = sub["_moving"], sub.get("parallax_z") or 0.0
             e["_moving_of"] = found
         return e["_moving_of"]
 
