@@ -4,9 +4,9 @@
 consecutive pairs' fits, the focal) and reads a phase (:meth:`Sequence.read`): its key pairs
 analysed by the papers' method, its model (the camera turned and zoomed, or it moved), its
 rates, totals and names. :meth:`Sequence.phases` reads the change points' phases and merges
-neighbours that read the same, or that both moved: a translation's image motion changes with
-the depth it comes nearer to (a dolly's expansion accelerates), so its change points cut one
-move in several.
+neighbours that read the same, or a moving phase and a neighbour too short to have shown the
+move that moves the image alike: a translation's image motion changes as the tracks on the
+near and the far surfaces come and go, so its change points cut one move in several.
 """
 
 from __future__ import annotations
