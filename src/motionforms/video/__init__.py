@@ -21,6 +21,8 @@ sequence goes on.
 
 from __future__ import annotations
 
+import queue
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -97,6 +99,55 @@ def _frames(cap, step: int, max_frames: int | None, stats: dict, max_bad: int):
         yield index, (cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY) if frame.ndim == 3 else frame)
 
 
+class _TrackingThread(threading.Thread):
+    """Decodes the kept frames and tracks them; :meth:`items` yields, in order, each frame
+    with the matches of its pair with the previous one (``None`` for the first), and raises
+    here what went wrong there."""
+
+    _END = object()
+
+    def __init__(self, cap, step, max_frames, stats, opts):
+        super().__init__(daemon=True)
+        self.args, self.opts = (cap, step, max_frames, stats, opts.max_unreadable), opts
+        self.queue: queue.Queue = queue.Queue(maxsize=16)
+        self.tracker: Tracker | None = None
+        self.seconds = 0.0
+
+    def run(self) -> None:
+        try:
+            size = None
+            stats = self.args[3]
+            for index, grey in _frames(*self.args):
+                if size is None:
+                    size = (grey.shape[1], grey.shape[0])
+                    self.tracker = Tracker(size, self.opts.tracking)
+                elif (grey.shape[1], grey.shape[0]) != size:
+                    stats["bad"].append(index)
+                    continue
+                t1 = time.perf_counter()
+                self.tracker.add(index, grey)
+                t = self.tracker.tracks
+                pair = (
+                    t.matches(len(t.frames) - 2, len(t.frames) - 1)
+                    if len(t.frames) > 1
+                    else (None, None)
+                )
+                self.seconds += time.perf_counter() - t1
+                self.queue.put((index, grey, *pair))
+            self.queue.put(self._END)
+        except BaseException as e:  # noqa: BLE001 - re-raised in the caller's thread
+            self.queue.put(e)
+
+    def items(self):
+        while True:
+            item = self.queue.get()
+            if item is self._END:
+                return
+            if isinstance(item, BaseException):
+                raise item
+            yield item
+
+
 def _too_few(path, read: int, kept: int, step: int) -> TooFewFramesError:
     if read >= 2 and step > 1:
         return TooFewFramesError(f"{path}: step {step} keeps only {kept} of the {read} frames "
@@ -158,28 +209,24 @@ def analyze_video(
     stats: dict = {"read": 0, "bad": []}
     bad = stats["bad"]
     f0 = 0.0
-    t_track = t_fit = 0.0
-    for index, grey in _frames(cap, step, max_frames, stats, opts.max_unreadable):
+    t_fit = 0.0
+    # decoding and tracking (OpenCV, which releases the GIL) in a thread, the pairs' fits
+    # (numpy) here: the two cores work at once; the order, hence the result, is the same
+    track = _TrackingThread(cap, step, max_frames, stats, opts)
+    track.start()
+    for index, grey, x1, x2 in track.items():
         if size is None:
             size = (grey.shape[1], grey.shape[0])
             centre = (np.array(principal_point, float) if principal_point is not None
                       else np.array([(size[0] - 1) / 2, (size[1] - 1) / 2]))  # fmt: skip
             f0 = float(focal) if focal else float(np.hypot(*size))
-            tracker = Tracker(size, opts.tracking)
             first = grey
-        elif (grey.shape[1], grey.shape[0]) != size:
-            bad.append(index)
-            continue
-        t1 = time.perf_counter()
-        tracker.add(index, grey)
-        t_track += time.perf_counter() - t1
         frames.append(index)
         scale = min(1.0, _THUMB_WIDTH / size[0])
         thumbs[index] = cv2.resize(grey, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
         last = grey
-        if len(frames) > 1:
+        if x1 is not None:
             t1 = time.perf_counter()
-            x1, x2 = tracker.tracks.matches(len(frames) - 2, len(frames) - 1)
             m = None
             if len(x1) >= opts.min_tracks:
                 prior = motions[-1] if motions else None
@@ -187,6 +234,8 @@ def analyze_video(
                                  prior=prior)  # fmt: skip
             motions.append(m)
             t_fit += time.perf_counter() - t1
+    track.join()
+    tracker, t_track = track.tracker, track.seconds
     cap.release()
     if not frames:
         raise VideoError(f"{path}: no frame could be decoded")
