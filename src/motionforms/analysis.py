@@ -8,7 +8,7 @@ from enum import StrEnum
 import numpy as np
 
 from . import catalog
-from .errors import InvalidInputError, TooFewMatchesError
+from .errors import InvalidInputError, NoModelError, TooFewMatchesError
 from .estimation.coordinates import Coordinates, printable
 from .estimation.distortion import (
     Distortion,
@@ -86,6 +86,7 @@ class Reason(StrEnum):
     ONE_POINT = "one_point"
     ON_A_LINE = "on_a_line"
     CHANCE = "no_better_than_chance"
+    NO_MODEL = "no_model"
 
 
 @dataclass
@@ -200,19 +201,30 @@ def _cases(f: catalog.Form) -> list[str]:
 
 
 def _real_array(x, name: str) -> np.ndarray:
-    """``x`` as a float array; real numbers only (not complex, text or booleans)."""
-    a = np.asarray(x)
+    """``x`` as a float array; real numbers only (not complex, text or booleans), rows of
+    equal length, each within a float's range."""
+    try:
+        a = np.asarray(x)
+    except ValueError:  # ragged nested lists
+        raise InvalidInputError(
+            f"{name} must be an (N, 2) array of pixels; its rows differ in length"
+        ) from None
     if a.dtype.kind in "iuf":
-        return a.astype(float)
-    if a.dtype.kind == "O":  # e.g. nested lists of mixed types
+        out = a.astype(float)
+        if a.dtype.kind == "f" or np.isfinite(out).all():
+            return out
+        raise InvalidInputError(f"{name} holds integers too large for pixels")
+    if a.dtype.kind == "O":  # e.g. nested lists of mixed types, or integers beyond 64 bits
         try:
             return np.asarray(x, dtype=float)
+        except OverflowError:
+            raise InvalidInputError(f"{name} holds integers too large for pixels") from None
         except (TypeError, ValueError):
             pass
     raise InvalidInputError(f"{name} must hold real numbers (pixels), got {a.dtype} values")
 
 
-def _validate(x1, x2, image_size, focal, principal_point):
+def _validate(x1, x2, image_size, focal, principal_point, fov_deg=(1.0, 120.0)):
     x1 = _real_array(x1, "x1")
     x2 = _real_array(x2, "x2")
     if x1.ndim != 2 or x1.shape[1] != 2 or x2.shape != x1.shape:
@@ -231,12 +243,24 @@ def _validate(x1, x2, image_size, focal, principal_point):
         if not (np.isfinite([w, h]).all() and w > 0 and h > 0):
             raise InvalidInputError(f"image_size must be positive, got {image_size}")
     if focal is not None:
+        number = (int, float, np.integer, np.floating)
         try:
-            ok = isinstance(focal, (int, float, np.number)) and np.isfinite(focal) and focal > 0
-        except TypeError:
+            ok = isinstance(focal, number) and not isinstance(focal, bool)
+            ok = ok and np.isfinite(float(focal)) and focal > 0
+        except (TypeError, OverflowError):
             ok = False
         if not ok:
             raise InvalidInputError(f"focal must be a positive number of pixels, got {focal!r}")
+        focal = float(focal)
+        lo, hi = fov_deg
+        w = sizes[0][0]
+        fov = float(np.degrees(2 * np.arctan(w / (2 * focal))))
+        if not lo <= fov <= hi:
+            raise InvalidInputError(
+                f"focal {focal:g} px gives a {w:g} px wide image a field of view of {fov:.3g} "
+                f"degrees, outside a pinhole camera's {lo:g} to {hi:g} "
+                "(PlausibilityOptions.fov_deg): check that the focal is in pixels"
+            )
     for x, (w, h) in zip((x1, x2), sizes):
         outside = float(
             np.mean((x[:, 0] < -w) | (x[:, 0] > 2 * w) | (x[:, 1] < -h) | (x[:, 1] > 2 * h))
@@ -249,19 +273,25 @@ def _validate(x1, x2, image_size, focal, principal_point):
     pps = (None, None)
     if principal_point is not None:
         pps = _per_view(principal_point, "principal_point", "(cx, cy)")
+        for (cx, cy), (w, h) in zip(pps, sizes):
+            if not (-w <= cx <= 2 * w and -h <= cy <= 2 * h):
+                raise InvalidInputError(
+                    f"principal_point ({cx:g}, {cy:g}) lies more than an image size outside "
+                    f"the {w:g} x {h:g} image: give it in pixels of the image"
+                )
         if sizes[0] != sizes[1] and pps[0] == pps[1] and np.ndim(principal_point) == 1:
             raise InvalidInputError(
                 "the images differ in size: give principal_point for each view, "
                 "((cx1, cy1), (cx2, cy2))"
             )
-    return x1, x2, sizes, pps
+    return x1, x2, sizes, focal, pps
 
 
 def _per_view(value, name: str, form: str) -> tuple[tuple[float, float], tuple[float, float]]:
     """(a, b) for both views, or ((a1, b1), (a2, b2)) for each: as two float pairs."""
     try:
         v = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         v = np.zeros(0)
     if v.shape == (2,):
         v = np.stack([v, v])
@@ -336,17 +366,28 @@ def analyze(
     undistorted pixels). ``options`` (:class:`~motionforms.options.AnalyzeOptions`): the
     tuned numbers of every stage. The same input and seed give the same output.
     """
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-        raise InvalidInputError(f"seed must be an integer, got {seed!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InvalidInputError(f"seed must be a non-negative integer, got {seed!r}")
+    if scorer not in ("lmeds", "msac"):
+        raise InvalidInputError(f"scorer must be 'lmeds' or 'msac', not {scorer!r}")
+    for name, v, zero in (
+        ("threshold_px", threshold_px, False),
+        ("min_noise_px", min_noise_px, True),
+    ):
+        ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+        if not ok or not np.isfinite(float(v)) or v < 0 or (v == 0 and not zero):
+            raise InvalidInputError(f"{name} must be a {'non-negative' if zero else 'positive'} "
+                                    f"number of pixels, got {v!r}")  # fmt: skip
     if options is None:
         options = DEFAULT
     elif not isinstance(options, AnalyzeOptions):
         raise InvalidInputError(f"options must be an AnalyzeOptions, got {type(options).__name__}")
     options.check()
     criterion = criterion or DEFAULT_CRITERION
-    if criterion not in CRITERIA:
+    if not isinstance(criterion, str) or criterion not in CRITERIA:
         raise InvalidInputError(f"unknown criterion {criterion!r}; choose from {sorted(CRITERIA)}")
-    x1, x2, sizes, pps = _validate(x1, x2, image_size, focal, principal_point)
+    x1, x2, sizes, focal, pps = _validate(x1, x2, image_size, focal, principal_point,
+                                          options.plausibility.fov_deg)  # fmt: skip
     n_given = len(x1)
     x1, x2 = _unique_matches(x1, x2)
     size = sizes[0]
@@ -371,62 +412,66 @@ def analyze(
         code, reason = degenerate
         return Analysis(Status.DEGENERATE, reason, coords, 0.0, None, [], inp, x1=x1, x2=x2,
                         reason_code=code)  # fmt: skip
-    sel = options.selection
-    opts = dict(criterion=criterion, scorer=scorer, threshold=threshold_px / coords.scale,
-                min_sigma=min_noise_px / coords.scale, options=options.robust)  # fmt: skip
-    res = fit_forms(a, b, np.random.default_rng(seed), **opts)
-    lens, lens_evidence, candidate = (
-        _lens(res, a, b, criterion, coords.scale, options.lens, sel) if distortion
-        else (None, None, False))  # fmt: skip
-    if lens is not None and candidate:
-        # a lens that explains the plane's residuals is adopted where it removes the F's
-        # parallax: the F had been absorbing the distortion, not a 3-D scene's depth
-        au, bu = _frozen(undistort(a, lens.lam)), _frozen(undistort(b, lens.lam))
-        res_u = fit_forms(au, bu, np.random.default_rng(seed), **opts)
-        g0, g1 = res.general, res_u.general
-        before = parallax(g0["H"], g0["F"], opts["min_sigma"], sel)
-        after = parallax(g1["H"], g1["F"], opts["min_sigma"], sel)
-        lens_evidence["parallax_z"] = [round(before.z, 2), round(after.z, 2)]
-        if before.significant and not after.significant:
-            lens_evidence["adopted"] = True
-            a, b, res = au, bu, res_u
-        else:
-            lens = None
-    elif lens is not None:  # every form fitted again to the undistorted matches
-        a, b = _frozen(undistort(a, lens.lam)), _frozen(undistort(b, lens.lam))
+    try:
+        sel = options.selection
+        opts = dict(criterion=criterion, scorer=scorer, threshold=threshold_px / coords.scale,
+                    min_sigma=min_noise_px / coords.scale, options=options.robust)  # fmt: skip
         res = fit_forms(a, b, np.random.default_rng(seed), **opts)
-    if lens is None and principal_point is None:
-        res, coords, a, b = _centre_convention(res, x1, x2, a, b, coords, sizes, opts, sel)
-    ranking, final, h_vs_f = _decide(res, a, b, criterion, opts, sel)
-    if h_vs_f and h_vs_f["why"] == "no parallax":
-        # a plane or a rotation: its noise level is the H's own (an F that absorbs error
-        # along its epipolar lines had set it, and at that level the best H explains less
-        # than half the general H's matches: H1 with none had been selected)
-        s_h = plane_noise(res.general["H"], res.general["F"], opts["min_sigma"], sel)
-        h = next(c for c in ranking if c.kind == "H")
-        crushed = h.final_inliers(res.sigma).sum() < 0.5 * res.general["H"].inliers.sum()
-        if s_h > res.sigma and crushed:
-            res = fit_forms(a, b, np.random.default_rng(seed), general=res.general,
-                            **{**opts, "min_sigma": s_h})  # fmt: skip
-            ranking, final, h_vs_f = _decide(res, a, b, criterion, opts, sel)
-    best = ranking[0]
-    why = _why_selected(ranking, h_vs_f, sel.tie)
-    reason = _chance(a, b, best, res.sigma, seed, threshold_px / coords.scale, sel)
-    status = Status.DEGENERATE if reason else Status.OK
-    out = Analysis(
-        status, reason, coords, res.sigma, None if reason else best, ranking, inp,
-        h_vs_f=h_vs_f, x1=x1, x2=x2, why=why, reason_code=Reason.CHANCE if reason else None,
-    )  # fmt: skip
-    if lens_evidence is not None:
-        corner = float(np.hypot(*size)) / 2
-        out.distortion = {**lens_evidence, **(lens.to_dict(corner) if lens else {})}
-    if cases and out.selected is not None:
-        form = bank(best.kind).forms[best.form]
-        ref = final.get(best.form) or polish(best, form, a, b, res.sigma, criterion,
-                                             options=options.robust)  # fmt: skip
-        out.parameters = backtrack(out, a, b, seed, ref, options)
-        _case_breaks_the_tie(out)
-    return out
+        lens, lens_evidence, candidate = (
+            _lens(res, a, b, criterion, coords.scale, options.lens, sel) if distortion
+            else (None, None, False))  # fmt: skip
+        if lens is not None and candidate:
+            # a lens that explains the plane's residuals is adopted where it removes the F's
+            # parallax: the F had been absorbing the distortion, not a 3-D scene's depth
+            au, bu = _frozen(undistort(a, lens.lam)), _frozen(undistort(b, lens.lam))
+            res_u = fit_forms(au, bu, np.random.default_rng(seed), **opts)
+            g0, g1 = res.general, res_u.general
+            before = parallax(g0["H"], g0["F"], opts["min_sigma"], sel)
+            after = parallax(g1["H"], g1["F"], opts["min_sigma"], sel)
+            lens_evidence["parallax_z"] = [round(before.z, 2), round(after.z, 2)]
+            if before.significant and not after.significant:
+                lens_evidence["adopted"] = True
+                a, b, res = au, bu, res_u
+            else:
+                lens = None
+        elif lens is not None:  # every form fitted again to the undistorted matches
+            a, b = _frozen(undistort(a, lens.lam)), _frozen(undistort(b, lens.lam))
+            res = fit_forms(a, b, np.random.default_rng(seed), **opts)
+        if lens is None and principal_point is None:
+            res, coords, a, b = _centre_convention(res, x1, x2, a, b, coords, sizes, opts, sel)
+        ranking, final, h_vs_f = _decide(res, a, b, criterion, opts, sel)
+        if h_vs_f and h_vs_f["why"] == "no parallax":
+            # a plane or a rotation: its noise level is the H's own (an F that absorbs error
+            # along its epipolar lines had set it, and at that level the best H explains less
+            # than half the general H's matches: H1 with none had been selected)
+            s_h = plane_noise(res.general["H"], res.general["F"], opts["min_sigma"], sel)
+            h = next(c for c in ranking if c.kind == "H")
+            crushed = h.final_inliers(res.sigma).sum() < 0.5 * res.general["H"].inliers.sum()
+            if s_h > res.sigma and crushed:
+                res = fit_forms(a, b, np.random.default_rng(seed), general=res.general,
+                                **{**opts, "min_sigma": s_h})  # fmt: skip
+                ranking, final, h_vs_f = _decide(res, a, b, criterion, opts, sel)
+        best = ranking[0]
+        why = _why_selected(ranking, h_vs_f, sel.tie)
+        reason = _chance(a, b, best, res.sigma, seed, threshold_px / coords.scale, sel)
+        status = Status.DEGENERATE if reason else Status.OK
+        out = Analysis(
+            status, reason, coords, res.sigma, None if reason else best, ranking, inp,
+            h_vs_f=h_vs_f, x1=x1, x2=x2, why=why, reason_code=Reason.CHANCE if reason else None,
+        )  # fmt: skip
+        if lens_evidence is not None:
+            corner = float(np.hypot(*size)) / 2
+            out.distortion = {**lens_evidence, **(lens.to_dict(corner) if lens else {})}
+        if cases and out.selected is not None:
+            form = bank(best.kind).forms[best.form]
+            ref = final.get(best.form) or polish(best, form, a, b, res.sigma, criterion,
+                                                 options=options.robust)  # fmt: skip
+            out.parameters = backtrack(out, a, b, seed, ref, options)
+            _case_breaks_the_tie(out)
+        return out
+    except NoModelError as e:
+        return Analysis(Status.DEGENERATE, str(e), coords, 0.0, None, [], inp, x1=x1, x2=x2,
+                        reason_code=Reason.NO_MODEL)  # fmt: skip
 
 
 def _case_breaks_the_tie(an: Analysis) -> None:

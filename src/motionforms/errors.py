@@ -7,6 +7,7 @@ __all__ = [
     "MatchesFileError",
     "VideoError",
     "TooFewFramesError",
+    "NoModelError",
 ]
 
 
@@ -32,3 +33,8 @@ class VideoError(MotionformsError):
 
 class TooFewFramesError(VideoError):
     """A video of which fewer than the two frames a pair needs can be read (or are kept)."""
+
+
+class NoModelError(MotionformsError):
+    """No form could be fitted to the matches (every sample degenerate, or no hypothesis):
+    :func:`motionforms.analyze` reports it as a degenerate analysis, with its reason."""

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import NoModelError
 from ..options import DEFAULT, RobustOptions
 from ..selection.criteria import CAP, CHI2_99, criterion_from_sum, criterion_value, outlier_cap
 from . import lm
@@ -272,6 +273,11 @@ def fit_forms(
             linear_best[kind] = min(x.criterion for x in c)
             cands += c
     cands.sort(key=lambda c: c.criterion)
+    if not cands:
+        raise NoModelError(
+            "no form could be fitted to the matches: every minimal sample is degenerate "
+            "(points repeated or aligned, or a noise level that allows no inlier)"
+        )
     refined = [
         _refine(
             c,

@@ -1,0 +1,70 @@
+"""Bad input to the API gets the project's own error, before any work (issue 13): each test
+is named by the cause a fuzz run found."""
+
+import json
+
+import numpy as np
+import pytest
+
+from motionforms import analysis as analysis_module
+from motionforms import analyze
+from motionforms.analysis import Reason, Status
+from motionforms.errors import InvalidInputError, NoModelError
+
+SIZE = (640, 480)
+
+
+@pytest.fixture(scope="module")
+def matches():
+    rng = np.random.default_rng(0)
+    x = rng.uniform(0, 600, (60, 2))
+    return x, x + rng.normal(0, 0.3, x.shape) + [3.0, 1.0]
+
+
+def test_ragged_rows(matches):
+    x, y = matches
+    with pytest.raises(InvalidInputError, match="rows differ in length"):
+        analyze([[1, 2], [3]], [[1, 2], [3, 4]], image_size=SIZE)
+
+
+def test_integers_beyond_a_float(matches):
+    with pytest.raises(InvalidInputError, match="too large"):
+        analyze([[10**400, 2]] * 10, [[1, 2]] * 10, image_size=SIZE)
+    x, y = matches
+    with pytest.raises(InvalidInputError, match="image_size"):
+        analyze(x, y, image_size=(10**400, 480))
+
+
+@pytest.mark.parametrize(
+    "kw,message",
+    [({"criterion": ["gric"]}, "unknown criterion"), ({"seed": -1}, "non-negative integer"),
+     ({"scorer": "ransac"}, "scorer must be"), ({"threshold_px": float("nan")}, "threshold_px"),
+     ({"min_noise_px": -1.0}, "min_noise_px"), ({"principal_point": (1e9, 1e9)}, "outside"),
+     ({"focal": 1e-300}, "field of view"), ({"focal": 1e9}, "field of view")],
+    ids=["unhashable-criterion", "negative-seed", "unknown-scorer", "nan-threshold",
+         "negative-noise-floor", "principal-point-far-away", "focal-tiny", "focal-huge"],
+)  # fmt: skip
+def test_bad_arguments_before_any_work(matches, kw, message):
+    x, y = matches
+    with pytest.raises(InvalidInputError, match=message):
+        analyze(x, y, image_size=SIZE, **kw)
+
+
+def test_numpy_scalar_focal_serialises(matches):
+    x, y = matches
+    d = analyze(x, y, image_size=SIZE, focal=np.float32(700), cases=False).to_dict()
+    assert json.loads(json.dumps(d))["input"]["focal"] == 700.0
+
+
+def test_no_model_fitted_is_degenerate_not_a_crash(matches, monkeypatch):
+    """When no form can be fitted at all, the analysis says so (it had been an IndexError)."""
+
+    def nothing(*args, **kwargs):
+        raise NoModelError("no form could be fitted to the matches")
+
+    monkeypatch.setattr(analysis_module, "fit_forms", nothing)
+    x, y = matches
+    a = analyze(x, y, image_size=SIZE)
+    assert a.status == Status.DEGENERATE and a.reason_code == Reason.NO_MODEL
+    assert a.selected is None and "no form" in a.reason
+    assert json.dumps(a.to_dict())
