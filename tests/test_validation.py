@@ -68,3 +68,23 @@ def test_no_model_fitted_is_degenerate_not_a_crash(matches, monkeypatch):
     assert a.status == Status.DEGENERATE and a.reason_code == Reason.NO_MODEL
     assert a.selected is None and "no form" in a.reason
     assert json.dumps(a.to_dict())
+
+
+@pytest.mark.parametrize(
+    "label",
+    ["g1f1c1R2u[1-1000000000]", "g1f1c1R2u[1-10000000000000000000]", "u[²]", "u" + "9" * 4300],
+    ids=["range-of-a-billion", "range-beyond-64-bits", "superscript-digit", "4300-digit-number"],
+)
+def test_labels_refused_before_expanding(label):
+    """A range is checked against the family's atomic cases before it is expanded (a billion
+    had been expanded first: 1.2 GB before the MemoryError)."""
+    import tracemalloc
+
+    from motionforms.cases.labels import LabelError, parse_set
+
+    tracemalloc.start()
+    with pytest.raises(LabelError, match="not an atomic case|cannot read"):
+        parse_set(label)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 10_000_000

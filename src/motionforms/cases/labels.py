@@ -132,26 +132,37 @@ class CaseSet:
 
 # ----------------------------------------------------------------------------------- parsing
 
-_TOKEN = re.compile(r"\s*([A-Za-z])\s*(\d+|\[[^\]]*\])")
+_TOKEN = re.compile(r"\s*([A-Za-z])\s*([0-9]+|\[[^\]]*\])")
 
 
-def _parse_numbers(text: str, letter: str, label: str) -> frozenset[int]:
+def _atomic(digits: str, letter: str, label: str, top: int) -> int:
+    """A family's number, refused before any expansion when no atomic case has it (a range
+    of a billion numbers had been expanded first, a 4 300-digit one failed in ``int``)."""
+    if len(digits) > len(str(top)) or int(digits) > top:
+        raise LabelError(
+            f"{letter}{digits[:12]}{'...' if len(digits) > 12 else ''} is not an atomic case in "
+            f"{label[:80]!r} ({letter} takes at most {top})"
+        )
+    return int(digits)
+
+
+def _parse_numbers(text: str, letter: str, label: str, top: int) -> frozenset[int]:
     if not text.startswith("["):
-        return frozenset([int(text)])
+        return frozenset([_atomic(text, letter, label, top)])
     body = text[1:-1].strip()
     if not body:
         raise LabelError(f"empty brackets after {letter!r} in {label!r}")
     out: set[int] = set()
     for item in re.split(r"[;,]", body):
         item = item.strip()
-        m = re.fullmatch(r"(\d+)\s*-\s*(\d+)", item)
+        m = re.fullmatch(r"([0-9]+)\s*-\s*([0-9]+)", item)
         if m:
-            lo, hi = int(m.group(1)), int(m.group(2))
+            lo, hi = (_atomic(g, letter, label, top) for g in m.groups())
             if lo > hi:
                 raise LabelError(f"reversed range {letter}[{item}] in {label!r}")
             out.update(range(lo, hi + 1))
-        elif item.isdigit():
-            out.add(int(item))
+        elif re.fullmatch(r"[0-9]+", item):
+            out.add(_atomic(item, letter, label, top))
         else:
             raise LabelError(f"cannot read {letter}[{body}] in {label!r}: bad item {item!r}")
     return frozenset(out)
@@ -174,10 +185,10 @@ def _parse_term(text: str, label: str) -> Term:
             raise LabelError(f"unknown family {letter!r} in {label!r} (families: {known})")
         if letter in values:
             raise LabelError(f"family {letter!r} given twice in {label!r}")
-        nums = _parse_numbers(number, letter, label)
         allowed = set(FAMILIES[letter].numbers)
         if letter == "t":
             allowed.add(_NULL_TRANSLATION_VARIANT)
+        nums = _parse_numbers(number, letter, label, max(allowed))
         bad = sorted(nums - allowed)
         if bad:
             lo, hi = min(FAMILIES[letter].numbers), max(FAMILIES[letter].numbers)
