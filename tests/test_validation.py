@@ -88,3 +88,14 @@ def test_labels_refused_before_expanding(label):
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     assert peak < 10_000_000
+
+
+@pytest.mark.parametrize("size,n", [((32, 32), 100), ((64, 64), 1000)], ids=["32px", "64px"])
+def test_random_matches_in_a_small_image_are_not_ok(size, n):
+    """In a small image a model's gate takes most random matches: the re-paired comparison is
+    made, not skipped for their share of inliers (all of 20 had been "ok")."""
+    for seed in range(4):
+        rng = np.random.default_rng(seed)
+        x1, x2 = rng.uniform(0, size, (n, 2)), rng.uniform(0, size, (n, 2))
+        a = analyze(x1, x2, image_size=size, seed=seed, cases=False)
+        assert a.status == Status.DEGENERATE and a.reason_code == Reason.CHANCE

@@ -697,8 +697,17 @@ def _chance(
     from .estimation.robust import robust_general
 
     real = int(best.inliers(sigma).sum())
-    if real >= 0.5 * len(a):
+    # the share of random matches that the gate takes by geometry alone: a disc about an H's
+    # prediction, a band along an F's line, over the matches' extent
+    lo, hi = b.min(axis=0), b.max(axis=0)
+    w, h = np.maximum(hi - lo, 1e-12)
+    r = np.sqrt(CAP) * sigma
+    p = np.pi * r**2 / (w * h) if best.kind == "H" else 2 * r * np.hypot(w, h) / (w * h)
+    if real >= 0.5 * len(a) and 4 * p <= 0.25:
         # re-paired matches never reach a quarter of inliers (the test needs twice as many)
+        # where the geometric share, with 4 times of headroom for a model's freedom (a
+        # near-singular H's Sampson distance is small for many more), stays under it; in a
+        # small image or at a large noise level it does not, and the re-pairing is tested
         return None
     rng = np.random.default_rng(seed + 1)
     m = min(len(a), 300)
