@@ -99,3 +99,27 @@ def test_random_matches_in_a_small_image_are_not_ok(size, n):
         x1, x2 = rng.uniform(0, size, (n, 2)), rng.uniform(0, size, (n, 2))
         a = analyze(x1, x2, image_size=size, seed=seed, cases=False)
         assert a.status == Status.DEGENERATE and a.reason_code == Reason.CHANCE
+
+
+def test_same_input_same_json_across_runs_and_processes():
+    """Ties are broken by a stable rule (criteria rounded, then the simpler, then the label),
+    so the whole JSON, the cases tried included, is the same in every run and process."""
+    import subprocess
+    import sys
+
+    code = (
+        "import json, numpy as np, motionforms\n"
+        "s = motionforms.synthetic.scene('p3g1f2s1b1B1c1R2r1a2u1W3T1t1D3Z3', "
+        "np.random.default_rng(4))\n"
+        "a = motionforms.analyze(s.x1, s.x2, image_size=s.image_size, seed=0)\n"
+        "print(json.dumps(a.to_dict(), sort_keys=True))\n"
+    )
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                           check=True).stdout for _ in range(2)]  # fmt: skip
+    import motionforms
+
+    s = motionforms.synthetic.scene("p3g1f2s1b1B1c1R2r1a2u1W3T1t1D3Z3", np.random.default_rng(4))
+    here = [json.dumps(motionforms.analyze(s.x1, s.x2, image_size=s.image_size, seed=0).to_dict(),
+                       sort_keys=True) for _ in range(2)]  # fmt: skip
+    assert runs[0] == runs[1] == here[0] + "\n" == here[1] + "\n"
+    assert json.loads(here[0])["parameters"]["cases_tried"]

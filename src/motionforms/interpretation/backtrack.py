@@ -21,7 +21,7 @@ from ..estimation.coordinates import printable
 from ..estimation.linear import bank
 from ..estimation.pipeline import Candidate, polish
 from ..options import DEFAULT, AnalyzeOptions
-from ..selection.criteria import criterion_penalty, parameter_penalty, prefer_simpler
+from ..selection.criteria import criterion_penalty, parameter_penalty, prefer_simpler, stable
 from .candidates import form_of_kind
 from .choice import determines_nothing, implausible, no_evidence, reported_case, undetermined
 from .fitting import fit_case
@@ -114,7 +114,7 @@ def backtrack(
     # cases of all those forms ranked by the same criterion; ties keep the simpler, then the
     # order tried (the selected form first, each form's simplest first: perspective first)
     tried_at = {id(f): i for i, f in enumerate(fits)}
-    fits.sort(key=lambda f: (f.criterion, len(f.symbols)))
+    fits.sort(key=lambda f: (stable(f.criterion), len(f.symbols), f.label))
     fits = prefer_simpler(fits, lambda f: f.criterion, lambda f: (len(f.symbols), tried_at[id(f)]))
     tried = [
         {

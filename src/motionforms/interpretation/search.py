@@ -9,7 +9,7 @@ import numpy as np
 from .. import catalog
 from ..derivation.semantics import Semantics
 from ..options import DEFAULT, BacktrackOptions
-from ..selection.criteria import parameter_penalty, prefer_simpler
+from ..selection.criteria import parameter_penalty, prefer_simpler, stable
 from .candidates import candidates, common_candidates, ordered, parameter_count
 from .fitting import CaseFit, fit_group
 from .model import case_model
@@ -101,6 +101,6 @@ def interpret(
             break
     # ties within noise keep the simpler, then the order tried (simplest first)
     tried = {id(f): i for i, f in enumerate(fits)}
-    ranked = sorted(fits, key=lambda f: (f.criterion, len(f.symbols)))
+    ranked = sorted(fits, key=lambda f: (stable(f.criterion), len(f.symbols), f.label))
     ranked = prefer_simpler(ranked, lambda f: f.criterion, lambda f: (len(f.symbols), tried[id(f)]))
     return Backtracking(ranked, screened)

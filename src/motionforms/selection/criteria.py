@@ -26,6 +26,7 @@ from ..options import SelectionOptions
 __all__ = [
     "CRITERIA",
     "TIE",
+    "stable",
     "gric",
     "g_aic",
     "criterion_value",
@@ -130,6 +131,15 @@ def criterion_from_sum(name: str, capped_sum, n: int, kind: str, k):
 #: chi-square of one degree of freedom per parameter, whose spread is about 1.4. The default of
 #: ``SelectionOptions.tie``, which the decision between forms takes from the options.
 TIE = SelectionOptions.tie
+
+#: Criteria that differ by less than this are equal when ranked: the last bits of a float
+#: sum depend on the order of its terms, and the ranking (then the JSON) must not.
+STABLE_TOL = 1e-6
+
+
+def stable(value: float, tol: float = STABLE_TOL) -> float:
+    """``value`` rounded to ``tol``, for sort keys: ties then go to the next key."""
+    return round(value / tol) * tol
 
 
 def prefer_simpler(ranked: list, score, size, tol: float = TIE) -> list:
