@@ -123,3 +123,14 @@ def test_same_input_same_json_across_runs_and_processes():
                        sort_keys=True) for _ in range(2)]  # fmt: skip
     assert runs[0] == runs[1] == here[0] + "\n" == here[1] + "\n"
     assert json.loads(here[0])["parameters"]["cases_tried"]
+
+
+def test_random_matches_in_a_thin_or_coarse_image_are_not_ok():
+    """A near-singular model collapses a 33 px wide strip onto a line, and a noise level of
+    14 px in a 128 x 96 image lets the gate take most random matches: neither is "ok"."""
+    for seed in range(4):
+        for size, n in (((33, 700), 400), ((128, 96), 300)):
+            rng = np.random.default_rng(100 + seed)
+            x1, x2 = rng.uniform(0, size, (n, 2)), rng.uniform(0, size, (n, 2))
+            a = analyze(x1, x2, image_size=size, seed=seed, cases=False)
+            assert a.status == Status.DEGENERATE, (size, seed, a.selected and a.selected.form)

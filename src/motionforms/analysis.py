@@ -698,11 +698,18 @@ def _chance(
 
     real = int(best.inliers(sigma).sum())
     # the share of random matches that the gate takes by geometry alone: a disc about an H's
-    # prediction, a band along an F's line, over the matches' extent
+    # prediction, a band along an F's line, over the matches' extent; at least a band across
+    # its shorter side, onto which a near-singular model collapses it (a 33 px wide strip)
     lo, hi = b.min(axis=0), b.max(axis=0)
     w, h = np.maximum(hi - lo, 1e-12)
     r = np.sqrt(CAP) * sigma
     p = np.pi * r**2 / (w * h) if best.kind == "H" else 2 * r * np.hypot(w, h) / (w * h)
+    p = max(p, 2 * r / min(w, h))
+    if p >= 0.5:  # the inliers' count cannot show structure: random matches fill the gate
+        return (
+            f"no form explains the matches better than chance ({best.form}: at the noise level "
+            f"found, its gate alone takes {100 * min(p, 1):.0f} % of random matches)"
+        )
     if real >= 0.5 * len(a) and 4 * p <= 0.25:
         # re-paired matches never reach a quarter of inliers (the test needs twice as many)
         # where the geometric share, with 4 times of headroom for a model's freedom (a
