@@ -70,6 +70,16 @@ def sampson_f(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
     return e2[0] if single else e2
 
 
+def epipolar_residuals(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """Signed Sampson distances (x2' F x1) / |grad| of F of shape (3, 3) or (S, 3, 3) ->
+    (N,) or (S, N), in the points' units (internal coordinates or pixels alike)."""
+    F = np.asarray(F)
+    single = F.ndim == 2
+    num, den = _epipolar_terms(F[None] if single else F, x1, x2)
+    r = num / np.sqrt(den)
+    return r[0] if single else r
+
+
 def sampson_h(H: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
     """Squared Sampson distances of x2 ~ H x1 (first-order distance in the joint 4-D space)."""
     H = np.asarray(H)
@@ -85,10 +95,9 @@ def sampson_residuals(kind: str, M: np.ndarray, x1: np.ndarray, x2: np.ndarray) 
     (x2' F x1) / |grad| per match; for H the whitened 2-vector L^-1 e of the algebraic error e
     (L L' = J J'), two per match. For least squares: sqrt(Sampson) has a kink at zero that
     spoils derivatives."""
-    M = np.asarray(M)[None]
     if kind == "F":
-        num, den = _epipolar_terms(M, x1, x2)
-        return (num / np.sqrt(den))[0]
+        return epipolar_residuals(M, x1, x2)
+    M = np.asarray(M)[None]
     e1, e2, a11, a12, a22 = (t[0] for t in _homography_terms(M, x1, x2))
     l11 = np.sqrt(np.maximum(a11, 1e-300))
     l21 = a12 / l11

@@ -222,8 +222,8 @@ def analyze_video(
             f0 = float(focal) if focal else float(np.hypot(*size))
             first = grey
         frames.append(index)
-        scale = min(1.0, _THUMB_WIDTH / size[0])
-        thumbs[index] = cv2.resize(grey, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
+        thumb = min(1.0, _THUMB_WIDTH / size[0])
+        thumbs[index] = cv2.resize(grey, None, fx=thumb, fy=thumb, interpolation=cv2.INTER_AREA)
         last = grey
         if x1 is not None:
             t1 = time.perf_counter()
@@ -269,7 +269,7 @@ def analyze_video(
         k = frames.index(s["frames"][0])
         k = min(k + (frames.index(s["frames"][1]) - k) // 2, len(frames) - 2)
         x1, x2 = tracks.matches(k, k + 1)
-        result.thumbnails[frames[k]] = (thumbs[frames[k]], min(1.0, _THUMB_WIDTH / size[0]), x1, x2)
+        result.thumbnails[frames[k]] = (thumbs[frames[k]], thumb, x1, x2)
         s["thumbnail_frame"] = frames[k]
     wall = time.perf_counter() - t0
     result.timing = {

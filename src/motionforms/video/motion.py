@@ -26,9 +26,12 @@ is LMedS over 2-point similarities, the papers' robust estimator.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
+
+from ..estimation.geometry import epipolar_residuals
+from ..rotations import angle_axis
 
 __all__ = ["RotationMotion", "TranslationMotion", "fit_rotation", "fit_translation", "rotvec"]
 
@@ -51,11 +54,9 @@ def _rodrigues(r: np.ndarray) -> np.ndarray:
 
 
 def rotvec(R: np.ndarray) -> np.ndarray:
-    """The rotation vector of a rotation matrix (angle below 180 degrees)."""
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / 2
-    s, c = np.linalg.norm(w), (np.trace(R) - 1) / 2
-    th = np.arctan2(s, c)
-    return w * (th / s) if s > 1e-12 else w
+    """The rotation vector of a rotation matrix (its angle in radians along its axis)."""
+    angle, axis = angle_axis(R)
+    return np.radians(angle) * axis
 
 
 @dataclass(frozen=True)
@@ -179,8 +180,7 @@ def fit_rotation(
         r = np.linalg.norm(_predict(p[None], u1, focal)[0] - u2, axis=1)
         inl = r <= GATE * max(prior.sigma, min_sigma, 1e-3)
         if inl.mean() > 0.5:
-            start = RotationMotion(prior.rho, prior.s, focal, prior.cov, prior.sigma, inl,
-                                   prior.cost)  # fmt: skip
+            start = replace(prior, inliers=inl)
     if start is None:
         z1, z2 = u1[:, 0] + 1j * u1[:, 1], u2[:, 0] + 1j * u2[:, 1]
         a, b, sig = _lmeds_similarity(z1, z2, samples, np.random.default_rng(seed))
@@ -223,12 +223,7 @@ def _sampson(rho: np.ndarray, C: np.ndarray, m1: np.ndarray, m2: np.ndarray) -> 
     T = np.zeros_like(R)
     T[:, 0, 1], T[:, 0, 2], T[:, 1, 2] = -t[:, 2], t[:, 1], -t[:, 0]
     T[:, 1, 0], T[:, 2, 0], T[:, 2, 1] = t[:, 2], -t[:, 1], t[:, 0]
-    E = T @ R
-    Em1 = np.einsum("pij,nj->pni", E, m1)
-    Etm2 = np.einsum("pji,nj->pni", E, m2)
-    num = np.einsum("ni,pni->pn", m2, Em1)
-    den = Em1[..., 0] ** 2 + Em1[..., 1] ** 2 + Etm2[..., 0] ** 2 + Etm2[..., 1] ** 2
-    return num / np.sqrt(np.maximum(den, 1e-300))
+    return epipolar_residuals(T @ R, m1[:, :2], m2[:, :2])
 
 
 def _tangent(C: np.ndarray) -> np.ndarray:

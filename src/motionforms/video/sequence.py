@@ -11,19 +11,20 @@ near and the far surfaces come and go, so its change points cut one move in seve
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from .. import catalog
 from ..analysis import DEFAULT_MIN_NOISE_PX, MIN_MATCHES, analyze
+from ..estimation.geometry import epipolar_residuals
 from ..options import VideoOptions
 from .motion import RotationMotion, TranslationMotion, fit_rotation, fit_translation
 from .phases import change_points, combine
 from .primitives import name_primitives
 from .tracking import Tracks
 
-__all__ = ["Sequence", "analysed", "sampson_px", "rate", "reading"]
+__all__ = ["Sequence", "analysed", "rate", "reading"]
 
 _ROT = ("pan_deg", "tilt_deg", "roll_deg")
 _AXIS = {"pan_deg": 1, "tilt_deg": 0, "roll_deg": 2}  # the rotation vector's component
@@ -35,13 +36,6 @@ def rate(value: float, std: float, digits: int = 6) -> dict:
 
 def _direction(C, std) -> dict:
     return {"value": [round(float(v), 5) for v in C], "std": [round(float(v), 5) for v in std]}
-
-
-def sampson_px(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
-    p1, p2 = np.c_[x1, np.ones(len(x1))], np.c_[x2, np.ones(len(x2))]
-    l2, l1 = p1 @ F.T, p2 @ F
-    num = np.einsum("ij,ij->i", p2, l2)
-    return num / np.sqrt(l2[:, 0] ** 2 + l2[:, 1] ** 2 + l1[:, 0] ** 2 + l1[:, 1] ** 2)
 
 
 def analysed(x1, x2, size, focal, principal_point, cases, seed, opts, floor) -> dict:
@@ -87,7 +81,7 @@ def translation(an, cand, x1, x2, centre, f) -> TranslationMotion | None:
     over a long baseline a wrong focal would otherwise turn into a spurious rotation)."""
     F = an.matrix_px(cand)
     u1, u2 = an.undistort_px(x1, 1), an.undistort_px(x2, 2)
-    inl = np.abs(sampson_px(F, u1, u2)) <= 3 * max(an.sigma * an.coordinates.scale, 1e-3)
+    inl = np.abs(epipolar_residuals(F, u1, u2)) <= 3 * max(an.sigma * an.coordinates.scale, 1e-3)
     return fit_translation(u1[inl], u2[inl], centre, f, F, rotation=turns(cand.form))
 
 
@@ -99,12 +93,17 @@ def floors(px: float, f: float, size) -> dict:
             "roll_deg": np.degrees(px / border), "zoom": px / border}  # fmt: skip
 
 
-def _direction_floors(share: float, f: float, size) -> list[float]:
-    """The smallest visible components of a translation's direction, when the translation's
-    image motion is ``1 / share`` noise levels: a sideways or vertical component moves the
-    image by ``f |C| / Z``, a forward one by ``r |C| / Z`` at the border ``r`` only."""
+def translation_floors(noise: float, frames: int, flow: float, z: float, f: float, size) -> dict:
+    """The smallest visible rates of a moving camera whose key pairs' noise is ``noise`` px
+    over ``frames`` frames: a rotation's as :func:`floors`; a component of the direction's
+    must move the image by z noise levels against the translation's own image motion
+    ``flow`` (px): a sideways or vertical component moves it by ``f |C| / Z``, a forward one
+    by ``r |C| / Z`` at the border ``r`` only."""
+    lim = floors(z * noise / frames, f, size)
+    share = z * noise / max(flow, 1e-12)
     r = float(np.hypot(*size)) / 2
-    return [share, share, share * max(f / r, 1.0)]
+    lim["translation"] = [share, share, share * max(f / r, 1.0)]
+    return lim
 
 
 def reading(an, x1, x2, centre, f, frames: int, size, opts) -> dict:
@@ -117,8 +116,7 @@ def reading(an, x1, x2, centre, f, frames: int, size, opts) -> dict:
     if t is not None:
         rates["translation_direction"] = _direction(t.C, np.sqrt(np.diag(t.cov_C)))
         rho, srho = t.rho, np.sqrt(np.diag(t.cov_rho))
-        lim = floors(z * t.sigma / frames, f, size)
-        lim["translation"] = _direction_floors(z * t.sigma / max(t.flow_px, 1e-12), f, size)
+        lim = translation_floors(t.sigma, frames, t.flow_px, z, f, size)
     else:
         m = fit_rotation(x1, x2, centre, f, samples=opts.samples) if len(x1) >= 4 else None
         if m is None:
@@ -321,7 +319,7 @@ class Sequence:
                 continue
             x1, x2 = self.tracks.matches(k, k + 1)
             c = self.fitted_at[k] / f
-            start = RotationMotion(m.rho * [c, c, 1], m.s, f, m.cov, m.sigma, m.inliers, m.cost)
+            start = replace(m, rho=m.rho * [c, c, 1], focal=f)
             new = fit_rotation(x1, x2, self.centre, f, start=start)
             if new is not None:
                 self.motions[k], self.fitted_at[k], changed = new, f, True
@@ -380,19 +378,25 @@ class Sequence:
                 cuts.append((a + p, a + q, True))
         return cuts
 
+    def _consecutive(self, a: int, b: int) -> tuple[dict, float]:
+        """The consecutive pairs ``a .. b`` read as a turn and zoom: {key: (total, its
+        standard error)} (``log_zoom`` for the zoom) and their median noise (px)."""
+        pp = [p for p in (self.pair_rates(k) for k in range(a, b)) if p]
+        totals = {key: combine([p[key][0] for p in pp], [p[key][1] for p in pp])[:2]
+                  for key in (*_ROT, "log_zoom")}  # fmt: skip
+        return totals, float(np.median([self.motions[k].sigma for k in range(a, b)]))
+
     def _pair_names(self, a: int, b: int) -> list[str]:
         """The names the consecutive pairs ``a .. b`` give as a turn and zoom."""
-        pp = [p for p in (self.pair_rates(k) for k in range(a, b)) if p]
-        rates = {}
-        for key in (*_ROT, "log_zoom"):
-            tot, se = combine([p[key][0] for p in pp], [p[key][1] for p in pp])[:2]
+        totals, noise = self._consecutive(a, b)
+        n, rates = b - a, {}
+        for key, (tot, se) in totals.items():
             if key == "log_zoom":
-                rates["zoom"] = {"value": np.exp(tot / (b - a)), "std": se / (b - a)}
+                rates["zoom"] = {"value": np.exp(tot / n), "std": se / n}
             else:
-                rates[key] = {"value": tot / (b - a), "std": se / (b - a)}
-        noise = float(np.median([self.motions[k].sigma for k in range(a, b)]))
+                rates[key] = {"value": tot / n, "std": se / n}
         z = self.opts.significance
-        return name_primitives(rates, z, floors(z * noise / (b - a), self.focal_at(a), self.size))
+        return name_primitives(rates, z, floors(z * noise / n, self.focal_at(a), self.size))
 
     def phases(self) -> list[Reading]:
         """Change points, readings, and the merging of neighbours that read alike; twice when
@@ -522,11 +526,9 @@ class Sequence:
             rates[key] = rate(rho[i] / frames, srho[i] / frames)
             totals[key] = rate(rho[i] * n / frames, srho[i] * n / frames)
         noise = float(np.median([t.sigma for t, _ in moving]))
+        flow = sum(t.flow_px for t, _ in moving)
         z = self.opts.significance
-        lim = floors(z * noise / frames, self.focal_at(0), self.size)
-        flow = max(sum(t.flow_px for t, _ in moving), 1e-12)
-        lim["translation"] = _direction_floors(z * noise / flow, self.focal_at(0), self.size)
-        return lim
+        return translation_floors(noise, frames, flow, z, self.focal_at(0), self.size)
 
     def _rotation(self, entries, a, b, rates, totals) -> dict:
         """A turning phase's rates and totals. Two measures of its totals: the sum of its
@@ -534,7 +536,7 @@ class Sequence:
         key pairs' is reported, and the gap between the two is added to its standard error as
         the systematic error. The smallest visible rates: z point-noises over the phase."""
         n = b - a
-        pp = [p for p in (self.pair_rates(k) for k in range(a, b)) if p]
+        consecutive, noise = self._consecutive(a, b)
         keyrot = []
         for e in entries:
             x1, x2, ka, kb = e["_x"]
@@ -543,8 +545,7 @@ class Sequence:
                 keyrot = None
                 break
             keyrot.append(m)
-        for key in (*_ROT, "log_zoom"):
-            tot, se = combine([p[key][0] for p in pp], [p[key][1] for p in pp])[:2]
+        for key, (tot, se) in consecutive.items():
             if keyrot:
                 if key == "log_zoom":
                     kt = sum(np.log(m.s) for m in keyrot)
@@ -564,7 +565,6 @@ class Sequence:
                 totals[key] = rate(tot, se)
         # the noise of a point in the measures that gave the totals (the key pairs' residuals
         # hold the model's own errors too: a principal point a little off, over many frames)
-        noise = float(np.median([self.motions[k].sigma for k in range(a, b)]))
         if keyrot:
             noise = max(noise, float(np.median([m.sigma for m in keyrot])))
         return floors(self.opts.significance * noise / n, self.focal_at(a), self.size)

@@ -28,9 +28,6 @@ class Tracks:
     ids: list[np.ndarray] = field(default_factory=list)
     xy: list[np.ndarray] = field(default_factory=list)
 
-    def position(self, frame: int) -> int:
-        return self.frames.index(frame)
-
     def matches(self, a: int, b: int) -> tuple[np.ndarray, np.ndarray]:
         """Positions (x1, x2) of the tracks alive in both kept frames ``a`` and ``b``
         (positions in :attr:`frames`, not frame numbers)."""
