@@ -265,3 +265,62 @@ def test_help_documents_exit_codes(capsys):
         main(["--help"])
     out = capsys.readouterr().out
     assert e.value.code == 0 and "exit codes: 0 success" in out and '"error"' in out
+
+
+# ------------------------------------------------------------------- errors (issue 13)
+
+
+def test_internal_error_is_one_line_and_exit_code_3(capsys, monkeypatch):
+    import motionforms.cli as cli
+
+    def broken(args):
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setattr(cli, "_cmd_stats", broken)
+    code, out, err = run(capsys, "catalog", "stats", "--json")
+    assert code == 3
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "internal error: ZeroDivisionError: a bug" in lines[0]
+    assert json.loads(out)["error"]["type"] == "InternalError"
+
+
+def _truncated_png(tmp_path):
+    import cv2
+    import numpy as np
+
+    img = (np.random.default_rng(0).random((120, 160)) * 255).astype(np.uint8)
+    cv2.imwrite(str(tmp_path / "ok.png"), img)
+    data = (tmp_path / "ok.png").read_bytes()
+    (tmp_path / "cut.png").write_bytes(data[: len(data) // 2])
+    return tmp_path / "cut.png", tmp_path / "ok.png"
+
+
+@pytest.mark.parametrize("verbose", [False, True])
+def test_libpng_chatter_captured_one_error_line(tmp_path, verbose):
+    """libpng writes 'libpng error: Read Error' to descriptor 2 from C: captured while the
+    command runs, shown only with --verbose."""
+    cut, ok = _truncated_png(tmp_path)
+    argv = [sys.executable, "-m", "motionforms.cli"] + (["--verbose"] if verbose else [])
+    r = subprocess.run(argv + ["analyze", str(cut), str(ok), "--json"],
+                       capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert lines[0].startswith("motionforms: error: ") and "can decode" in lines[0]
+    assert json.loads(r.stdout)["error"]["type"] == "ImageError"
+    if verbose:
+        assert any("libpng" in line for line in lines[1:])
+    else:
+        assert len(lines) == 1
+
+
+def test_limits_on_the_command_line(tmp_path, capsys):
+    (tmp_path / "m.csv").write_text(
+        "x1,y1,x2,y2\n" + "".join(f"{i},{i},{i},{i}\n" for i in range(9))
+    )
+    code, out, err = run(capsys, "analyze", "--matches", str(tmp_path / "m.csv"),
+                         "--image-size", "100", "100", "--max-matches", "8", "--json")  # fmt: skip
+    assert code == 2 and "over the limit of 8" in err
+    assert json.loads(out)["error"]["type"] == "LimitExceededError"
+    code, _, err = run(capsys, "analyze", "--matches", str(tmp_path / "m.csv"),
+                       "--image-size", "100", "100", "--max-matches", "0")  # fmt: skip
+    assert code == 2 and "must be at least 1" in err

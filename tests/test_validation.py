@@ -134,3 +134,127 @@ def test_random_matches_in_a_thin_or_coarse_image_are_not_ok():
             x1, x2 = rng.uniform(0, size, (n, 2)), rng.uniform(0, size, (n, 2))
             a = analyze(x1, x2, image_size=size, seed=seed, cases=False)
             assert a.status == Status.DEGENERATE, (size, seed, a.selected and a.selected.form)
+
+
+# ----------------------------------------------------------------- limits and the readers
+
+
+def test_more_matches_than_the_limit_refused_before_any_work(matches):
+    from motionforms.errors import LimitExceededError
+    from motionforms.options import AnalyzeOptions, LimitOptions
+
+    opts = AnalyzeOptions(limits=LimitOptions(max_matches=59))
+    with pytest.raises(LimitExceededError, match="60 matches, over the limit of 59"):
+        analyze(*matches, image_size=SIZE, options=opts)
+    raised = AnalyzeOptions(limits=LimitOptions(max_matches=60))
+    assert analyze(*matches, image_size=SIZE, options=raised, cases=False).status == Status.OK
+
+
+def test_axis_renormalised_where_the_translation_is_tied_to_it():
+    """A KeyError 'ty' on random matches: a general axis normalised on y that is refitted on
+    z renames the case, but a translation orthogonal to the axis takes other parameters."""
+    from motionforms import catalog
+    from motionforms.cases.labels import complete, parse_case
+    from motionforms.derivation.semantics import semantics
+    from motionforms.interpretation.fitting import renormalised_axis
+    from motionforms.interpretation.model import case_model
+
+    for label, big, renamed in (
+        ("p3g1f1s1b1B1c1R2r1a2u24W3T2t4D3Z1", "uz", False),  # t orthogonal to the axis
+        ("p3g1f1s1b1B1c1R2r1a2u4W3T2t2D3Z3", "ux", True),  # no relation: a renaming
+    ):
+        info = catalog.case(label)
+        sem = semantics(complete(parse_case(info.label)), "F")
+        sym = list(case_model(sem).symbols)
+        th = np.full(len(sym), 0.1)
+        th[sym.index(big)] = 5.0
+        out = renormalised_axis(sem, case_model(sem).symbols, th, info.label, info.forms[0])
+        assert (out is not None) == renamed, label
+        if renamed:
+            new_sem, new_th, new_label = out
+            assert new_label != info.label
+            # the same rotation vector: th * axis, before and after
+            idx = {n: i for i, n in enumerate(case_model(new_sem).symbols)}
+            assert np.isclose(new_th[idx["th"]], 0.1 * 5.0)
+
+
+def _textured(h: int, w: int, seed: int = 0) -> np.ndarray:
+    import cv2
+
+    rng = np.random.default_rng(seed)
+    img = cv2.GaussianBlur(rng.uniform(0, 255, (h, w)), (0, 0), 1.5)
+    return cv2.normalize(img, None, 0, 255, cv2.NORM_MINMAX).astype(np.uint8)
+
+
+def test_features_of_a_large_image_detected_reduced_and_mapped_back():
+    """Over LimitOptions.feature_pixels the image is reduced for the detection; the keypoints
+    come back at full resolution: a known shift of 12.5 px is found within a pixel."""
+    import cv2
+
+    from motionforms.io.images import match_features
+
+    big = _textured(600, 800)
+    shifted = cv2.warpAffine(big, np.float32([[1, 0, 12.5], [0, 1, -7.0]]), (800, 600))
+    x1, x2 = match_features(big, shifted, feature_pixels=120_000)  # reduced 2x
+    assert len(x1) > 100
+    d = np.median(x2 - x1, axis=0)
+    assert np.allclose(d, [12.5, -7.0], atol=0.5)
+    assert x1[:, 0].max() > 700  # full-resolution coordinates, not the reduced image's
+
+
+@pytest.mark.parametrize("shape", [(1, 1), (15, 400), (0, 0)])
+def test_images_too_small_for_features_refused(shape):
+    from motionforms.errors import ImageError
+    from motionforms.io.images import match_features
+
+    img = np.zeros(shape, np.uint8)
+    for method in ("sift", "orb"):
+        with pytest.raises(ImageError, match="too small to detect features|uint8"):
+            match_features(img, img, method=method)
+
+
+def test_truncated_jpeg_refused_not_filled_grey(tmp_path):
+    import cv2
+
+    from motionforms.errors import ImageError
+    from motionforms.io import read_image
+
+    cv2.imwrite(str(tmp_path / "ok.jpg"), _textured(200, 300))
+    data = (tmp_path / "ok.jpg").read_bytes()
+    (tmp_path / "cut.jpg").write_bytes(data[: len(data) // 2])
+    (tmp_path / "tail.jpg").write_bytes(data + b"trailing data after the end marker")
+    assert read_image(tmp_path / "ok.jpg").shape == (200, 300)
+    assert read_image(tmp_path / "tail.jpg").shape == (200, 300)
+    with pytest.raises(ImageError, match="truncated JPEG"):
+        read_image(tmp_path / "cut.jpg")
+
+
+def test_video_frames_past_the_streams_end_are_not_bad_frames(tmp_path):
+    """A header that claims 2^31 - 1 frames of which 3 exist: the read stops after
+    VideoOptions.max_unreadable failures in a row, and those are the stream's end."""
+    import struct
+    import time
+
+    import cv2
+
+    from motionforms.errors import TooFewFramesError
+    from motionforms.video import analyze_video
+
+    path = tmp_path / "liar.avi"
+    w = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 25, (64, 48))
+    for i in range(3):
+        w.write(cv2.cvtColor(_textured(48, 64, i), cv2.COLOR_GRAY2BGR))
+    w.release()
+    b = bytearray(path.read_bytes())
+    for tag, offset in ((b"avih", 16), (b"strh", 32)):
+        i = b.find(tag) + 8 + offset
+        b[i : i + 4] = struct.pack("<I", 2**31 - 1)
+    path.write_bytes(bytes(b))
+    t = time.perf_counter()
+    try:
+        v = analyze_video(path, cases=False, progress=False)
+    except TooFewFramesError:
+        pytest.skip("this OpenCV build reads none of the patched file's frames")
+    assert time.perf_counter() - t < 30
+    assert v.frames_read == 3
+    assert v.bad_frames == []

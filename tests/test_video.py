@@ -114,7 +114,7 @@ def test_a_single_image_is_not_a_video(tmp_path, capsys):
 def test_video_step_leaving_one_frame(phases_video):
     with pytest.raises(TooFewFramesError, match="step 20 keeps only 1 of the 16 frames"):
         analyze_video(phases_video, step=20, cases=False, progress=False)
-    with pytest.raises(VideoError, match="max_frames must be at least 2"):
+    with pytest.raises(VideoError, match="max_frames must be an integer of at least 2"):
         analyze_video(phases_video, max_frames=1, cases=False, progress=False)
 
 

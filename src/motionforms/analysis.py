@@ -8,7 +8,7 @@ from enum import StrEnum
 import numpy as np
 
 from . import catalog
-from .errors import InvalidInputError, NoModelError, TooFewMatchesError
+from .errors import InvalidInputError, LimitExceededError, NoModelError, TooFewMatchesError
 from .estimation.coordinates import Coordinates, printable
 from .estimation.distortion import (
     Distortion,
@@ -389,6 +389,12 @@ def analyze(
     x1, x2, sizes, focal, pps = _validate(x1, x2, image_size, focal, principal_point,
                                           options.plausibility.fov_deg)  # fmt: skip
     n_given = len(x1)
+    if n_given > options.limits.max_matches:
+        raise LimitExceededError(
+            f"{n_given} matches, over the limit of {options.limits.max_matches} (about 1.5 kB "
+            "of memory a match): raise it with options=AnalyzeOptions(limits=LimitOptions("
+            "max_matches=...)), or --max-matches on the command line"
+        )
     x1, x2 = _unique_matches(x1, x2)
     size = sizes[0]
     coords = Coordinates.for_image(size, focal, pps[0], sizes[1], pps[1])
@@ -671,7 +677,11 @@ def analyze_images(
     principal point), ``Analysis.input["matches"]`` counts the matches."""
     from .io import match_images
 
-    x1, x2, sizes = match_images(image1, image2, method=features, both_sizes=True)
+    options = kw.get("options") or DEFAULT
+    if not isinstance(options, AnalyzeOptions):
+        raise InvalidInputError(f"options must be an AnalyzeOptions, got {type(options).__name__}")
+    limits = options.limits.check()
+    x1, x2, sizes = match_images(image1, image2, method=features, both_sizes=True, limits=limits)
     if len(x1) < MIN_MATCHES:
         raise TooFewMatchesError(
             f"only {len(x1)} features matched between the images; at least {MIN_MATCHES} needed"

@@ -19,6 +19,7 @@ __all__ = [
     "AnalyzeOptions",
     "BacktrackOptions",
     "LensOptions",
+    "LimitOptions",
     "PlausibilityOptions",
     "RobustOptions",
     "SelectionOptions",
@@ -237,6 +238,30 @@ class LensOptions:
 
 
 @dataclass(frozen=True)
+class LimitOptions:
+    """Sizes refused (or reduced) before any work, so that no single input takes the machine:
+    each bound comes from a measured cost (``docs/benchmarks.md``, "Hostile input") and may be
+    raised for a larger machine. A size over a bound is a
+    :class:`~motionforms.errors.LimitExceededError` that names the option."""
+
+    #: Matches one analysis takes: its memory grows by about 1.5 kB a match (1.7 GB peak at
+    #: 10^6); SIFT pairs give 10^3 to 10^4.
+    max_matches: int = 500_000
+    #: Pixels of one image or video frame, read from the file's header before it is decoded
+    #: (a 70 kB PNG may decode to 8000 x 8000).
+    max_pixels: int = 100_000_000
+    #: Features are detected on at most this many pixels: a larger image is reduced (area
+    #: averaging) for the detection and its keypoints mapped back to full resolution. OpenCV's
+    #: SIFT takes about 220 bytes a pixel (1.3 GB at 6 MP); COLMAP likewise reduces images to
+    #: 3200 px a side.
+    feature_pixels: int = 6_000_000
+
+    def check(self) -> LimitOptions:
+        _positive(self, "max_matches", "max_pixels", "feature_pixels", integer=True)
+        return self
+
+
+@dataclass(frozen=True)
 class AnalyzeOptions:
     """Every option of :func:`motionforms.analyze`, by stage."""
 
@@ -245,6 +270,7 @@ class AnalyzeOptions:
     selection: SelectionOptions = field(default_factory=SelectionOptions)
     robust: RobustOptions = field(default_factory=RobustOptions)
     lens: LensOptions = field(default_factory=LensOptions)
+    limits: LimitOptions = field(default_factory=LimitOptions)
 
     def check(self) -> AnalyzeOptions:
         for f in fields(self):

@@ -12,6 +12,7 @@ import re
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 
+from ..errors import LabelError
 from .families import FAMILIES, FAMILY_ORDER
 
 __all__ = [
@@ -28,10 +29,6 @@ __all__ = [
 UNION_SEPARATORS = ("⊕", "+", "|")
 _POSITION = {f: i for i, f in enumerate(FAMILY_ORDER)}
 _NULL_TRANSLATION_VARIANT = 13  # the papers' tables print "T1t13" for a null translation
-
-
-class LabelError(ValueError):
-    """A case label that cannot be read; the message names the offending part."""
 
 
 @dataclass(frozen=True, order=True)

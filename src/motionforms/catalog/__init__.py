@@ -28,6 +28,7 @@ from ..cases.enumeration import ALL_CASES
 from ..cases.labels import Case, LabelError, complete, parse_case
 from ..derivation.forms import basis as _basis
 from ..derivation.forms import parse_pattern
+from ..errors import CaseNotInCatalogError, UnknownFormError
 from . import store
 
 __all__ = [
@@ -44,17 +45,6 @@ __all__ = [
     "use",
     "register_cache",
 ]
-
-
-class UnknownFormError(KeyError):
-    """No form with that id in the catalog."""
-
-    def __str__(self) -> str:  # KeyError quotes its argument; keep the message readable
-        return str(self.args[0])
-
-
-class CaseNotInCatalogError(LookupError):
-    """A well-formed label that is not one of the enumerated cases."""
 
 
 _PATH: Path | None = None

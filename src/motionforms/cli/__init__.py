@@ -7,7 +7,9 @@ are in :mod:`.commands`, their text output in :mod:`.text`.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import traceback
 from collections.abc import Sequence
 
 from .. import __version__
@@ -22,9 +24,32 @@ from .commands import (
     _cmd_video,
 )
 from .errors import _EXIT_CODES, CLIError, UsageError, _Parser
+from .quiet import captured_stderr
 from .text import _print_json
 
 __all__ = ["main"]
+
+
+def _count(text: str) -> int:
+    """A positive integer argument (argparse's ``type``)."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {n}")
+    return n
+
+
+def _limit_flags(s: argparse.ArgumentParser, matches: bool = True) -> None:
+    from ..options import LimitOptions
+
+    if matches:
+        s.add_argument("--max-matches", type=_count, metavar="N", default=LimitOptions.max_matches,
+                       help="refuse more matches (default %(default)s; 1.5 kB each)")  # fmt: skip
+    s.add_argument("--max-pixels", type=_count, metavar="N", default=LimitOptions.max_pixels,
+                   help="refuse larger images or frames, read from the header (default "
+                   "%(default)s)")  # fmt: skip
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -34,6 +59,11 @@ def _parser() -> argparse.ArgumentParser:
         epilog=_EXIT_CODES,
     )
     p.add_argument("--version", action="version", version=f"motionforms {__version__}")
+    p.add_argument(
+        "-v", "--verbose", action="store_true",
+        help="also show the messages of the libraries underneath (OpenCV, libpng, libjpeg, "
+        "FFmpeg) and Python's warnings, captured while the command runs",
+    )  # fmt: skip
     sub = p.add_subparsers(dest="command", required=True)
     cat = sub.add_parser("catalog", help="the case catalog: forms and cases")
     csub = cat.add_subparsers(dest="catalog_command", required=True)
@@ -78,6 +108,7 @@ def _parser() -> argparse.ArgumentParser:
         "--min-noise", type=float, metavar="PX",
         help="floor of the estimated noise level (default 0.75 px for images, 0.25 for matches)",
     )  # fmt: skip
+    _limit_flags(s)
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=_cmd_analyze)
 
@@ -92,6 +123,7 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--seed", type=int, default=0)
     s.add_argument("--no-cases", action="store_true", help="skip the backtracking to cases")
     s.add_argument("--report", metavar="DIR", help="write an HTML report")
+    _limit_flags(s, matches=False)
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=_cmd_video)
 
@@ -125,7 +157,7 @@ def _note_compilation(args) -> None:
 
 def _report_error(exc: BaseException, as_json: bool, type_name: str | None = None) -> None:
     """One line on stderr; with ``--json`` also the error as a JSON object on stdout."""
-    message = str(exc)
+    message = " ".join(str(exc).split())  # one line, whatever the exception's text
     line = f"{getattr(exc, 'prog', 'motionforms')}: error: {message}"
     print(line, file=sys.stderr)
     if as_json:
@@ -143,14 +175,30 @@ def main(argv: Sequence[str] | None = None) -> int:
         _report_error(exc, "--json" in argv)
         return 2
     as_json = bool(getattr(args, "json", False))
-    try:
-        _note_compilation(args)
-        return args.func(args)
-    except (CLIError, MotionformsError) as exc:
-        _report_error(exc, as_json)
-        return 2
-    except FileNotFoundError as exc:
-        _report_error(exc, as_json)
-        return 1
-    except BrokenPipeError:  # pragma: no cover - e.g. piping into head
-        return 0
+    with captured_stderr(show=args.verbose):
+        try:
+            _note_compilation(args)
+            return args.func(args)
+        except (CLIError, MotionformsError) as exc:
+            _report_error(exc, as_json)
+            return 2
+        except FileNotFoundError as exc:
+            _report_error(exc, as_json)
+            return 1
+        except BrokenPipeError:  # pragma: no cover - e.g. piping into head
+            return 0
+        except OSError as exc:  # a report directory that cannot be written, a full disk
+            _report_error(exc, as_json, "OSError")
+            return 2
+        except KeyboardInterrupt:  # pragma: no cover
+            return 130
+        except Exception as exc:  # noqa: BLE001 - a bug: one line, not a traceback
+            if os.environ.get("MOTIONFORMS_DEBUG"):
+                traceback.print_exc(file=sys.stderr)
+            where = traceback.extract_tb(exc.__traceback__)[-1]
+            at = f"{os.path.basename(where.filename)}:{where.lineno}"
+            msg = (f"internal error: {type(exc).__name__}: {exc} (at {at}; a bug: please "
+                   "report it with the command line; MOTIONFORMS_DEBUG=1 shows the "
+                   "traceback)")  # fmt: skip
+            _report_error(RuntimeError(msg), as_json, "InternalError")
+            return 3

@@ -149,6 +149,7 @@ def _cmd_build(args) -> int:
 def _cmd_analyze(args) -> int:
     from ..analysis import DEFAULT_MIN_NOISE_PX, FEATURE_MIN_NOISE_PX, analyze, analyze_images
     from ..io import read_matches
+    from ..options import AnalyzeOptions, LimitOptions
 
     if args.example:
         from importlib import resources
@@ -157,9 +158,10 @@ def _cmd_analyze(args) -> int:
         args.images = [str(ex / "aloeL.jpg"), str(ex / "aloeR.jpg")]
     if args.images and args.matches:
         raise CLIError("give either two images or --matches FILE, not both")
+    limits = LimitOptions(max_matches=args.max_matches, max_pixels=args.max_pixels)
     kw = dict(
         focal=args.focal, principal_point=args.principal_point, seed=args.seed,
-        criterion=args.criterion,
+        criterion=args.criterion, options=AnalyzeOptions(limits=limits),
     )  # fmt: skip
     if args.images:
         if len(args.images) != 2:
@@ -170,14 +172,15 @@ def _cmd_analyze(args) -> int:
             from ..io import read_image
             from ..report import pair_report
 
-            out = pair_report(args.report, a, *(read_image(p) for p in args.images))
+            imgs = (read_image(p, max_pixels=args.max_pixels) for p in args.images)
+            out = pair_report(args.report, a, *imgs)
             print(f"report: {out}", file=sys.stderr)
     else:
         if args.matches is None:
             raise CLIError("give two images, or the matches with --matches FILE (.csv or .npy)")
         if args.image_size is None:
             raise CLIError("give the image size with --image-size W H")
-        x1, x2 = read_matches(args.matches)
+        x1, x2 = read_matches(args.matches, max_matches=args.max_matches)
         floor = DEFAULT_MIN_NOISE_PX if args.min_noise is None else args.min_noise
         size = args.image_size
         if args.image_size_2 is not None:
@@ -228,12 +231,15 @@ def _cmd_analyze(args) -> int:
 
 
 def _cmd_video(args) -> int:
+    from ..options import AnalyzeOptions, LimitOptions, VideoOptions
     from ..video import analyze_video
 
+    limits = LimitOptions(max_pixels=args.max_pixels)
     v = analyze_video(
         args.file, pairs=args.pairs, step=args.step, max_frames=args.max_frames,
         focal=args.focal, principal_point=args.principal_point, features=args.features,
         seed=args.seed, cases=not args.no_cases,
+        options=VideoOptions(analysis=AnalyzeOptions(limits=limits)),
     )  # fmt: skip
     if args.report:
         from ..report import video_report

@@ -29,7 +29,8 @@ class _Parser(argparse.ArgumentParser):
 
 _EXIT_CODES = (
     "exit codes: 0 success; 1 `catalog build --check` found differences, or the catalog file "
-    "is missing; 2 bad input or arguments. Errors are one line on stderr (a usage error after "
-    "the usage); with --json, also "
-    '{"error": {"type": ..., "message": ...}} on stdout.'
+    "is missing; 2 bad input or arguments (an input over a limit included); 3 an internal "
+    "error (a bug). Errors are one line on stderr (a usage error after the usage); with "
+    '--json, also {"error": {"type": ..., "message": ...}} on stdout. The messages of '
+    "OpenCV, libpng, libjpeg and FFmpeg are captured (shown with --verbose)."
 )

@@ -77,7 +77,8 @@ def renormalised_axis(sem: Semantics, sym, th: np.ndarray, label: str, form_id: 
                       limit: float = BacktrackOptions.renormalise):  # fmt: skip
     """The same rotation with the general axis normalised on its largest component: (the
     semantics, its parameters, its label), or None if the axis is already (within ``limit``),
-    or if that label is not a case of the form."""
+    if that label is not a case of the form, or if its parameters are not the same ones (a
+    translation defined relative to the axis: random matches in a small image found one)."""
     d = sem.displacement
     if d.R == 1 or d.a != "free" or d.u not in GENERAL_AXES or "th" not in sym:
         return None
@@ -98,7 +99,10 @@ def renormalised_axis(sem: Semantics, sym, th: np.ndarray, label: str, form_id: 
     values = {n: th[i] for n, i in idx.items()}
     values["th"] = th[idx["th"]] * abs(axis[k])  # th u is the rotation vector
     values.update({"u" + "xyz"[i]: axis[i] / abs(axis[k]) for i in range(3)})
-    return new, np.array([values[n] for n in case_model(new).symbols]), new_label
+    symbols = case_model(new).symbols
+    if any(n not in values for n in symbols):  # a translation tied to the axis: not a renaming
+        return None
+    return new, np.array([values[n] for n in symbols]), new_label
 
 
 def _may_drop(out: np.ndarray, k: int, max_regated: float) -> bool:

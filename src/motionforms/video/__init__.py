@@ -30,8 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis import FEATURE_MIN_NOISE_PX
-from ..errors import TooFewFramesError, VideoError
-from ..io.files import existing_file
+from ..errors import LimitExceededError, TooFewFramesError, VideoError
+from ..io.files import existing_file, shown
 from ..options import VideoOptions
 from ..progress import progress_bar
 from .motion import RotationMotion, fit_rotation
@@ -79,19 +79,22 @@ def _frames(cap, step: int, max_frames: int | None, stats: dict, max_bad: int):
     that did not decode."""
     import cv2
 
-    index, kept, run = -1, 0, 0
+    index, kept = -1, 0
+    failed: list[int] = []  # the unreadable frames since the last one read
     total = cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0
     while max_frames is None or kept < max_frames:
         ok, frame = cap.read()
         index += 1
         if not ok:
-            # end of the stream, or a frame that does not decode: try to go past it
-            run += 1
-            if index < total - 1 and run <= max_bad:
-                stats["bad"].append(index)
+            # end of the stream, or a frame that does not decode: try to go past it, but not
+            # past max_bad in a row (a header may claim billions of frames; those past the
+            # last one read are the stream's end, not bad frames)
+            failed.append(index)
+            if index < total - 1 and len(failed) <= max_bad:
                 continue
             break
-        run = 0
+        stats["bad"].extend(failed)
+        failed.clear()
         stats["read"] += 1
         if index % step:
             continue
@@ -148,6 +151,37 @@ class _TrackingThread(threading.Thread):
             yield item
 
 
+def _check_arguments(pairs, step, max_frames, focal, principal_point, features, seed) -> None:
+    """The video analysis's arguments, each checked before the video is opened."""
+
+    def integer(v) -> bool:
+        return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+
+    def finite(v) -> bool:
+        return (isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+                and bool(np.isfinite(v)))  # fmt: skip
+
+    if not isinstance(pairs, str) or pairs not in ("consecutive", "first-last", "both"):
+        raise VideoError(f"pairs must be consecutive, first-last or both, not {pairs!r}")
+    if not integer(step) or step < 1:
+        raise VideoError(f"step must be an integer of at least 1, got {step!r}")
+    if max_frames is not None and (not integer(max_frames) or max_frames < 2):
+        raise VideoError(
+            f"max_frames must be an integer of at least 2 (a pair of frames), got {max_frames!r}"
+        )
+    if focal is not None and (not finite(focal) or focal <= 0):
+        raise VideoError(f"focal must be a positive number of pixels, got {focal!r}")
+    if principal_point is not None:
+        pp = np.asarray(principal_point, dtype=object).ravel()
+        if pp.size != 2 or not all(finite(v) for v in pp):
+            raise VideoError(f"principal_point must be two finite pixels (cx, cy), got "
+                             f"{principal_point!r}")  # fmt: skip
+    if not isinstance(features, str) or features not in ("sift", "orb"):
+        raise VideoError(f"features must be 'sift' or 'orb', not {features!r}")
+    if not integer(seed) or seed < 0:
+        raise VideoError(f"seed must be a non-negative integer, got {seed!r}")
+
+
 def _too_few(path, read: int, kept: int, step: int) -> TooFewFramesError:
     if read >= 2 and step > 1:
         return TooFewFramesError(f"{path}: step {step} keeps only {kept} of the {read} frames "
@@ -187,17 +221,22 @@ def analyze_video(
 
     from ..io.images import match_features
 
-    if pairs not in ("consecutive", "first-last", "both"):
-        raise VideoError(f"pairs must be consecutive, first-last or both, not {pairs!r}")
-    if step < 1:
-        raise VideoError(f"step must be at least 1, got {step}")
-    if max_frames is not None and max_frames < 2:
-        raise VideoError(f"max_frames must be at least 2 (a pair of frames), got {max_frames}")
+    _check_arguments(pairs, step, max_frames, focal, principal_point, features, seed)
+    if options is not None and not isinstance(options, VideoOptions):
+        raise VideoError(f"options must be a VideoOptions, got {type(options).__name__}")
     opts = (options or VideoOptions()).check()
     path = existing_file(path, "video", VideoError)
     cap = cv2.VideoCapture(str(path))
     if not cap.isOpened():
-        raise VideoError(f"{path} cannot be opened as a video (not a video, or no decoder)")
+        raise VideoError(f"{shown(path)} cannot be opened as a video (not a video, or no decoder)")
+    w, h = (int(cap.get(p) or 0) for p in (cv2.CAP_PROP_FRAME_WIDTH, cv2.CAP_PROP_FRAME_HEIGHT))
+    if w * h > opts.analysis.limits.max_pixels:
+        cap.release()
+        raise LimitExceededError(
+            f"{shown(path)} has frames of {w} x {h} pixels, over the limit of "
+            f"{opts.analysis.limits.max_pixels}: raise it with VideoOptions(analysis="
+            "AnalyzeOptions(limits=LimitOptions(max_pixels=...))), or --max-pixels"
+        )
     fps = float(cap.get(cv2.CAP_PROP_FPS) or 0.0)
     t0 = time.perf_counter()
     tracker: Tracker | None = None
