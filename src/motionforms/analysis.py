@@ -368,7 +368,10 @@ def analyze(
     """
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise InvalidInputError(f"seed must be a non-negative integer, got {seed!r}")
-    if scorer not in ("lmeds", "msac"):
+    for name, v in (("cases", cases), ("distortion", distortion)):
+        if not isinstance(v, (bool, np.bool_)):
+            raise InvalidInputError(f"{name} must be True or False, got {v!r}")
+    if not isinstance(scorer, str) or scorer not in ("lmeds", "msac"):
         raise InvalidInputError(f"scorer must be 'lmeds' or 'msac', not {scorer!r}")
     for name, v, zero in (
         ("threshold_px", threshold_px, False),

@@ -208,7 +208,10 @@ def _parse_term(text: str, label: str) -> Term:
 
 def parse_set(label: str) -> CaseSet:
     """Parse a (possibly bracketed, possibly ⊕-joined) label into a :class:`CaseSet`."""
-    if not isinstance(label, str) or not label.strip():
+    if not isinstance(label, str):
+        raise LabelError(f"a case label is a str such as 'p3g1f1s1c1R2u9T1t13', not "
+                         f"{type(label).__name__}")  # fmt: skip
+    if not label.strip():
         raise LabelError("empty label")
     parts = re.split("|".join(re.escape(s) for s in UNION_SEPARATORS), label)
     return CaseSet(tuple(_parse_term(p, label) for p in parts))

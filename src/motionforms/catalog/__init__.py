@@ -28,7 +28,7 @@ from ..cases.enumeration import ALL_CASES
 from ..cases.labels import Case, LabelError, complete, parse_case
 from ..derivation.forms import basis as _basis
 from ..derivation.forms import parse_pattern
-from ..errors import CaseNotInCatalogError, UnknownFormError
+from ..errors import CaseNotInCatalogError, InvalidInputError, UnknownFormError
 from . import store
 
 __all__ = [
@@ -212,7 +212,7 @@ def _form_from_row(r: sqlite3.Row) -> Form:
 def forms(kind: str | None = None) -> list[Form]:
     """All forms (of one kind, "H" or "F"), in the papers' order."""
     if kind not in (None, "H", "F"):
-        raise ValueError(f"kind must be 'H' or 'F', not {kind!r}")
+        raise InvalidInputError(f"kind must be 'H' or 'F', not {kind!r}")
     q = "SELECT * FROM forms" + (" WHERE kind = ?" if kind else "") + " ORDER BY kind DESC, number"
     return [_form_from_row(r) for r in _con().execute(q, (kind,) if kind else ())]
 
@@ -358,6 +358,11 @@ def cases_of(form_id: str, *, paper: bool = False, projection: int | None = None
     cols = ", ".join(store.FAMILY_COLUMNS.values())
     q = f"SELECT {cols} FROM case_forms WHERE kind = ? AND ({a} = ? OR {b} = ?)"
     args: tuple = (f.kind, f.number, f.number)
+    if projection not in (None, 1, 2, 3) or isinstance(projection, bool):
+        raise InvalidInputError(
+            f"projection must be 1 (orthographic), 2 (para-perspective) or 3 (perspective), "
+            f"not {projection!r}"
+        )
     if projection is not None:
         q += " AND projection = ?"
         args += (projection,)

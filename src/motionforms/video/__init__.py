@@ -222,6 +222,9 @@ def analyze_video(
     from ..io.images import match_features
 
     _check_arguments(pairs, step, max_frames, focal, principal_point, features, seed)
+    for name, v in (("cases", cases), ("progress", progress)):
+        if not isinstance(v, (bool, np.bool_)):
+            raise VideoError(f"{name} must be True or False, got {v!r}")
     if options is not None and not isinstance(options, VideoOptions):
         raise VideoError(f"options must be a VideoOptions, got {type(options).__name__}")
     opts = (options or VideoOptions()).check()
