@@ -123,6 +123,16 @@ def _model_figure(img1, img2, selected, x1, x2, inliers):
     return fig
 
 
+def _drawn(selected: dict, S1: np.ndarray, S2: np.ndarray) -> dict:
+    """The selected model mapping the drawn (reduced) images' pixels."""
+    M = np.asarray(selected["matrix_px"], float)
+    if selected["kind"] == "H":
+        M = S2 @ M @ np.linalg.inv(S1)
+    else:
+        M = np.linalg.inv(S2).T @ M @ np.linalg.inv(S1)
+    return {**selected, "matrix_px": M.tolist()}
+
+
 def _parameters_table(params: dict) -> str:
     rows = []
     for k, v in params.items():
@@ -143,10 +153,37 @@ def _parameters_table(params: dict) -> str:
     )
 
 
+#: Images are drawn at most this many pixels a side (a figure of 1200 px cannot show more;
+#: an 8000 x 8000 pair drawn whole took 6.5 GB and 52 s).
+DISPLAY_SIDE = 1600
+
+
+def _for_display(img: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The image reduced to :data:`DISPLAY_SIDE`, and the 3 x 3 map of its pixels (centres at
+    integers) from the full image's."""
+    h, w = img.shape[:2]
+    s = min(1.0, DISPLAY_SIDE / max(h, w))
+    if s == 1.0:
+        return img, np.eye(3)
+    import cv2
+
+    small = cv2.resize(img, (max(1, round(w * s)), max(1, round(h * s))),
+                       interpolation=cv2.INTER_AREA)  # fmt: skip
+    sx, sy = small.shape[1] / w, small.shape[0] / h
+    return small, np.array([[sx, 0, 0.5 * sx - 0.5], [0, sy, 0.5 * sy - 0.5], [0, 0, 1.0]])
+
+
+def _mapped(S: np.ndarray, x: np.ndarray) -> np.ndarray:
+    return x * np.diag(S)[:2] + S[:2, 2]
+
+
 def pair_report(directory: str | Path, analysis, img1, img2) -> Path:
-    """Write ``index.html`` for one pair: matches, evidence, the selected model, parameters."""
+    """Write ``index.html`` for one pair: matches, evidence, the selected model, parameters.
+    Large images are drawn reduced (:data:`DISPLAY_SIDE`); the numbers are full-resolution."""
     d = analysis.to_dict()
-    x1, x2 = analysis.x1, analysis.x2
+    img1, S1 = _for_display(np.asarray(img1))
+    img2, S2 = _for_display(np.asarray(img2))
+    x1, x2 = _mapped(S1, analysis.x1), _mapped(S2, analysis.x2)
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     s = d["selected"]
@@ -162,7 +199,7 @@ def pair_report(directory: str | Path, analysis, img1, img2) -> Path:
             "<p>cases: <code>" + html.escape(" ⊕ ".join(s["cases"][:6])) + "</code></p>",
             f"<img src='{_png(_matches_figure(img1, img2, x1, x2, inl))}'>",
             f"<img src='{_png(_evidence_figure(d['ranking'], d['input']['criterion']))}'>",
-            f"<img src='{_png(_model_figure(img1, img2, s, x1, x2, inl))}'>",
+            f"<img src='{_png(_model_figure(img1, img2, _drawn(s, S1, S2), x1, x2, inl))}'>",
         ]
         p = d["parameters"]
         if p and not p.get("case"):

@@ -109,10 +109,14 @@ class _TrackingThread(threading.Thread):
 
     _END = object()
 
-    def __init__(self, cap, step, max_frames, stats, opts):
+    #: Decoded frames waiting for the fits: at most 16, and at most 256 MB of them.
+    QUEUE_BYTES = 256 << 20
+
+    def __init__(self, cap, step, max_frames, stats, opts, frame_pixels: int = 0):
         super().__init__(daemon=True)
         self.args, self.opts = (cap, step, max_frames, stats, opts.max_unreadable), opts
-        self.queue: queue.Queue = queue.Queue(maxsize=16)
+        waiting = max(2, min(16, self.QUEUE_BYTES // max(1, frame_pixels)))
+        self.queue: queue.Queue = queue.Queue(maxsize=waiting)
         self.tracker: Tracker | None = None
         self.seconds = 0.0
 
@@ -254,7 +258,7 @@ def analyze_video(
     t_fit = 0.0
     # decoding and tracking (OpenCV, which releases the GIL) in a thread, the pairs' fits
     # (numpy) here: the two cores work at once; the order, hence the result, is the same
-    track = _TrackingThread(cap, step, max_frames, stats, opts)
+    track = _TrackingThread(cap, step, max_frames, stats, opts, w * h)
     track.start()
     for index, grey, x1, x2 in track.items():
         if size is None:
