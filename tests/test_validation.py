@@ -258,3 +258,36 @@ def test_video_frames_past_the_streams_end_are_not_bad_frames(tmp_path):
     assert time.perf_counter() - t < 30
     assert v.frames_read == 3
     assert v.bad_frames == []
+
+
+def test_a_file_that_is_not_a_catalog(tmp_path):
+    from motionforms import catalog
+    from motionforms.errors import CatalogFileError
+
+    (tmp_path / "junk.sqlite").write_text("not a database")
+    try:
+        for path in (tmp_path / "junk.sqlite", tmp_path):
+            catalog.use(path)
+            with pytest.raises(CatalogFileError, match="is not a motionforms catalog"):
+                catalog.form("F59")
+    finally:
+        catalog.use(None)
+    assert catalog.form("F59").id == "F59"
+
+
+@pytest.mark.parametrize(
+    "kw, message",
+    [
+        (dict(rng=None), "rng must be a numpy Generator"),
+        (dict(rng=5), "rng must be a numpy Generator"),
+        (dict(n=3), "n must be an integer of at least 8"),
+        (dict(noise=-1.0), "noise must be a number"),
+        (dict(outliers=1.5), "outliers must be a number"),
+    ],
+)
+def test_synthetic_scene_arguments(kw, message):
+    from motionforms import synthetic
+
+    args = {"rng": np.random.default_rng(0), **kw}
+    with pytest.raises(InvalidInputError, match=message):
+        synthetic.scene("p3g1f1s1b1B1c1R2r1a2u9W3T1t1D3Z3", **args)

@@ -16,6 +16,8 @@ are. The command line turns each into one line on stderr and exit code 2 (see ``
     ├── LabelError                 a case label that cannot be read
     ├── UnknownFormError (KeyError)
     ├── CaseNotInCatalogError (LookupError)
+    ├── CatalogFileError           a catalog file that is not one (a missing one is a
+    │                              FileNotFoundError, exit code 1)
     └── NoModelError               nothing fitted: analyze() reports it as degenerate
 """
 
@@ -31,6 +33,7 @@ __all__ = [
     "LabelError",
     "UnknownFormError",
     "CaseNotInCatalogError",
+    "CatalogFileError",
     "NoModelError",
 ]
 
@@ -81,6 +84,10 @@ class UnknownFormError(MotionformsError, KeyError):
 
 class CaseNotInCatalogError(MotionformsError, LookupError):
     """A well-formed label that is not one of the enumerated cases."""
+
+
+class CatalogFileError(MotionformsError):
+    """A file given as the catalog (:func:`motionforms.catalog.use`) that is not one."""
 
 
 class NoModelError(MotionformsError):

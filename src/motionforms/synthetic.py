@@ -20,6 +20,7 @@ import numpy as np
 
 from .cases.families import axis_spec, translation_spec
 from .cases.labels import Case, complete, parse_case
+from .errors import InvalidInputError
 
 __all__ = ["Scene", "scene"]
 
@@ -118,9 +119,18 @@ def scene(
     angle: float | None = None,
 ) -> Scene:
     """A scene of case ``label`` (perspective, H or F); see the module docstring."""
+    if not isinstance(rng, np.random.Generator):
+        raise InvalidInputError(
+            f"rng must be a numpy Generator (np.random.default_rng(seed)), got {type(rng).__name__}"
+        )
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 8:
+        raise InvalidInputError(f"n must be an integer of at least 8 matches, got {n!r}")
+    for name, v, top in (("noise", noise, np.inf), ("outliers", outliers, 1.0)):
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.number)) or not 0 <= v <= top:
+            raise InvalidInputError(f"{name} must be a number in [0, {top:g}], got {v!r}")
     case = complete(parse_case(label))
     if case["p"] != 3:
-        raise ValueError("the generator draws perspective cases (p3) only")
+        raise InvalidInputError("the generator draws perspective cases (p3) only")
     kind = "H" if case["T"] == 1 else "F"
     w, h = image_size
     scale = float(focal) if focal is not None else (w + h) / 2.0

@@ -24,6 +24,7 @@ from importlib import resources
 from pathlib import Path
 
 from ..cases.families import FAMILY_ORDER
+from ..errors import CatalogFileError
 
 __all__ = ["FAMILY_COLUMNS", "SCHEMA", "shipped_path", "connect", "write"]
 
@@ -100,7 +101,14 @@ def connect(path: str | Path | None = None) -> sqlite3.Connection:
         raise FileNotFoundError(
             f"no catalog at {path}; build it with `motionforms catalog build --output {path}`"
         )
-    con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    try:
+        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        con.execute("SELECT count(*) FROM meta").fetchone()
+    except sqlite3.Error as exc:  # not a database, a directory, another database
+        raise CatalogFileError(
+            f"{path} is not a motionforms catalog ({exc}); build one with "
+            f"`motionforms catalog build --output PATH`, or use the shipped one (catalog.use(None))"
+        ) from None
     con.row_factory = sqlite3.Row
     return con
 
