@@ -394,7 +394,7 @@ def analyze(
     n_given = len(x1)
     if n_given > options.limits.max_matches:
         raise LimitExceededError(
-            f"{n_given} matches, over the limit of {options.limits.max_matches} (about 1.5 kB "
+            f"{n_given} matches, over the limit of {options.limits.max_matches} (about 1.6 kB "
             "of memory a match): raise it with options=AnalyzeOptions(limits=LimitOptions("
             "max_matches=...)), or --max-matches on the command line"
         )

@@ -244,8 +244,8 @@ class LimitOptions:
     raised for a larger machine. A size over a bound is a
     :class:`~motionforms.errors.LimitExceededError` that names the option."""
 
-    #: Matches one analysis takes: its memory grows by about 1.5 kB a match (1.7 GB peak at
-    #: 10^6); SIFT pairs give 10^3 to 10^4.
+    #: Matches one analysis takes: its memory grows by about 1.6 kB a match (a peak of 1 GB at
+    #: 5 x 10^5, 1.7 to 2.0 GB at 10^6: ``bench/limits.py``); SIFT pairs give 10^3 to 10^4.
     max_matches: int = 500_000
     #: Pixels of one image or video frame, read from the file's header before it is decoded
     #: (a 70 kB PNG may decode to 8000 x 8000).

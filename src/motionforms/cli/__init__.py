@@ -46,7 +46,7 @@ def _limit_flags(s: argparse.ArgumentParser, matches: bool = True) -> None:
 
     if matches:
         s.add_argument("--max-matches", type=_count, metavar="N", default=LimitOptions.max_matches,
-                       help="refuse more matches (default %(default)s; 1.5 kB each)")  # fmt: skip
+                       help="refuse more matches (default %(default)s; 1.6 kB each)")  # fmt: skip
     s.add_argument("--max-pixels", type=_count, metavar="N", default=LimitOptions.max_pixels,
                    help="refuse larger images or frames, read from the header (default "
                    "%(default)s)")  # fmt: skip
