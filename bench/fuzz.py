@@ -21,9 +21,9 @@ Targets (each a generator of hostile or random inputs drawn from
   the other generators: exit code 0, 1 or 2, no traceback, one error line, JSON with ``--json``.
 
 Outcomes of an input: ``result``, ``expected_error`` (a :class:`motionforms.errors.
-MotionformsError`, or one of the catalog's and the image reader's errors; for the CLI exit 1 or
-2 with one error line), ``crash`` (any other exception, a broken invariant, a dead worker; for
-the CLI a traceback, another exit code or more than one error line), ``hang`` (over the
+MotionformsError`; for the CLI exit 1 or 2 with one error line), ``crash`` (any other
+exception, a broken invariant, a dead worker; for the CLI a traceback, another exit code, 3
+for an internal error included, or more than one error line), ``hang`` (over the
 per-input timeout), ``memory`` (peak RSS over ``--memory-limit``, or a MemoryError), and
 ``false_ok`` (random matches "ok" with a form).
 
@@ -85,14 +85,6 @@ TIMEOUTS = {
     "cli": 60.0,
     "readers": 20.0,
     "catalog": 20.0,
-}
-#: exceptions accepted as the project's own while they move under MotionformsError
-EXPECTED_NAMES = {
-    "LabelError",
-    "UnknownFormError",
-    "CaseNotInCatalogError",
-    "ImageError",
-    "LimitExceededError",
 }
 REPEAT_EVERY = {"cli": 10}  # others: every 20th
 GIB = 1 << 30
@@ -2028,9 +2020,7 @@ def run_cli(argv, cwd: Path, timeout: float, mem_limit: int, address_space: int)
 def _expected(exc: BaseException) -> bool:
     from motionforms.errors import MotionformsError
 
-    return isinstance(exc, MotionformsError) or any(
-        c.__name__ in EXPECTED_NAMES for c in type(exc).__mro__
-    )
+    return isinstance(exc, MotionformsError)
 
 
 def run_one(

@@ -29,16 +29,6 @@ from hypothesis.extra import numpy as hnp
 from motionforms import analyze, catalog
 from motionforms.errors import MotionformsError
 
-#: the catalog's and the image reader's errors, accepted by name while they move under
-#: MotionformsError (issue 13)
-_MOVING = {
-    "LabelError",
-    "UnknownFormError",
-    "CaseNotInCatalogError",
-    "ImageError",
-    "LimitExceededError",
-}
-
 
 def _settings(n: int):
     return settings(
@@ -51,9 +41,7 @@ def _settings(n: int):
 
 
 def _project_error(exc: BaseException) -> bool:
-    return isinstance(exc, MotionformsError) or any(
-        c.__name__ in _MOVING for c in type(exc).__mro__
-    )
+    return isinstance(exc, MotionformsError)
 
 
 @contextlib.contextmanager

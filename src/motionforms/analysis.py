@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from enum import StrEnum
 
@@ -200,6 +201,25 @@ def _cases(f: catalog.Form) -> list[str]:
     return [t.strip() for t in text.split("⊕")] if text else []
 
 
+#: The smallest inlier threshold taken (px): far below any keypoint's precision, far above the
+#: float resolution of pixel coordinates (a threshold of 1e-300 px underflowed the noise fit).
+MIN_THRESHOLD_PX = 1e-6
+
+
+def _pixels(name: str, v, lo: float) -> float:
+    """A number of pixels as a Python float (a numpy float16 or longdouble is not one the
+    compiled kernels take), at least ``lo`` (0 allowed only when ``lo`` is 0)."""
+    ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+    try:
+        f = float(v) if ok else math.nan
+    except OverflowError:  # an integer beyond a float
+        f = math.inf
+    if not math.isfinite(f) or f < lo or (lo > 0 and f <= 0):
+        at_least = f"at least {lo:g}" if lo > 0 else "non-negative"
+        raise InvalidInputError(f"{name} must be a finite number of pixels, {at_least}; got {v!r}")
+    return f
+
+
 def _real_array(x, name: str) -> np.ndarray:
     """``x`` as a float array; real numbers only (not complex, text or booleans), rows of
     equal length, each within a float's range."""
@@ -368,19 +388,14 @@ def analyze(
     """
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise InvalidInputError(f"seed must be a non-negative integer, got {seed!r}")
+    seed = int(seed)  # a numpy integer is neither JSON nor safe from overflow in seed + 1
     for name, v in (("cases", cases), ("distortion", distortion)):
         if not isinstance(v, (bool, np.bool_)):
             raise InvalidInputError(f"{name} must be True or False, got {v!r}")
     if not isinstance(scorer, str) or scorer not in ("lmeds", "msac"):
         raise InvalidInputError(f"scorer must be 'lmeds' or 'msac', not {scorer!r}")
-    for name, v, zero in (
-        ("threshold_px", threshold_px, False),
-        ("min_noise_px", min_noise_px, True),
-    ):
-        ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
-        if not ok or not np.isfinite(float(v)) or v < 0 or (v == 0 and not zero):
-            raise InvalidInputError(f"{name} must be a {'non-negative' if zero else 'positive'} "
-                                    f"number of pixels, got {v!r}")  # fmt: skip
+    threshold_px = _pixels("threshold_px", threshold_px, MIN_THRESHOLD_PX)
+    min_noise_px = _pixels("min_noise_px", min_noise_px, 0.0)
     if options is None:
         options = DEFAULT
     elif not isinstance(options, AnalyzeOptions):
@@ -391,6 +406,13 @@ def analyze(
         raise InvalidInputError(f"unknown criterion {criterion!r}; choose from {sorted(CRITERIA)}")
     x1, x2, sizes, focal, pps = _validate(x1, x2, image_size, focal, principal_point,
                                           options.plausibility.fov_deg)  # fmt: skip
+    diagonal = float(np.hypot(*sizes[0]))
+    for name, v in (("threshold_px", threshold_px), ("min_noise_px", min_noise_px)):
+        if v > diagonal:
+            raise InvalidInputError(
+                f"{name} {v:g} px is beyond the image's diagonal ({diagonal:.0f} px): every "
+                "match would be an inlier of anything"
+            )
     n_given = len(x1)
     if n_given > options.limits.max_matches:
         raise LimitExceededError(

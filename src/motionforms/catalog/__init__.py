@@ -217,12 +217,20 @@ def forms(kind: str | None = None) -> list[Form]:
     return [_form_from_row(r) for r in _con().execute(q, (kind,) if kind else ())]
 
 
-@register_cache
-@lru_cache(maxsize=1024)
 def form(form_id: str) -> Form:
     """One form by id, e.g. ``"F59"`` or ``"H51"`` (cached: the same object for the same id,
     until :func:`use` switches catalog)."""
-    fid = str(form_id).strip().upper()
+    if not isinstance(form_id, str):
+        raise UnknownFormError(
+            f"a form id is a str such as 'F59' or 'H51', not {type(form_id).__name__}"
+        )
+    return _form(form_id)
+
+
+@register_cache
+@lru_cache(maxsize=1024)
+def _form(form_id: str) -> Form:
+    fid = form_id.strip().upper()
     r = _con().execute("SELECT * FROM forms WHERE id = ?", (fid,)).fetchone()
     if r is None:
         n = {k: c for k, c in _con().execute("SELECT kind, count(*) FROM forms GROUP BY kind")}

@@ -61,7 +61,8 @@ class Distortion:
 def undistort(x: np.ndarray, lam) -> np.ndarray:
     """Division-model undistortion of internal coordinates (origin at the distortion centre),
     points ``x`` (..., 2); ``lam`` a number or an array broadcasting against ``x[..., 0]``."""
-    return x / (1.0 + lam * np.einsum("...i,...i->...", x, x))[..., None]
+    with np.errstate(divide="ignore", invalid="ignore"):  # the circle 1 + lam r^2 = 0: inf
+        return x / (1.0 + lam * np.einsum("...i,...i->...", x, x))[..., None]
 
 
 def distort(x: np.ndarray, lam) -> np.ndarray:
@@ -77,8 +78,9 @@ def _transfer_many(hs: np.ndarray, lams: np.ndarray, a: np.ndarray, b: np.ndarra
     distorted again) for m parameter sets at once: hs (m, 9), lams (m,) -> (m, 2n)."""
     H = hs.reshape(-1, 3, 3)
     lam = np.asarray(lams, dtype=float)[:, None]
-    p = np.einsum("mnj,mij->mni", undistort(a[None], lam), H[:, :, :2]) + H[:, None, :, 2]
-    return (distort(p[..., :2] / p[..., 2:3], lam) - b[None]).reshape(len(H), -1)
+    with np.errstate(divide="ignore", invalid="ignore"):  # a point mapped to infinity: inf
+        p = np.einsum("mnj,mij->mni", undistort(a[None], lam), H[:, :, :2]) + H[:, None, :, 2]
+        return (distort(p[..., :2] / p[..., 2:3], lam) - b[None]).reshape(len(H), -1)
 
 
 def _transfer(h: np.ndarray, a: np.ndarray, b: np.ndarray, lam: float) -> np.ndarray:

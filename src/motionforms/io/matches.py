@@ -62,10 +62,13 @@ def _read_npy(path: Path, max_matches: int) -> np.ndarray:
                 raise MatchesFileError(f"{name}: .npy format version {version} is not supported")
             shape, fortran, dtype = read_header(f)
             offset = f.tell()
-    except (ValueError, OSError, SyntaxError) as exc:
-        if isinstance(exc, MatchesFileError):
-            raise
-        raise MatchesFileError(f"{name} has an unreadable .npy header: {exc}") from None
+    except MatchesFileError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - NumPy's header parser raises ValueError,
+        # SyntaxError, tokenize.TokenError (a header of "{"), ... by version
+        raise MatchesFileError(
+            f"{name} has an unreadable .npy header ({type(exc).__name__})"
+        ) from None
     if len(shape) != 2 or shape[1] != 4:
         raise MatchesFileError(f"{name} holds an array of shape {shape}; expected (N, 4)")
     if dtype.kind not in "iuf" or dtype.hasobject:

@@ -21,6 +21,7 @@ sequence goes on.
 
 from __future__ import annotations
 
+import math
 import queue
 import threading
 import time
@@ -162,8 +163,12 @@ def _check_arguments(pairs, step, max_frames, focal, principal_point, features, 
         return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
 
     def finite(v) -> bool:
-        return (isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
-                and bool(np.isfinite(v)))  # fmt: skip
+        if not isinstance(v, (int, float, np.integer, np.floating)) or isinstance(v, bool):
+            return False
+        try:
+            return math.isfinite(float(v))
+        except OverflowError:  # an integer beyond a float
+            return False
 
     if not isinstance(pairs, str) or pairs not in ("consecutive", "first-last", "both"):
         raise VideoError(f"pairs must be consecutive, first-last or both, not {pairs!r}")
@@ -258,6 +263,14 @@ def analyze_video(
     t_fit = 0.0
     # decoding and tracking (OpenCV, which releases the GIL) in a thread, the pairs' fits
     # (numpy) here: the two cores work at once; the order, hence the result, is the same
+    if principal_point is not None and w > 0 and h > 0:  # 0: a container that does not say
+        cx, cy = (float(v) for v in np.ravel(principal_point))
+        if not (-w <= cx <= 2 * w and -h <= cy <= 2 * h):
+            cap.release()
+            raise VideoError(
+                f"principal_point ({cx:g}, {cy:g}) lies more than an image size outside the "
+                f"{w} x {h} frames: give it in pixels of the frame"
+            )
     track = _TrackingThread(cap, step, max_frames, stats, opts, w * h)
     track.start()
     for index, grey, x1, x2 in track.items():

@@ -93,12 +93,14 @@ class TranslationMotion:
 
 def _predict(p: np.ndarray, u1: np.ndarray, f: float | np.ndarray) -> np.ndarray:
     """Centred positions in the second frame for parameter sets ``p`` (P, 4 or 5)."""
-    f = np.exp(p[:, 4]) if p.shape[1] > 4 else np.full(len(p), f)
-    R = _rodrigues(-p[:, :3])  # (P, 3, 3)
-    m = np.concatenate([u1[None] / f[:, None, None], np.ones((len(p), len(u1), 1))], axis=2)
-    q = m @ np.swapaxes(R, 1, 2)  # (P, N, 3)
-    scale = (np.exp(p[:, 3]) * f)[:, None, None]
-    return scale * q[..., :2] / q[..., 2:3]
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        # a step to a huge zoom or a point on the vanishing line: inf, which the fit rejects
+        f = np.exp(p[:, 4]) if p.shape[1] > 4 else np.full(len(p), f)
+        R = _rodrigues(-p[:, :3])  # (P, 3, 3)
+        m = np.concatenate([u1[None] / f[:, None, None], np.ones((len(p), len(u1), 1))], axis=2)
+        q = m @ np.swapaxes(R, 1, 2)  # (P, N, 3)
+        scale = (np.exp(p[:, 3]) * f)[:, None, None]
+        return scale * q[..., :2] / q[..., 2:3]
 
 
 def _jacobian(residual, p: np.ndarray) -> np.ndarray:
@@ -138,13 +140,15 @@ def _gauss_newton(residual, p: np.ndarray, iterations: int = 8) -> tuple[np.ndar
     return p, J.T @ J
 
 
-def _lmeds_similarity(z1: np.ndarray, z2: np.ndarray, samples: int, rng) -> tuple:
+def _lmeds_similarity(z1: np.ndarray, z2: np.ndarray, samples: int, rng) -> tuple | None:
     """The similarity z2 = a z1 + b (complex) of least median of squares over 2-point
-    samples, and its robust scale (Rousseeuw and Leroy)."""
+    samples, and its robust scale (Rousseeuw and Leroy); None if no sample spans a length."""
     n = len(z1)
     i = rng.integers(0, n, size=(samples, 2))
     d1 = z1[i[:, 1]] - z1[i[:, 0]]
     ok = np.abs(d1) > 1e-6 * (1 + np.abs(z1).max())
+    if not ok.any():  # every sample's two points coincide
+        return None
     i, d1 = i[ok], d1[ok]
     a = (z2[i[:, 1]] - z2[i[:, 0]]) / d1
     b = z2[i[:, 0]] - a * z1[i[:, 0]]
@@ -183,7 +187,10 @@ def fit_rotation(
             start = replace(prior, inliers=inl)
     if start is None:
         z1, z2 = u1[:, 0] + 1j * u1[:, 1], u2[:, 0] + 1j * u2[:, 1]
-        a, b, sig = _lmeds_similarity(z1, z2, samples, np.random.default_rng(seed))
+        found = _lmeds_similarity(z1, z2, samples, np.random.default_rng(seed))
+        if found is None:
+            return None
+        a, b, sig = found
         inl = np.abs(z2 - (a * z1 + b)) <= GATE * max(sig, min_sigma, 1e-3)
         # points move by -f rho_y in x and f rho_x in y; the content turns by -rho_z
         p0 = np.array([b.imag / focal, -b.real / focal, -np.angle(a), np.log(abs(a))])
