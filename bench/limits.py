@@ -9,7 +9,7 @@ of one input as its size grows, each measured in a fresh process.
 * ``sift`` / ``orb``: OpenCV's ``detectAndCompute`` (8000 features, as ``match_features``) on
   a textured image of 1 to 8 MP (``--quick``: 1 and 2 MP);
 * ``analyze_images``: two 8000 x 8000 PNGs (a shifted texture) analysed end to end, with the
-  default ``feature_pixels`` (reduced to 6 MP for the detection).
+  default ``feature_pixels`` (reduced to 4 MP for the detection).
 
 Peak memory is the child's ``ru_maxrss`` (resident, the interpreter and numba included: about
 200 MB before any input). The bound each row supports is in ``docs/benchmarks.md``.

@@ -252,9 +252,10 @@ class LimitOptions:
     max_pixels: int = 100_000_000
     #: Features are detected on at most this many pixels: a larger image is reduced (area
     #: averaging) for the detection and its keypoints mapped back to full resolution. OpenCV's
-    #: SIFT takes about 220 bytes a pixel (1.3 GB at 6 MP); COLMAP likewise reduces images to
-    #: 3200 px a side.
-    feature_pixels: int = 6_000_000
+    #: SIFT takes about 230 bytes a pixel (0.96 GB at 4 MP, 1.41 GB at 6 MP: an 8000 x 8000
+    #: pair reduced to 6 MP peaked at 1.76 GB, too near 2 GB); COLMAP likewise reduces images
+    #: to 3200 px a side.
+    feature_pixels: int = 4_000_000
 
     def check(self) -> LimitOptions:
         _positive(self, "max_matches", "max_pixels", "feature_pixels", integer=True)
