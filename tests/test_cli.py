@@ -256,7 +256,7 @@ def test_json_error_of_a_missing_catalog(capsys, monkeypatch, tmp_path):
         code, out, err = run(capsys, "catalog", "stats", "--json")
     finally:
         catalog.use(previous)
-    assert code == 1 and json.loads(out)["error"]["type"] == "FileNotFoundError"
+    assert code == 1 and json.loads(out)["error"]["type"] == "CatalogMissingError"
     assert err.count("\n") == 1 and "catalog build --output" in err
 
 
@@ -324,3 +324,23 @@ def test_limits_on_the_command_line(tmp_path, capsys):
     code, _, err = run(capsys, "analyze", "--matches", str(tmp_path / "m.csv"),
                        "--image-size", "100", "100", "--max-matches", "0")  # fmt: skip
     assert code == 2 and "must be at least 1" in err
+
+
+def test_catalog_build_to_an_unwritable_path_fails_before_deriving(tmp_path, capsys):
+    import time
+
+    (tmp_path / "a-file").write_text("x")
+    t = time.perf_counter()
+    code, _, err = run(
+        capsys, "catalog", "build", "--output", str(tmp_path / "a-file" / "c.sqlite")
+    )
+    assert code == 2 and "cannot write the catalog to" in err
+    assert time.perf_counter() - t < 5  # not after minutes of derivation
+
+
+def test_report_to_an_unwritable_directory_is_exit_2(tmp_path, capsys):
+    (tmp_path / "a-file").write_text("x")
+    code, out, err = run(capsys, "analyze", "--example", "--report",
+                         str(tmp_path / "a-file" / "report"), "--json")  # fmt: skip
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert json.loads(out)["error"]["type"] in ("FileExistsError", "NotADirectoryError")

@@ -16,9 +16,10 @@ are. The command line turns each into one line on stderr and exit code 2 (see ``
     ├── LabelError                 a case label that cannot be read
     ├── UnknownFormError (KeyError)
     ├── CaseNotInCatalogError (LookupError)
-    ├── CatalogFileError           a catalog file that is not one (a missing one is a
-    │                              FileNotFoundError, exit code 1)
+    ├── CatalogFileError           a catalog file that is not one, or cannot be written
     └── NoModelError               nothing fitted: analyze() reports it as degenerate
+
+    CatalogMissingError (FileNotFoundError)   no catalog file where one is read: exit code 1
 """
 
 __all__ = [
@@ -34,6 +35,7 @@ __all__ = [
     "UnknownFormError",
     "CaseNotInCatalogError",
     "CatalogFileError",
+    "CatalogMissingError",
     "NoModelError",
 ]
 
@@ -88,6 +90,11 @@ class CaseNotInCatalogError(MotionformsError, LookupError):
 
 class CatalogFileError(MotionformsError):
     """A file given as the catalog (:func:`motionforms.catalog.use`) that is not one."""
+
+
+class CatalogMissingError(FileNotFoundError):
+    """No catalog file at the path :func:`motionforms.catalog.use` names (an ``OSError``, as a
+    missing file is: the command line's exit code 1)."""
 
 
 class NoModelError(MotionformsError):

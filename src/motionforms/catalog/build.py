@@ -16,6 +16,7 @@ from ..derivation.engine import K_POINTS, derive
 from ..derivation.forms import det_is_zero, parameter_count, pattern_tokens, sort_key
 from ..derivation.matrices import PRIME
 from ..derivation.semantics import READINGS, Semantics, semantics
+from ..errors import CatalogFileError
 from . import store
 from .paper import paper_forms
 
@@ -195,10 +196,11 @@ def build(path: str | Path, **kw) -> CatalogData:
     """Derive everything and write the catalog to ``path`` (required: the catalog shipped in
     the package is overwritten only when ``path`` is :func:`store.shipped_path` itself)."""
     if path is None or str(path) == "":
-        raise ValueError(
+        raise CatalogFileError(
             "build() needs the catalog file to write; pass store.shipped_path() explicitly to "
             "overwrite the catalog shipped in the package"
         )
+    store.check_writable(path)  # before minutes of derivation, not after
     data = derive_catalog(**kw)
     if data.failed:
         raise RuntimeError(f"symbolic confirmation failed for {len(data.failed)} semantics")

@@ -24,7 +24,7 @@ from importlib import resources
 from pathlib import Path
 
 from ..cases.families import FAMILY_ORDER
-from ..errors import CatalogFileError
+from ..errors import CatalogFileError, CatalogMissingError
 
 __all__ = ["FAMILY_COLUMNS", "SCHEMA", "shipped_path", "connect", "write"]
 
@@ -98,7 +98,7 @@ def connect(path: str | Path | None = None) -> sqlite3.Connection:
     """Open the catalog read-only (the shipped one by default)."""
     path = Path(path) if path else shipped_path()
     if not path.exists():
-        raise FileNotFoundError(
+        raise CatalogMissingError(
             f"no catalog at {path}; build it with `motionforms catalog build --output {path}`"
         )
     try:
@@ -113,10 +113,27 @@ def connect(path: str | Path | None = None) -> sqlite3.Connection:
     return con
 
 
+def check_writable(path: str | Path) -> None:
+    """:class:`CatalogFileError` unless a catalog can be written at ``path`` (its folder made
+    if need be, a file created and removed there)."""
+    path = Path(path)
+    probe = path.with_suffix(".tmp")
+    try:
+        if path.is_dir():
+            raise IsADirectoryError(21, "Is a directory", str(path))
+        path.parent.mkdir(parents=True, exist_ok=True)
+        probe.open("wb").close()
+        probe.unlink()
+    except OSError as exc:
+        raise CatalogFileError(
+            f"cannot write the catalog to {path}: {exc.strerror or exc}"
+        ) from None
+
+
 def write(path: str | Path, meta: dict, forms: list[dict], cases: list[tuple]) -> None:
     """Write a new catalog file atomically."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    check_writable(path)
     tmp = path.with_suffix(".tmp")
     if tmp.exists():
         tmp.unlink()

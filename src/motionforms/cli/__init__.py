@@ -13,7 +13,7 @@ import traceback
 from collections.abc import Sequence
 
 from .. import __version__
-from ..errors import MotionformsError
+from ..errors import CatalogMissingError, MotionformsError
 from .commands import (
     _cmd_analyze,
     _cmd_build,
@@ -140,7 +140,7 @@ def _parser() -> argparse.ArgumentParser:
         "--in-package", action="store_true",
         help="overwrite the catalog shipped in the installed package",
     )  # fmt: skip
-    s.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    s.add_argument("--workers", type=_count, default=None, help="processes (default: all cores)")
     s.add_argument("--no-symbolic", action="store_true", help="skip the symbolic confirmation")
     s.set_defaults(func=_cmd_build)
     return p
@@ -182,13 +182,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         except (CLIError, MotionformsError) as exc:
             _report_error(exc, as_json)
             return 2
-        except FileNotFoundError as exc:
+        except CatalogMissingError as exc:
             _report_error(exc, as_json)
             return 1
         except BrokenPipeError:  # pragma: no cover - e.g. piping into head
             return 0
         except OSError as exc:  # a report directory that cannot be written, a full disk
-            _report_error(exc, as_json, "OSError")
+            where = f" ({exc.filename})" if exc.filename else ""
+            _report_error(CLIError(f"{exc.strerror or exc}{where}"), as_json,
+                          type(exc).__name__)  # fmt: skip
             return 2
         except KeyboardInterrupt:  # pragma: no cover
             return 130
