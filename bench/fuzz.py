@@ -1955,6 +1955,9 @@ def check_cli(argv: list[str], rc: int, out: str, err: str) -> tuple[str, list[s
         if isinstance(doc, dict):
             doc.pop("timing", None)
             payload = json.dumps(doc, sort_keys=True)
+    # the video's speed (frames/s, "timing" in JSON) is the one part of an output that is
+    # the machine's, not the input's
+    payload = re.sub(r"[0-9.]+ frames/s", "<speed> frames/s", payload)
     digest = f"exit {rc}\n{payload}\n{error_line}"
     if problems:
         return "crash", problems, digest

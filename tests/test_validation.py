@@ -291,3 +291,14 @@ def test_synthetic_scene_arguments(kw, message):
     args = {"rng": np.random.default_rng(0), **kw}
     with pytest.raises(InvalidInputError, match=message):
         synthetic.scene("p3g1f1s1b1B1c1R2r1a2u9W3T1t1D3Z3", **args)
+
+
+@pytest.mark.parametrize("fov", [5.0, (1.0,), ("a", "b"), (1.0, float("nan")), (30.0, 10.0)])
+def test_a_field_of_view_option_that_is_not_two_degrees(matches, fov):
+    """A float had raised TypeError (cannot unpack) in PlausibilityOptions.check (fuzz seed 1,
+    api:2414)."""
+    from motionforms.options import AnalyzeOptions, PlausibilityOptions
+
+    opts = AnalyzeOptions(plausibility=PlausibilityOptions(fov_deg=fov))
+    with pytest.raises(InvalidInputError, match="fov_deg must be two numbers"):
+        analyze(*matches, image_size=SIZE, options=opts)

@@ -123,10 +123,16 @@ class PlausibilityOptions:
     skew: float = 0.1
 
     def check(self) -> PlausibilityOptions:
-        lo, hi = self.fov_deg
-        if not 0 < lo < hi < 180:
+        v = self.fov_deg
+        numbers = (
+            isinstance(v, tuple)
+            and len(v) == 2
+            and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
+        )
+        if not numbers or not 0 < v[0] < v[1] < 180:
             raise InvalidInputError(
-                f"PlausibilityOptions.fov_deg must satisfy 0 < low < high < 180, got {self.fov_deg}"
+                "PlausibilityOptions.fov_deg must be two numbers (low, high) of degrees, "
+                f"0 < low < high < 180; got {self.fov_deg!r}"
             )
         _positive(self, "centre", "skew")
         return self
