@@ -302,3 +302,23 @@ def test_a_field_of_view_option_that_is_not_two_degrees(matches, fov):
     opts = AnalyzeOptions(plausibility=PlausibilityOptions(fov_deg=fov))
     with pytest.raises(InvalidInputError, match="fov_deg must be two numbers"):
         analyze(*matches, image_size=SIZE, options=opts)
+
+
+def _option_classes():
+    from motionforms import options
+
+    return [getattr(options, n) for n in options.__all__]
+
+
+@pytest.mark.parametrize("cls", _option_classes(), ids=lambda c: c.__name__)
+@pytest.mark.parametrize("bad", [("x",), "x", None, float("nan")], ids=repr)
+def test_every_option_field_is_checked(cls, bad):
+    """Every field of every options class, given a value of the wrong type, is refused by
+    check() with the project's error (fuzz seed 2, api:628: a tuple for
+    SelectionOptions.planar_share had raised TypeError from a comparison)."""
+    import dataclasses
+
+    for f in dataclasses.fields(cls):
+        broken = dataclasses.replace(cls(), **{f.name: bad})
+        with pytest.raises(InvalidInputError):
+            broken.check()

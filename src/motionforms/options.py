@@ -177,6 +177,7 @@ class SelectionOptions:
         _positive(self, "tie", "parallax_z", "noise_ratio", "centre_margin", "chance_ratio")
         _positive(self, "final_per_kind", "max_polished", integer=True)
         _positive(self, "chance_margin", integer=True, zero=True)
+        _positive(self, "planar_share")
         if not 0 < self.planar_share <= 1:
             raise InvalidInputError(
                 f"SelectionOptions.planar_share must be in (0, 1], got {self.planar_share!r}"
