@@ -67,6 +67,8 @@ from pathlib import Path
 
 import numpy as np
 
+from motionforms.cases.families import FAMILIES, FAMILY_ORDER
+
 TARGETS = ("api", "random_matches", "readers", "catalog", "video", "cli")
 TARGET_ID = {t: i for i, t in enumerate(TARGETS)}
 #: the share of --inputs each target gets (10 000: 3000, 1500, 2500, 2000, 500, 500)
@@ -821,25 +823,9 @@ def _video_file(rng, d: Path) -> tuple[str, str]:
 # ---------------------------------------------------------------------------- labels
 
 
-_FAMILY_RANGES = {
-    "p": 3,
-    "g": 3,
-    "f": 3,
-    "s": 3,
-    "b": 3,
-    "B": 3,
-    "c": 3,
-    "R": 4,
-    "r": 1,
-    "a": 2,
-    "u": 24,
-    "W": 3,
-    "T": 2,
-    "t": 13,
-    "D": 3,
-    "Z": 3,
-}
-_ORDER = "pgfsbBcRrauWTtDZ"
+#: each family's largest atomic number (the tables' t13, a null translation, with them)
+_FAMILY_RANGES = {f: max(a.number for a in FAMILIES[f].atoms) for f in FAMILY_ORDER} | {"t": 13}
+_ORDER = "".join(FAMILY_ORDER)
 _F_TABLE = "gfsctRuZa"
 _H_TABLE = "pgfsbBcTtRuZa"
 _ODD_DIGITS = ["²", "١", "٣", "𝟙", "１", "߁", "৩", "⁵", "₂", "Ⅻ", "½", "0", "00", "-1", "+1"]

@@ -27,6 +27,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from motionforms import analyze, catalog
+from motionforms.cases.families import FAMILIES, FAMILY_ORDER
 from motionforms.errors import MotionformsError
 
 
@@ -76,24 +77,8 @@ def test_parse_set_any_text(label):
                 break
 
 
-_ATOMS = {
-    "p": 3,
-    "g": 3,
-    "f": 3,
-    "s": 3,
-    "b": 3,
-    "B": 3,
-    "c": 3,
-    "R": 4,
-    "r": 1,
-    "a": 2,
-    "u": 24,
-    "W": 3,
-    "T": 2,
-    "t": 13,
-    "D": 3,
-    "Z": 3,
-}
+#: each family's largest atomic number, and the tables' t13 (a null translation)
+_ATOMS = {f: max(a.number for a in FAMILIES[f].atoms) for f in FAMILY_ORDER} | {"t": 13}
 
 
 _KNOWN = ["g1f1s1c1t1R1u24Z3a2", "p3g1f1b1B1c2T1t13R2u9Z3a2", "g1f2s1c1t1R2u19Z3a2",
