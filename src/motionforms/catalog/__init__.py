@@ -211,7 +211,7 @@ def _form_from_row(r: sqlite3.Row) -> Form:
 
 def forms(kind: str | None = None) -> list[Form]:
     """All forms (of one kind, "H" or "F"), in the papers' order."""
-    if kind not in (None, "H", "F"):
+    if kind is not None and not (isinstance(kind, str) and kind in ("H", "F")):
         raise InvalidInputError(f"kind must be 'H' or 'F', not {kind!r}")
     q = "SELECT * FROM forms" + (" WHERE kind = ?" if kind else "") + " ORDER BY kind DESC, number"
     return [_form_from_row(r) for r in _con().execute(q, (kind,) if kind else ())]
@@ -366,7 +366,8 @@ def cases_of(form_id: str, *, paper: bool = False, projection: int | None = None
     cols = ", ".join(store.FAMILY_COLUMNS.values())
     q = f"SELECT {cols} FROM case_forms WHERE kind = ? AND ({a} = ? OR {b} = ?)"
     args: tuple = (f.kind, f.number, f.number)
-    if projection not in (None, 1, 2, 3) or isinstance(projection, bool):
+    known = isinstance(projection, int) and not isinstance(projection, bool)
+    if projection is not None and not (known and projection in (1, 2, 3)):
         raise InvalidInputError(
             f"projection must be 1 (orthographic), 2 (para-perspective) or 3 (perspective), "
             f"not {projection!r}"

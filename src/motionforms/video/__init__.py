@@ -241,7 +241,8 @@ def analyze_video(
     cap = cv2.VideoCapture(str(path))
     if not cap.isOpened():
         raise VideoError(f"{shown(path)} cannot be opened as a video (not a video, or no decoder)")
-    w, h = (int(cap.get(p) or 0) for p in (cv2.CAP_PROP_FRAME_WIDTH, cv2.CAP_PROP_FRAME_HEIGHT))
+    w, h = (cap.get(p) for p in (cv2.CAP_PROP_FRAME_WIDTH, cv2.CAP_PROP_FRAME_HEIGHT))
+    w, h = (int(v) if math.isfinite(v) and v > 0 else 0 for v in (w, h))  # 0: not said
     if w * h > opts.analysis.limits.max_pixels:
         cap.release()
         raise LimitExceededError(
