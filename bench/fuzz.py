@@ -89,6 +89,7 @@ TIMEOUTS = {
     "catalog": 20.0,
 }
 REPEAT_EVERY = {"cli": 10}  # others: every 20th
+MAX_ARG = 32 * 4096  # Linux's MAX_ARG_STRLEN
 GIB = 1 << 30
 BENCH = Path(__file__).resolve().parent
 
@@ -1963,6 +1964,10 @@ def _limit_as(limit: int):
 def run_cli(argv, cwd: Path, timeout: float, mem_limit: int, address_space: int) -> dict:
     """Run the command line in a subprocess, polling its memory; its exit, output, peak."""
     out_p, err_p = cwd / ".stdout", cwd / ".stderr"
+    # Linux refuses to exec an argument of MAX_ARG_STRLEN (32 pages) or more (E2BIG): no
+    # command line can receive one, so such an argument is cut to what one can
+    argv = [a if len(os.fsencode(a)) < MAX_ARG else os.fsdecode(os.fsencode(a)[: MAX_ARG - 8])
+            for a in argv]  # fmt: skip
     with open(out_p, "wb") as fo, open(err_p, "wb") as fe:
         p = subprocess.Popen(
             [sys.executable, "-m", "motionforms.cli", *argv],

@@ -322,3 +322,19 @@ def test_every_option_field_is_checked(cls, bad):
         broken = dataclasses.replace(cls(), **{f.name: bad})
         with pytest.raises(InvalidInputError):
             broken.check()
+
+
+def test_error_messages_cut_what_they_echo():
+    """A 145 000-character label (fuzz seed 3, cli:192) had been echoed whole in the one
+    error line; a form id likewise."""
+    from motionforms import catalog
+    from motionforms.cases.labels import parse_set
+    from motionforms.errors import LabelError, UnknownFormError
+
+    for label in ("g1Q" + "x" * 100_000, "g1u[" + "9" * 100_000 + "]", "u[" + "a;" * 50_000 + "]"):
+        with pytest.raises(LabelError) as e:
+            parse_set(label)
+        assert len(str(e.value)) < 400
+    with pytest.raises(UnknownFormError) as e:
+        catalog.form("F" + "9" * 100_000)
+    assert len(str(e.value)) < 400

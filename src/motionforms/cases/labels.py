@@ -132,13 +132,18 @@ class CaseSet:
 _TOKEN = re.compile(r"\s*([A-Za-z])\s*([0-9]+|\[[^\]]*\])")
 
 
+def _cut(label: str, width: int = 80) -> str:
+    """A label as an error message shows it: one of 100 000 characters is cut."""
+    return label if len(label) <= width else label[:width] + "..."
+
+
 def _atomic(digits: str, letter: str, label: str, top: int) -> int:
     """A family's number, refused before any expansion when no atomic case has it (a range
     of a billion numbers had been expanded first, a 4 300-digit one failed in ``int``)."""
     if len(digits) > len(str(top)) or int(digits) > top:
         raise LabelError(
             f"{letter}{digits[:12]}{'...' if len(digits) > 12 else ''} is not an atomic case in "
-            f"{label[:80]!r} ({letter} takes at most {top})"
+            f"{_cut(label)!r} ({letter} takes at most {top})"
         )
     return int(digits)
 
@@ -148,7 +153,7 @@ def _parse_numbers(text: str, letter: str, label: str, top: int) -> frozenset[in
         return frozenset([_atomic(text, letter, label, top)])
     body = text[1:-1].strip()
     if not body:
-        raise LabelError(f"empty brackets after {letter!r} in {label!r}")
+        raise LabelError(f"empty brackets after {letter!r} in {_cut(label)!r}")
     out: set[int] = set()
     for item in re.split(r"[;,]", body):
         item = item.strip()
@@ -156,12 +161,15 @@ def _parse_numbers(text: str, letter: str, label: str, top: int) -> frozenset[in
         if m:
             lo, hi = (_atomic(g, letter, label, top) for g in m.groups())
             if lo > hi:
-                raise LabelError(f"reversed range {letter}[{item}] in {label!r}")
+                raise LabelError(f"reversed range {letter}[{item}] in {_cut(label)!r}")
             out.update(range(lo, hi + 1))
         elif re.fullmatch(r"[0-9]+", item):
             out.add(_atomic(item, letter, label, top))
         else:
-            raise LabelError(f"cannot read {letter}[{body}] in {label!r}: bad item {item!r}")
+            raise LabelError(
+                f"cannot read {letter}[{_cut(body, 40)}] in {_cut(label)!r}: bad item "
+                f"{_cut(item, 40)!r}"
+            )
     return frozenset(out)
 
 
@@ -170,18 +178,18 @@ def _parse_term(text: str, label: str) -> Term:
     pos = 0
     text = text.strip()
     if not text:
-        raise LabelError(f"empty term in {label!r}")
+        raise LabelError(f"empty term in {_cut(label)!r}")
     while pos < len(text):
         m = _TOKEN.match(text, pos)
         if not m:
             rest = text[pos:].strip()
-            raise LabelError(f"cannot read {rest[:12]!r} in {label!r}")
+            raise LabelError(f"cannot read {rest[:12]!r} in {_cut(label)!r}")
         letter, number = m.group(1), m.group(2)
         if letter not in FAMILIES:
             known = "".join(FAMILY_ORDER)
-            raise LabelError(f"unknown family {letter!r} in {label!r} (families: {known})")
+            raise LabelError(f"unknown family {letter!r} in {_cut(label)!r} (families: {known})")
         if letter in values:
-            raise LabelError(f"family {letter!r} given twice in {label!r}")
+            raise LabelError(f"family {letter!r} given twice in {_cut(label)!r}")
         allowed = set(FAMILIES[letter].numbers)
         if letter == "t":
             allowed.add(_NULL_TRANSLATION_VARIANT)
@@ -190,7 +198,8 @@ def _parse_term(text: str, label: str) -> Term:
         if bad:
             lo, hi = min(FAMILIES[letter].numbers), max(FAMILIES[letter].numbers)
             raise LabelError(
-                f"{letter}{bad[0]} is not an atomic case in {label!r} ({letter} takes {lo}-{hi})"
+                f"{letter}{bad[0]} is not an atomic case in {_cut(label)!r} "
+                f"({letter} takes {lo}-{hi})"
             )
         values[letter] = nums
         pos = m.end()
@@ -198,9 +207,11 @@ def _parse_term(text: str, label: str) -> Term:
     t = values.get("t")
     if t is not None and _NULL_TRANSLATION_VARIANT in t:
         if t != {_NULL_TRANSLATION_VARIANT}:
-            raise LabelError(f"t13 (null translation) cannot be combined with others in {label!r}")
+            raise LabelError(
+                f"t13 (null translation) cannot be combined with others in {_cut(label)!r}"
+            )
         if values.get("T", frozenset([1])) != {1}:
-            raise LabelError(f"t13 means a null translation, but {label!r} has T2")
+            raise LabelError(f"t13 means a null translation, but {_cut(label)!r} has T2")
         values["t"] = frozenset([1])
         values["T"] = frozenset([1])
     return tuple(values.get(f) for f in FAMILY_ORDER)
@@ -221,7 +232,7 @@ def parse_case(label: str) -> Case:
     """Parse one molecular case; families may be left out (see :func:`complete`)."""
     cs = parse_set(label)
     if len(cs.terms) != 1 or len(cs) != 1:
-        raise LabelError(f"{label!r} names {len(cs)} cases, not one (use parse_set)")
+        raise LabelError(f"{_cut(label)!r} names {len(cs)} cases, not one (use parse_set)")
     return next(iter(cs))
 
 

@@ -234,8 +234,9 @@ def _form(form_id: str) -> Form:
     r = _con().execute("SELECT * FROM forms WHERE id = ?", (fid,)).fetchone()
     if r is None:
         n = {k: c for k, c in _con().execute("SELECT kind, count(*) FROM forms GROUP BY kind")}
+        shown = form_id if len(form_id) <= 40 else form_id[:40] + "..."
         raise UnknownFormError(
-            f"unknown form id {form_id!r}: ids are H1-H{_max('H')} and F1-F{_max('F')} "
+            f"unknown form id {shown!r}: ids are H1-H{_max('H')} and F1-F{_max('F')} "
             f"({n.get('H', 0)} H and {n.get('F', 0)} F forms; some numbers of the papers' tables "
             "are not derived)"
         )

@@ -106,8 +106,9 @@ def moved_general(general: dict[str, RobustFit], shifts) -> dict[str, RobustFit]
     out = {}
     for kind, g in general.items():
         M = np.linalg.solve(S2, g.M @ S1) if kind == "H" else S2.T @ g.M @ S1
-        out[kind] = RobustFit(kind, M / np.linalg.norm(M), g.residuals, g.inliers, g.sigma,
-                              g.hypotheses)  # fmt: skip
+        with np.errstate(invalid="ignore", divide="ignore"):  # a failed (zero) fit stays one
+            M = M / np.linalg.norm(M)
+        out[kind] = RobustFit(kind, M, g.residuals, g.inliers, g.sigma, g.hypotheses)
     return out
 
 
