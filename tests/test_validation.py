@@ -311,11 +311,12 @@ def _option_classes():
 
 
 @pytest.mark.parametrize("cls", _option_classes(), ids=lambda c: c.__name__)
-@pytest.mark.parametrize("bad", [("x",), "x", None, float("nan")], ids=repr)
+@pytest.mark.parametrize("bad", [("x",), "x", None, float("nan"), 10**400], ids=repr)
 def test_every_option_field_is_checked(cls, bad):
     """Every field of every options class, given a value of the wrong type, is refused by
     check() with the project's error (fuzz seed 2, api:628: a tuple for
-    SelectionOptions.planar_share had raised TypeError from a comparison)."""
+    SelectionOptions.planar_share had raised TypeError from a comparison; an integer beyond
+    a float, OverflowError from math.isfinite)."""
     import dataclasses
 
     for f in dataclasses.fields(cls):

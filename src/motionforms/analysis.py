@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from enum import StrEnum
 
@@ -28,7 +27,14 @@ from .estimation.pipeline import (
     polish,
 )
 from .interpretation.backtrack import backtrack
-from .options import DEFAULT, AnalyzeOptions, LensOptions, RobustOptions, SelectionOptions
+from .options import (
+    DEFAULT,
+    AnalyzeOptions,
+    LensOptions,
+    RobustOptions,
+    SelectionOptions,
+    real_number,
+)
 from .selection.criteria import (
     CAP,
     CHI2_99,
@@ -209,12 +215,8 @@ MIN_THRESHOLD_PX = 1e-6
 def _pixels(name: str, v, lo: float) -> float:
     """A number of pixels as a Python float (a numpy float16 or longdouble is not one the
     compiled kernels take), at least ``lo`` (0 allowed only when ``lo`` is 0)."""
-    ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
-    try:
-        f = float(v) if ok else math.nan
-    except OverflowError:  # an integer beyond a float
-        f = math.inf
-    if not math.isfinite(f) or f < lo or (lo > 0 and f <= 0):
+    f = real_number(v)
+    if f is None or f < lo or (lo > 0 and f <= 0):
         at_least = f"at least {lo:g}" if lo > 0 else "non-negative"
         raise InvalidInputError(f"{name} must be a finite number of pixels, {at_least}; got {v!r}")
     return f
@@ -263,15 +265,10 @@ def _validate(x1, x2, image_size, focal, principal_point, fov_deg=(1.0, 120.0)):
         if not (np.isfinite([w, h]).all() and w > 0 and h > 0):
             raise InvalidInputError(f"image_size must be positive, got {image_size}")
     if focal is not None:
-        number = (int, float, np.integer, np.floating)
-        try:
-            ok = isinstance(focal, number) and not isinstance(focal, bool)
-            ok = ok and np.isfinite(float(focal)) and focal > 0
-        except (TypeError, OverflowError):
-            ok = False
-        if not ok:
+        f = real_number(focal)
+        if f is None or f <= 0:
             raise InvalidInputError(f"focal must be a positive number of pixels, got {focal!r}")
-        focal = float(focal)
+        focal = f
         lo, hi = fov_deg
         w = sizes[0][0]
         fov = float(np.degrees(2 * np.arctan(w / (2 * focal))))

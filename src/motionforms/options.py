@@ -13,6 +13,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields
 
+import numpy as np
+
 from .errors import InvalidInputError
 
 __all__ = [
@@ -28,11 +30,23 @@ __all__ = [
 ]
 
 
+def real_number(v) -> float | None:
+    """``v`` as a finite float where it is a real number (an int or a float, numpy's too, not a
+    bool); None for anything else: text, None, NaN, infinities, an integer beyond a float."""
+    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+        return None
+    try:
+        f = float(v)
+    except OverflowError:
+        return None
+    return f if math.isfinite(f) else None
+
+
 def _positive(obj, *names: str, integer: bool = False, zero: bool = False) -> None:
     for n in names:
         v = getattr(obj, n)
         kind = int if integer else (int, float)
-        if isinstance(v, bool) or not isinstance(v, kind) or not math.isfinite(v):
+        if not isinstance(v, kind) or real_number(v) is None:
             raise InvalidInputError(
                 f"{type(obj).__name__}.{n} must be a finite {'integer' if integer else 'number'},"
                 f" got {v!r}"

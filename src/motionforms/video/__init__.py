@@ -33,7 +33,7 @@ import numpy as np
 from ..analysis import FEATURE_MIN_NOISE_PX
 from ..errors import LimitExceededError, TooFewFramesError, VideoError
 from ..io.files import existing_file, shown
-from ..options import VideoOptions
+from ..options import VideoOptions, real_number
 from ..progress import progress_bar
 from .motion import RotationMotion, fit_rotation
 from .primitives import PRIMITIVES
@@ -163,12 +163,7 @@ def _check_arguments(pairs, step, max_frames, focal, principal_point, features, 
         return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
 
     def finite(v) -> bool:
-        if not isinstance(v, (int, float, np.integer, np.floating)) or isinstance(v, bool):
-            return False
-        try:
-            return math.isfinite(float(v))
-        except OverflowError:  # an integer beyond a float
-            return False
+        return real_number(v) is not None
 
     if not isinstance(pairs, str) or pairs not in ("consecutive", "first-last", "both"):
         raise VideoError(f"pairs must be consecutive, first-last or both, not {pairs!r}")
