@@ -279,9 +279,7 @@ def _validate(x1, x2, image_size, focal, principal_point, fov_deg=(1.0, 120.0)):
                 "(PlausibilityOptions.fov_deg): check that the focal is in pixels"
             )
     for x, (w, h) in zip((x1, x2), sizes):
-        outside = float(
-            np.mean((x[:, 0] < -w) | (x[:, 0] > 2 * w) | (x[:, 1] < -h) | (x[:, 1] > 2 * h))
-        )
+        outside = float(np.mean(far_outside(x, w, h)))
         if outside > 0.5:
             raise InvalidInputError(
                 f"{100 * outside:.0f} % of the matches lie more than an image size outside the "
@@ -291,7 +289,7 @@ def _validate(x1, x2, image_size, focal, principal_point, fov_deg=(1.0, 120.0)):
     if principal_point is not None:
         pps = _per_view(principal_point, "principal_point", "(cx, cy)")
         for (cx, cy), (w, h) in zip(pps, sizes):
-            if not (-w <= cx <= 2 * w and -h <= cy <= 2 * h):
+            if far_outside((cx, cy), w, h):
                 raise InvalidInputError(
                     f"principal_point ({cx:g}, {cy:g}) lies more than an image size outside "
                     f"the {w:g} x {h:g} image: give it in pixels of the image"
@@ -302,6 +300,13 @@ def _validate(x1, x2, image_size, focal, principal_point, fov_deg=(1.0, 120.0)):
                 "((cx1, cy1), (cx2, cy2))"
             )
     return x1, x2, sizes, focal, pps
+
+
+def far_outside(x, w: float, h: float) -> np.ndarray:
+    """Which points (..., 2) lie more than an image size outside the w x h image: matches or a
+    principal point there are not in that image's pixels."""
+    x = np.asarray(x, dtype=float)
+    return (x[..., 0] < -w) | (x[..., 0] > 2 * w) | (x[..., 1] < -h) | (x[..., 1] > 2 * h)
 
 
 def _per_view(value, name: str, form: str) -> tuple[tuple[float, float], tuple[float, float]]:

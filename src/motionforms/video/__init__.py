@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis import FEATURE_MIN_NOISE_PX
+from ..analysis import FEATURE_MIN_NOISE_PX, far_outside
 from ..errors import LimitExceededError, TooFewFramesError, VideoError
 from ..io.files import existing_file, shown
 from ..options import VideoOptions, real_number
@@ -261,7 +261,7 @@ def analyze_video(
     # (numpy) here: the two cores work at once; the order, hence the result, is the same
     if principal_point is not None and w > 0 and h > 0:  # 0: a container that does not say
         cx, cy = (float(v) for v in np.ravel(principal_point))
-        if not (-w <= cx <= 2 * w and -h <= cy <= 2 * h):
+        if far_outside((cx, cy), w, h):
             cap.release()
             raise VideoError(
                 f"principal_point ({cx:g}, {cy:g}) lies more than an image size outside the "
