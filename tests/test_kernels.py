@@ -219,3 +219,35 @@ def test_kind_descriptors_hold_the_chi_square_of_their_codimension():
         assert K.KIND[name] == K_.code and kind(name) is K_
     with pytest.raises(ValueError, match="unknown kind"):
         kind("E")
+
+
+@pytest.mark.parametrize("kind", ["H", "F"])
+def test_msac_cost_does_not_depend_on_where_the_arrays_lie(kind, rng):
+    """Fuzz seed 3's one determinism failure (a parallax chance of 2.8 against 2.67 for the same
+    random matches): LLVM's vectorised loop falls back to a scalar one when a run-time check
+    cannot rule out that the residuals overlap the matches, which depends on where the
+    allocator put them, and with licence to reassociate the two loops summed the costs in
+    different orders. With the residuals at every position around the matches, the cost is one
+    number, the one of the documented lane order."""
+    from motionforms.estimation.kernels.sampling import _msac_cost
+
+    n = 256
+    Q = rng.uniform(0, 1, (4, n))
+    m = tuple(rng.normal(size=9))
+    t2 = float(np.quantile(K.sampson_many(K.KIND[kind], np.array([m]), Q), 0.3))
+    costs = set()
+    pad = 64  # doubles each side: the overlap checks are about a vector loop's reach
+    buf = np.zeros(6 * n + 2 * pad)
+    Qv = buf[n + pad : 5 * n + pad].reshape(4, n)
+    Qv[...] = Q
+    for start in [*range(0, pad + 1), *range(5 * n + pad, 5 * n + 2 * pad + 1)]:
+        costs.add(_msac_cost(K.KIND[kind], m, Qv, buf[start : start + n], t2, np.inf))
+    capped = np.minimum(K.sampson_many(K.KIND[kind], np.array([m]), Q)[0], t2)
+    lanes = [0.0] * 8
+    for i, v in enumerate(capped):
+        lanes[i % 8] += v
+    want = ((lanes[0] + lanes[1]) + (lanes[2] + lanes[3])) + (
+        (lanes[4] + lanes[5]) + (lanes[6] + lanes[7])
+    )
+    assert costs == {want}
+    assert K.capped_sums(K.KIND[kind], np.array([m]), Q, t2)[0] == want

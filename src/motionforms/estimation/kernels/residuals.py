@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .common import FAST
+from .common import FAST, LANES
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -77,18 +77,48 @@ def sampson_many(kind, M, P):
     return out
 
 
+@njit(error_model="numpy", cache=True, inline="always")
+def _lanes(r, lo, hi, cap, a):
+    """The LANES partial sums ``a`` (a tuple) plus min(r[i], cap) for i in [lo, hi), match i in
+    lane (i - lo) % LANES (``lo`` a multiple of LANES keeps it i % LANES). The additions are
+    the code's, in this order, vectorised or not: the sums do not depend on the compiler's
+    choice of loop (see :data:`.common.FAST`)."""
+    a0, a1, a2, a3, a4, a5, a6, a7 = a
+    i = lo
+    while i + LANES <= hi:
+        a0 += min(r[i], cap)
+        a1 += min(r[i + 1], cap)
+        a2 += min(r[i + 2], cap)
+        a3 += min(r[i + 3], cap)
+        a4 += min(r[i + 4], cap)
+        a5 += min(r[i + 5], cap)
+        a6 += min(r[i + 6], cap)
+        a7 += min(r[i + 7], cap)
+        i += LANES
+    while i < hi:
+        a0 += min(r[i], cap)
+        i += 1
+    return (a0, a1, a2, a3, a4, a5, a6, a7)
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _total(a):
+    """The sum of the partial sums of :func:`_lanes`, as a fixed tree."""
+    return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]))
+
+
 @njit(error_model="numpy", cache=True, fastmath=FAST)
 def capped_sums(kind, M, P, cap):
     """(S, 9) models -> (S,) sums over the matches of min(squared Sampson distance, cap)."""
     S, N = M.shape[0], P.shape[1]
     X, Y, U, V = P[0], P[1], P[2], P[3]
     out = np.zeros(S)
+    r = np.empty(N)
     for s in range(S):
         m = _model(M, s)
-        acc = 0.0
         for i in range(N):
-            acc += min(_sampson1(kind, m, X[i], Y[i], U[i], V[i]), cap)
-        out[s] = acc
+            r[i] = _sampson1(kind, m, X[i], Y[i], U[i], V[i])
+        out[s] = _total(_lanes(r, 0, N, cap, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)))
     return out
 
 

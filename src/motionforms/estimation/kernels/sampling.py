@@ -11,26 +11,25 @@ from numba import njit
 
 from .common import FAST
 from .minimal import _minimal
-from .residuals import _model, _sampson1
+from .residuals import _lanes, _model, _sampson1, _total
 
 
 @njit(error_model="numpy", cache=True, fastmath=FAST)
 def _msac_cost(kind, m, Q, r, t2, bound):
     """MSAC cost of model m on the matches Q (4, n), residuals into r; stops (returning inf)
     once the partial cost reaches ``bound``: it only grows. Checked every 32 matches, so that
-    the loop in between vectorises."""
+    the loops in between vectorise; summed in :func:`.residuals._lanes`' fixed order."""
     n = Q.shape[1]
     X, Y, U, V = Q[0], Q[1], Q[2], Q[3]
-    cost = 0.0
+    a = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for lo in range(0, n, 32):
         hi = min(lo + 32, n)
         for i in range(lo, hi):
-            e = _sampson1(kind, m, X[i], Y[i], U[i], V[i])
-            r[i] = e
-            cost += min(e, t2)
-        if cost >= bound:
+            r[i] = _sampson1(kind, m, X[i], Y[i], U[i], V[i])
+        a = _lanes(r, lo, hi, t2, a)
+        if _total(a) >= bound:
             return np.inf
-    return cost
+    return _total(a)
 
 
 @njit(error_model="numpy", cache=True, fastmath=FAST)
