@@ -216,6 +216,7 @@ def test_kind_descriptors_hold_the_chi_square_of_their_codimension():
         assert K_.chi2_99 == pytest.approx(chi2.ppf(0.99, K_.codimension), abs=5e-3)
         assert K_.chi2_median == pytest.approx(chi2.ppf(0.5, K_.codimension), rel=1e-5)
         assert CHI2_99[name] == K_.chi2_99 and CODIM[name] == K_.codimension
+        assert bank(name).general.dof == K_.general_dof  # the catalog's general form
         assert K.KIND[name] == K_.code and kind(name) is K_
     with pytest.raises(ValueError, match="unknown kind"):
         kind("E")

@@ -27,6 +27,7 @@ class Kind:
     codimension: int
     chi2_99: float  # 99 % quantile of that chi-square: the inliers of a final estimate
     chi2_median: float  # its median (LMedS's scale)
+    general_dof: int  # degrees of freedom of the general model (8 for H, 7 for F: det F = 0)
     description: str
 
     @property
@@ -35,8 +36,8 @@ class Kind:
         return 4 - self.codimension
 
 
-H = Kind("H", 0, 4, 2, 9.21, 1.386294, "homography: x2 ~ H x1")
-F = Kind("F", 1, 7, 1, 6.63, 0.454936, "fundamental matrix: x2' F x1 = 0")
+H = Kind("H", 0, 4, 2, 9.21, 1.386294, 8, "homography: x2 ~ H x1")
+F = Kind("F", 1, 7, 1, 6.63, 0.454936, 7, "fundamental matrix: x2' F x1 = 0")
 #: Both kinds by name.
 KINDS: dict[str, Kind] = {"H": H, "F": F}
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..kind import KINDS
 from .kernels import _epipolar, _spd_solve
 from .kernels.minimal import _det3
 from .kernels.residuals import _homography_terms
@@ -447,7 +448,7 @@ def fit_sampson(kind: str, E, C, th, P, sigma: float, iters: int, rtol: float = 
     cost). A form is the model of E the identity and C its basis (M = B x): ``homogeneous``
     keeps its parameters at unit norm (the free scale)."""
     th = np.ascontiguousarray(th, dtype=np.float64)
-    th, cost = _fit_sampson(0 if kind == "H" else 1, np.ascontiguousarray(E),
+    th, cost = _fit_sampson(KINDS[kind].code, np.ascontiguousarray(E),
                             np.ascontiguousarray(C, dtype=np.float64), th, P, float(sigma),
                             float(w_det), iters, rtol, bool(homogeneous))  # fmt: skip
     return th, float(cost)
@@ -458,9 +459,9 @@ def sampson_jacobian(kind: str, E, C, th, P, sigma: float,
     """The Sampson residuals at th (units of sigma; H: the n first, then the n second
     components; with ``w_det > 0`` the det residual last) and their Jacobian in th."""
     th = np.ascontiguousarray(th, dtype=np.float64)
-    mres = P.shape[1] * (2 if kind == "H" else 1) + (1 if w_det > 0 else 0)
+    mres = P.shape[1] * KINDS[kind].codimension + (1 if w_det > 0 else 0)
     r, Jr = np.empty(mres), np.empty((mres, len(th)))
-    ok = _sampson_system(0 if kind == "H" else 1, E, C, th, P, float(sigma), float(w_det), r, Jr,
+    ok = _sampson_system(KINDS[kind].code, E, C, th, P, float(sigma), float(w_det), r, Jr,
                          np.empty(9), np.empty((9, len(th))), True, np.empty((0, 0)),
                          np.empty(0))  # fmt: skip
     if not ok:

@@ -145,7 +145,7 @@ def robust_general(
         raise ValueError(f"scorer must be 'lmeds' or 'msac', not {scorer!r}")
     n = len(x1)
     m = MIN_SAMPLE[kind]
-    dof = 8 if kind == "H" else 7
+    dof = KINDS[kind].general_dof
     sub = rng.permutation(n)[:preemptive] if n > preemptive else np.arange(n)
     s1, s2 = x1[sub], x2[sub]
     ns = len(sub)
@@ -192,7 +192,7 @@ def _final_fit(kind: str, M: np.ndarray, r: np.ndarray, x2, t: float, hypotheses
     (:mod:`.noise`), from the median scale of the residuals within ``t`` and not below half of
     it (a cluster of matches that the model fits exactly, its own sample, is not the noise);
     the inliers are within 2.5 of it (``<=``: noise-free data has sigma 0)."""
-    dof = 8 if kind == "H" else 7
+    dof = KINDS[kind].general_dof
     inl0 = r < t**2
     sig0 = t / 2.5
     if inl0.sum() >= 5:
