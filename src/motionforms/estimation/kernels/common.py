@@ -14,6 +14,3 @@ KIND = {k: K.code for k, K in KINDS.items()}
 #: the last bit from one call to the next. The sums over matches keep their own order
 #: (:func:`.residuals._lanes`), which vectorises as well.
 FAST = {"nsz", "arcp", "contract", "afn"}
-
-#: Partial sums of the sums over matches: match i goes to lane i % LANES.
-LANES = 8

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .common import FAST, LANES
+from .common import FAST
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -79,13 +79,13 @@ def sampson_many(kind, M, P):
 
 @njit(error_model="numpy", cache=True, inline="always")
 def _lanes(r, lo, hi, cap, a):
-    """The LANES partial sums ``a`` (a tuple) plus min(r[i], cap) for i in [lo, hi), match i in
-    lane (i - lo) % LANES (``lo`` a multiple of LANES keeps it i % LANES). The additions are
-    the code's, in this order, vectorised or not: the sums do not depend on the compiler's
-    choice of loop (see :data:`.common.FAST`)."""
+    """The 8 partial sums ``a`` (a tuple) plus min(r[i], cap) for i in [lo, hi), match i in
+    lane (i - lo) % 8 (``lo`` a multiple of 8 keeps it i % 8). The additions are the code's,
+    in this order, vectorised or not: the sums do not depend on the compiler's choice of loop
+    (see :data:`.common.FAST`)."""
     a0, a1, a2, a3, a4, a5, a6, a7 = a
     i = lo
-    while i + LANES <= hi:
+    while i + 8 <= hi:
         a0 += min(r[i], cap)
         a1 += min(r[i + 1], cap)
         a2 += min(r[i + 2], cap)
@@ -94,7 +94,7 @@ def _lanes(r, lo, hi, cap, a):
         a5 += min(r[i + 5], cap)
         a6 += min(r[i + 6], cap)
         a7 += min(r[i + 7], cap)
-        i += LANES
+        i += 8
     while i < hi:
         a0 += min(r[i], cap)
         i += 1
