@@ -177,3 +177,25 @@ def test_translation_and_zoom_told_apart(tmp_path, move, want):
         d = np.array(seg["rates"]["translation_direction"]["value"])
         truth = np.array(move["centre_step"]) / np.linalg.norm(move["centre_step"])
         assert np.degrees(np.arccos(d @ truth)) < 5
+
+
+def test_corners_on_a_repeated_texture_are_not_tracked():
+    """A weave repeats within a Lucas-Kanade window, and the tracker can slip by a period the
+    same way forward and backward (the fabric of a held-out clip's photo gave an exact
+    homography a parallax z of 7.7). Corners of a 5-px checkerboard are all refused; corners of
+    random blobs, which repeat nowhere, are all kept; a corner too near the border is kept
+    untested."""
+    from motionforms.video.tracking import distinct
+
+    yy, xx = np.mgrid[0:200, 0:200]
+    weave = (((xx // 5) + (yy // 5)) % 2 * 200 + 20).astype(np.uint8)
+    rng = np.random.default_rng(0)
+    blobs = np.zeros((200, 200))
+    for _ in range(300):
+        cx, cy, s = rng.uniform(0, 200), rng.uniform(0, 200), rng.uniform(1.5, 4)
+        blobs += rng.uniform(-1, 1) * np.exp(-((xx - cx) ** 2 + (yy - cy) ** 2) / (2 * s**2))
+    blobs = np.clip(128 + 60 * blobs, 0, 255).astype(np.uint8)
+    inner = np.array([[50.0, 50.0], [100.0, 100.0], [150.0, 120.0], [77.0, 133.0]])
+    assert not distinct(weave, inner, 10).any()
+    assert distinct(blobs, inner, 10).all()
+    assert distinct(weave, np.array([[5.0, 5.0]]), 10).all()

@@ -327,11 +327,19 @@ class TrackingOptions:
     fb_max_px: float = 1.0
     #: New corners are detected when fewer than this share of ``corners`` survive.
     redetect_share: float = 0.7
+    #: Drop new corners whose window repeats nearby (:func:`.video.tracking.distinct`): on a
+    #: repeated texture (a weave, tiles, windows) Lucas–Kanade can slip by a period, the same
+    #: way forward and backward, and the slips read as parallax.
+    distinct: bool = True
 
     def check(self) -> TrackingOptions:
         _positive(self, "corners", "window", "block", integer=True)
         _positive(self, "levels", integer=True, zero=True)
         _positive(self, "quality", "min_distance", "fb_max_px", "redetect_share")
+        if not isinstance(self.distinct, bool):
+            raise InvalidInputError(
+                f"TrackingOptions.distinct must be True or False, got {self.distinct!r}"
+            )
         if self.redetect_share > 1:
             raise InvalidInputError(
                 f"TrackingOptions.redetect_share must be <= 1, got {self.redetect_share!r}"

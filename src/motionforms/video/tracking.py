@@ -4,9 +4,11 @@ Consecutive frames move by a few pixels, so tracking corners (Shi–Tomasi) with
 Lucas–Kanade is both faster and more accurate than detecting and matching descriptors on every
 frame. A track is kept only if tracking it back from the new frame returns within
 ``fb_max_px`` of where it started (Kalal et al.'s forward-backward error): occlusions,
-pedestrians' edges and drifting points fail it. When fewer than ``redetect_share`` of the
-wanted corners survive, new corners are detected away from the living tracks. Any two frames
-are then matched by the tracks they share, which gives the long baselines for free.
+pedestrians' edges and drifting points fail it. A slip by one period of a repeated texture
+does not (it is the same both ways), so new corners whose window repeats within its own reach
+are not tracked (:func:`distinct`). When fewer than ``redetect_share`` of the wanted corners
+survive, new corners are detected away from the living tracks. Any two frames are then matched
+by the tracks they share, which gives the long baselines for free.
 """
 
 from __future__ import annotations
@@ -17,7 +19,31 @@ import numpy as np
 
 from ..options import TrackingOptions
 
-__all__ = ["Tracks", "Tracker"]
+__all__ = ["Tracks", "Tracker", "distinct"]
+
+
+def distinct(grey: np.ndarray, pts: np.ndarray, half: int) -> np.ndarray:
+    """Which corners ``pts`` (N, 2) have a window (2 half + 1 px a side) that no shift of 2 px
+    or more, up to ``half`` each way (the window's own reach), resembles more than the best
+    shift of 1 px does (sums of squared differences): elsewhere the window repeats, and
+    Lucas–Kanade can settle on the copy. Corners too near the border to test are kept."""
+    import cv2
+
+    h, w = grey.shape
+    g = grey.astype(np.float32)
+    keep = np.ones(len(pts), bool)
+    c = half  # the zero shift's index in the result
+    for i, (x, y) in enumerate(np.rint(pts).astype(int)):
+        if min(x, y) < 2 * half or x + 2 * half >= w or y + 2 * half >= h:
+            continue
+        tpl = g[y - half : y + half + 1, x - half : x + half + 1]
+        ssd = cv2.matchTemplate(g[y - 2 * half : y + 2 * half + 1, x - 2 * half : x + 2 * half + 1],
+                                tpl, cv2.TM_SQDIFF)  # fmt: skip
+        one = ssd[c - 1 : c + 2, c - 1 : c + 2].copy()
+        one[1, 1] = np.inf
+        ssd[c - 1 : c + 2, c - 1 : c + 2] = np.inf
+        keep[i] = ssd.min() >= one.min()
+    return keep
 
 
 @dataclass
@@ -69,6 +95,8 @@ class Tracker:
         if pts is None:
             return ids, xy
         new = pts.reshape(-1, 2).astype(np.float64)
+        if o.distinct:
+            new = new[distinct(grey, new, o.window // 2)]
         new_ids = np.arange(self._next_id, self._next_id + len(new))
         self._next_id += len(new)
         return np.concatenate([ids, new_ids]), np.concatenate([xy, new])
