@@ -199,3 +199,4 @@ def test_corners_on_a_repeated_texture_are_not_tracked():
     assert not distinct(weave, inner, 10).any()
     assert distinct(blobs, inner, 10).all()
     assert distinct(weave, np.array([[5.0, 5.0]]), 10).all()
+    assert distinct(weave, inner, 1).all()  # a 3-px window reaches no shift of 2 px

@@ -29,9 +29,11 @@ def distinct(grey: np.ndarray, pts: np.ndarray, half: int) -> np.ndarray:
     Lucas–Kanade can settle on the copy. Corners too near the border to test are kept."""
     import cv2
 
+    keep = np.ones(len(pts), bool)
+    if half < 2:  # no shift of 2 px within reach
+        return keep
     h, w = grey.shape
     g = grey.astype(np.float32)
-    keep = np.ones(len(pts), bool)
     c = half  # the zero shift's index in the result
     for i, (x, y) in enumerate(np.rint(pts).astype(int)):
         if min(x, y) < 2 * half or x + 2 * half >= w or y + 2 * half >= h:
