@@ -25,7 +25,7 @@ import numpy as np
 
 from ..cases.describe import describe
 from ..cases.enumeration import ALL_CASES
-from ..cases.labels import Case, LabelError, complete, parse_case
+from ..cases.labels import Case, LabelError, _cut, complete, parse_case
 from ..derivation.forms import basis as _basis
 from ..derivation.forms import parse_pattern
 from ..errors import CaseNotInCatalogError, InvalidInputError, UnknownFormError
@@ -234,9 +234,8 @@ def _form(form_id: str) -> Form:
     r = _con().execute("SELECT * FROM forms WHERE id = ?", (fid,)).fetchone()
     if r is None:
         n = {k: c for k, c in _con().execute("SELECT kind, count(*) FROM forms GROUP BY kind")}
-        shown = form_id if len(form_id) <= 40 else form_id[:40] + "..."
         raise UnknownFormError(
-            f"unknown form id {shown!r}: ids are H1-H{_max('H')} and F1-F{_max('F')} "
+            f"unknown form id {_cut(form_id, 40)!r}: ids are H1-H{_max('H')} and F1-F{_max('F')} "
             f"({n.get('H', 0)} H and {n.get('F', 0)} F forms; some numbers of the papers' tables "
             "are not derived)"
         )
