@@ -34,6 +34,7 @@ from .options import (
     RobustOptions,
     SelectionOptions,
     real_number,
+    whole_number,
 )
 from .selection.criteria import (
     CAP,
@@ -388,9 +389,10 @@ def analyze(
     undistorted pixels). ``options`` (:class:`~motionforms.options.AnalyzeOptions`): the
     tuned numbers of every stage. The same input and seed give the same output.
     """
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+    s = whole_number(seed)  # a numpy integer is neither JSON nor safe from overflow in seed + 1
+    if s is None or s < 0:
         raise InvalidInputError(f"seed must be a non-negative integer, got {seed!r}")
-    seed = int(seed)  # a numpy integer is neither JSON nor safe from overflow in seed + 1
+    seed = s
     for name, v in (("cases", cases), ("distortion", distortion)):
         if not isinstance(v, (bool, np.bool_)):
             raise InvalidInputError(f"{name} must be True or False, got {v!r}")

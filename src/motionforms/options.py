@@ -42,6 +42,14 @@ def real_number(v) -> float | None:
     return f if math.isfinite(f) else None
 
 
+def whole_number(v) -> int | None:
+    """``v`` as a Python int where it is an integer (an int, numpy's too, not a bool); None
+    for anything else."""
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+        return None
+    return int(v)
+
+
 def _positive(obj, *names: str, integer: bool = False, zero: bool = False) -> None:
     for n in names:
         v = getattr(obj, n)

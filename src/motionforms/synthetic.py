@@ -21,6 +21,7 @@ import numpy as np
 from .cases.families import axis_spec, translation_spec
 from .cases.labels import Case, complete, parse_case
 from .errors import InvalidInputError
+from .options import whole_number
 
 __all__ = ["Scene", "scene"]
 
@@ -123,7 +124,7 @@ def scene(
         raise InvalidInputError(
             f"rng must be a numpy Generator (np.random.default_rng(seed)), got {type(rng).__name__}"
         )
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 8:
+    if whole_number(n) is None or n < 8:
         raise InvalidInputError(f"n must be an integer of at least 8 matches, got {n!r}")
     for name, v, top in (("noise", noise, np.inf), ("outliers", outliers, 1.0)):
         if isinstance(v, bool) or not isinstance(v, (int, float, np.number)) or not 0 <= v <= top:

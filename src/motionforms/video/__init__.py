@@ -33,7 +33,7 @@ import numpy as np
 from ..analysis import FEATURE_MIN_NOISE_PX, far_outside
 from ..errors import LimitExceededError, TooFewFramesError, VideoError
 from ..io.files import existing_file, shown
-from ..options import VideoOptions, real_number
+from ..options import VideoOptions, real_number, whole_number
 from ..progress import progress_bar
 from .motion import RotationMotion, fit_rotation
 from .primitives import PRIMITIVES
@@ -160,7 +160,7 @@ def _check_arguments(pairs, step, max_frames, focal, principal_point, features, 
     """The video analysis's arguments, each checked before the video is opened."""
 
     def integer(v) -> bool:
-        return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+        return whole_number(v) is not None
 
     def finite(v) -> bool:
         return real_number(v) is not None
