@@ -8,7 +8,17 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["add_option_argument", "code_version", "jsonable", "options_from"]
+__all__ = ["SCENES", "add_option_argument", "code_version", "jsonable", "options_from"]
+
+#: The scene types of issue 11's goal (labels as in bench/accuracy.py).
+SCENES = {
+    "general F": "g1f2s1c2t4R4u12Z3a2",
+    "rotation about the optical axis": "p3g1f1b1B1c1T1t13R4u9Z3a2",
+    "pan": "p3g1f2b1B1c1T1t13R4u1Z3a2",
+    "zoom": "p3g1f3b1B1c1T1t13R1u4Z3a2",
+    "rectified stereo": "g1f2s1c1t1R1u24Z3a2",
+    "forward motion": "g1f2s1c1t9R1u24Z3a2",
+}
 
 
 def code_version() -> dict:

@@ -66,6 +66,7 @@ from multiprocessing.connection import wait as mp_wait
 from pathlib import Path
 
 import numpy as np
+from common import SCENES, code_version
 
 from motionforms.cases.families import FAMILIES, FAMILY_ORDER
 
@@ -1014,13 +1015,9 @@ class _Invariant(Exception):
     """A broken invariant of a returned value (counted as a crash)."""
 
 
+#: the speed benchmark's scene types, then two cases more
 _SCENES = [
-    "g1f2s1c2t4R4u12Z3a2",
-    "p3g1f1b1B1c1T1t13R4u9Z3a2",
-    "p3g1f2b1B1c1T1t13R4u1Z3a2",
-    "p3g1f3b1B1c1T1t13R1u4Z3a2",
-    "g1f2s1c1t1R1u24Z3a2",
-    "g1f2s1c1t9R1u24Z3a2",
+    *SCENES.values(),
     "p3g1f2s1b1B1c1R2r1a2u1W3T1t1D3Z3",
     "p3g1f1b1B1c2T1t13R2u9Z3a2",
 ]
@@ -2635,7 +2632,7 @@ def summarise(res: dict, args, argv: list[str]) -> dict:
         "inputs": len(records),
         "wall_s": round(res["wall_s"], 1),
         "machine": _machine(),
-        "code": _code_version(),
+        "code": code_version(),
         "limits": {
             "memory_limit_mib": args.memory_limit // (1 << 20),
             "address_space_mib": args.address_space // (1 << 20),
@@ -2709,16 +2706,6 @@ def summarise(res: dict, args, argv: list[str]) -> dict:
     md = _markdown(summary)
     (out / "summary.md").write_text(md)
     return summary
-
-
-def _code_version() -> dict:
-    try:
-        sys.path.insert(0, str(BENCH))
-        from common import code_version
-
-        return code_version()
-    except Exception as exc:  # pragma: no cover
-        return {"error": str(exc)}
 
 
 def _markdown(s: dict) -> str:

@@ -30,6 +30,7 @@ import time
 import cv2
 import numpy as np
 import pycolmap
+from common import SCENES
 
 from motionforms.analysis import analyze
 from motionforms.synthetic import scene
@@ -43,17 +44,6 @@ def timed(fn, repeat):
         fn()
         ts.append(time.perf_counter() - t0)
     return float(np.median(ts))
-
-
-#: The scene types of issue 11's goal (labels as in bench/accuracy.py).
-SCENES = {
-    "general F": "g1f2s1c2t4R4u12Z3a2",
-    "rotation about the optical axis": "p3g1f1b1B1c1T1t13R4u9Z3a2",
-    "pan": "p3g1f2b1B1c1T1t13R4u1Z3a2",
-    "zoom": "p3g1f3b1B1c1T1t13R1u4Z3a2",
-    "rectified stereo": "g1f2s1c1t1R1u24Z3a2",
-    "forward motion": "g1f2s1c1t9R1u24Z3a2",
-}
 
 
 def matches_and_camera(label: str, n: int):
