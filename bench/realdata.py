@@ -331,6 +331,7 @@ def evaluate(dataset: str, gt_kind: str, name: str, pair: dict, mode: str, seed:
         "implausible": implausible(params, sizes),
         "h_vs_f": {k: hvf.get(k) for k in ("h", "f", "chosen", "why", "planar_share")},
         "noise_px": d["noise_px"],
+        "lens_per_px2": (d.get("distortion") or {}).get("lambda_per_px2"),
         "time_s": round(t, 3),
         "right_kind": kind == gt_kind,
         "err_px": err,
@@ -380,6 +381,8 @@ def print_table(rows: list[dict], title: str) -> None:
             note += f"; ranking[0]={r['ranking_top']}"
         if r["implausible"]:
             note += "; implausible: " + ", ".join(r["implausible"])
+        if r.get("lens_per_px2"):
+            note += f"; lens {r['lens_per_px2']:.3g}/px2"
         print(
             f"{r['pair']:<13} {r['matches']:>4} {r['status'][:3]:<3} {r['kind'] or '-':<4} "
             f"{r['form'] or '-':<5} {_f(r['dof'], 0) if r['dof'] is not None else '-':>3} "

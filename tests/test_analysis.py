@@ -320,6 +320,27 @@ def test_implausible_camera_parameters():
     assert implausible({"translation_direction": q([1, 0, 0], [0, 0, 0])}, size) is None
 
 
+def test_intrinsic_symbols_at_a_limit():
+    """A case's pixel aspect ratio: a determined one must be a camera's (0.5-2); an
+    undetermined one is arbitrary within the span of the focal lengths of the field-of-view
+    range (about 200 for an 800 px image), and refused beyond it."""
+    from motionforms.interpretation.choice import at_a_limit
+
+    size = (800, 600)
+
+    def q(value, std):
+        return {"value": value, "std": std}
+
+    # the stereo rig's pair 11 after the radial F: alpha_u of 10^7 focal lengths, undetermined
+    assert "aspect" in at_a_limit({"fu_1": q(-8.4e7, np.inf), "ty": q(10.8, 0.3)}, size)
+    assert "aspect" in at_a_limit({"f": q(1.0, 0.01), "k": q(2.6, 0.02)}, size)
+    assert "aspect" in at_a_limit({"fu_1": q(0.3, 0.01), "fu_2": q(1.0, 0.01)}, size)
+    assert at_a_limit({"f": q(1.2, 0.01), "k": q(1.09, 0.002)}, size) is None
+    # undetermined within the span: arbitrary, not judged (a synthetic case's fit leaves 1/72)
+    assert at_a_limit({"fu_1": q(0.0138, np.inf), "fu_2": q(3.0, np.inf)}, size) is None
+    assert at_a_limit({"f_1": q(0.01, np.inf), "f_2": q(0.05, np.inf)}, size) is None
+
+
 @pytest.mark.parametrize("deg, form", [(90, "H111"), (-90, "H112"), (80, "H24")])
 def test_quarter_turn_to_a_portrait_frame(deg, form):
     """A camera turned about its optical axis whose second frame is portrait (its own centre the

@@ -13,6 +13,8 @@ from .estimation.coordinates import Coordinates, printable
 from .estimation.distortion import (
     Distortion,
     distort,
+    epipolar_division_residuals,
+    fit_fundamental_division,
     fit_homography_division,
     transfer_residuals,
     undistort,
@@ -475,6 +477,16 @@ def analyze(
         if lens is None and principal_point is None:
             res, coords, a, b = _centre_convention(res, x1, x2, a, b, coords, sizes, opts, sel)
         ranking, final, h_vs_f = _decide(res, a, b, criterion, opts, sel)
+        if lens is None and distortion and ranking[0].kind == "F":
+            # no lens with the plane's H, and a 3-D scene: its F may still be bent by one
+            lens, f_evidence = _lens_f(res, a, b, criterion, coords.scale, options.lens,
+                                          sel.tie)  # fmt: skip
+            if f_evidence is not None:
+                lens_evidence = {**(lens_evidence or {}), **f_evidence, "adopted": bool(lens)}
+            if lens is not None:
+                a, b = _frozen(undistort(a, lens.lam)), _frozen(undistort(b, lens.lam))
+                res = fit_forms(a, b, np.random.default_rng(seed), **opts)
+                ranking, final, h_vs_f = _decide(res, a, b, criterion, opts, sel)
         if h_vs_f and h_vs_f["why"] == "no parallax":
             # a plane or a rotation: its noise level is the H's own (an F that absorbs error
             # along its epipolar lines had set it, and at that level the best H explains less
@@ -556,9 +568,10 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float, lens: LensOptions,
           sel: SelectionOptions):  # fmt: skip
     """Radial distortion (:mod:`.estimation.distortion`): the general H with a division
     parameter, fitted on the general H's inliers, is adopted where it beats by the criterion
-    (one parameter more) both the general H and the best F: a plane or a rotating camera seen
-    through a distorting lens. Where the F wins, the scene may have parallax, which a division
-    parameter fitted to a dominant plane could mimic (a dolly's radial flow): the lens is then
+    (one parameter more) the general H by more than a tie, and the best F: a plane or a
+    rotating camera seen through a distorting lens. Where the F wins, the scene may have
+    parallax, which a division parameter fitted to a dominant plane could mimic (a dolly's
+    radial flow): the lens is then
     only a candidate if it pays its parameter at the plane's own noise level, and the caller
     adopts it only where undistorting the matches removes the F's parallax. Not tested where
     the matches off the H outnumber its own. Returns (Distortion or None, the evidence, whether
@@ -586,7 +599,7 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float, lens: LensOptions,
     with_lam = float(criterion_value(criterion, e2, sigma, "H", k + 1))
     without = float(criterion_value(criterion, e2_0, sigma, "H", k))
     best_f = min((c.criterion for c in fs), default=np.inf)
-    adopted = with_lam < without and with_lam < best_f
+    adopted = with_lam < without - sel.tie and with_lam < best_f
     evidence = {"h_criterion": round(without, 4), "h_division_criterion": round(with_lam, 4),
                 "best_f_criterion": round(best_f, 4) if np.isfinite(best_f) else None,
                 "adopted": bool(adopted)}  # fmt: skip
@@ -603,6 +616,39 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float, lens: LensOptions,
         lam, std = _lens_on_all(g, a, b, H, lam, std, lens)
         return Distortion(lam, std * s_p, scale), evidence, True
     return None, evidence, False
+
+
+def _lens_f(res: FitResult, a, b, criterion: str, scale: float, lens: LensOptions,
+            tie: float):  # fmt: skip
+    """Radial distortion of a 3-D scene: the general F with a division parameter (the radial
+    fundamental matrix, :func:`~.estimation.distortion.fit_fundamental_division`), fitted on
+    the general F's inliers, is adopted where it pays its one parameter by the criterion against
+    the same fit without it by more than ``tie`` (a nested test; within a tie the model
+    without the lens, the simpler, stands, as between forms). The caller tests it only where
+    the decision is an F: a plane's or a rotation's lens is the general H's test, and on a
+    plane the F is a family whose freedom a division parameter would spend on the noise.
+    Returns (Distortion or None, the evidence or None where not tested)."""
+    f = res.general.get("F")
+    if f is None or f.inliers.sum() < lens.min_f_inliers:
+        return None, None
+    ia, ib = a[f.inliers], b[f.inliers]
+    if len(ia) > lens.f_points:
+        keep = np.linspace(0, len(ia) - 1, lens.f_points).astype(int)
+        ia, ib = ia[keep], ib[keep]
+    F, lam, std = fit_fundamental_division(f.M, ia, ib, max_lambda=lens.max_lambda)
+    F0, _, _ = fit_fundamental_division(f.M, ia, ib, free_lambda=False)
+    sigma, k = res.sigma, bank("F").general.dof
+    with_lam = float(criterion_value(criterion, epipolar_division_residuals(F, lam, a, b),
+                                     sigma, "F", k + 1))  # fmt: skip
+    without = float(criterion_value(criterion, epipolar_division_residuals(F0, 0.0, a, b),
+                                    sigma, "F", k))  # fmt: skip
+    evidence = {"f_criterion": round(without, 4), "f_division_criterion": round(with_lam, 4)}
+    if not with_lam < without - tie:  # within noise of each other: the simpler, no lens
+        return None, evidence
+    if f.inliers.sum() > lens.f_points:  # the lens kept: fitted again on all the inliers
+        F, lam, std = fit_fundamental_division(F, a[f.inliers], b[f.inliers],
+                                               max_lambda=lens.max_lambda)  # fmt: skip
+    return Distortion(lam, std * sigma, scale), evidence
 
 
 def _final_estimates(

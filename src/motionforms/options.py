@@ -143,6 +143,10 @@ class PlausibilityOptions:
     #: A determined skew beyond this share of the focal length (of the image size where the
     #: focal is not determined) is not a camera's (real pixels are square to a part in 1000).
     skew: float = 0.1
+    #: The pixel aspect ratio alpha_u / alpha_v of a camera: square pixels (1) for nearly every
+    #: sensor; video formats' non-square pixels (DV NTSC 0.91, PAL 1.09, anamorphic 16:9 up to
+    #: 1.46) and a 2x anamorphic lens stay within (0.5, 2).
+    aspect: tuple[float, float] = (0.5, 2.0)
 
     def check(self) -> PlausibilityOptions:
         v = self.fov_deg
@@ -155,6 +159,14 @@ class PlausibilityOptions:
             raise InvalidInputError(
                 "PlausibilityOptions.fov_deg must be two numbers (low, high) of degrees, "
                 f"0 < low < high < 180; got {self.fov_deg!r}"
+            )
+        a = self.aspect
+        if not (isinstance(a, tuple) and len(a) == 2 and all(
+                isinstance(x, (int, float)) and not isinstance(x, bool) for x in a)
+                and 0 < a[0] <= 1 <= a[1]):  # fmt: skip
+            raise InvalidInputError(
+                "PlausibilityOptions.aspect must be two numbers (low, high) with "
+                f"0 < low <= 1 <= high; got {self.aspect!r}"
             )
         _positive(self, "centre", "skew")
         return self
@@ -250,18 +262,26 @@ class RobustOptions:
 
 @dataclass(frozen=True)
 class LensOptions:
-    """The radial distortion test (division model with the general H)."""
+    """The radial distortion test (division model with the general H, and with the general F
+    where an F explains the matches better than any H)."""
 
-    #: The lens is tested on at most this many of the general H's inliers (spread over them);
-    #: a lens that is kept is fitted again on all of them.
+    #: The lens is tested on at most this many of the general H's (or F's) inliers (spread over
+    #: them); a lens that is kept is fitted again on all of them.
     points: int = 150
+    #: The F's test needs this many inliers: 9 parameters (8 of F, lambda) and enough matches
+    #: beyond them for the criterion to judge one parameter more.
+    min_f_inliers: int = 30
+    #: The F's test on at most this many of its inliers: a radial F's parameter is weaker than
+    #: a plane's (the epipolar constraint sees one component of each match's error), so it takes
+    #: more of them; at 0.5 ms per 300 matches it is cheap.
+    f_points: int = 600
     #: |lambda| is searched within this bound (internal units, where the image corner is at
     #: about 0.7): a corner moved by a quarter of its radius, more than any lens the pinhole
     #: model can describe at all. It bounds the search; the criterion decides.
     max_lambda: float = 0.5
 
     def check(self) -> LensOptions:
-        _positive(self, "points", integer=True)
+        _positive(self, "points", "min_f_inliers", "f_points", integer=True)
         _positive(self, "max_lambda")
         return self
 

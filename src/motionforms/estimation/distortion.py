@@ -1,4 +1,5 @@
-"""Radial lens distortion: the one-parameter division model in the general homography.
+"""Radial lens distortion: the one-parameter division model in the general homography and in
+the general fundamental matrix.
 
 Real lenses bend lines. Between two views of a plane, or of a rotating camera, distorted
 matches fit no homography exactly, and a fundamental matrix with its epipole near the centre
@@ -13,6 +14,12 @@ general H on its inliers and kept only where the data ask for it, by the same cr
 form (one parameter more must pay its penalty): then the matches are undistorted and every
 form is fitted to the undistorted matches. The division model and its parameter are reported
 (``Analysis.distortion``).
+
+A 3-D scene seen through the same lens gives the radial fundamental matrix (Fitzgibbon's
+9-point problem; PoseLib's radial F): ``x2u' F x1u = 0`` on the undistorted points. It is fitted
+the same way from the robust general F (:func:`fit_fundamental_division`), its residuals the
+Sampson distances in the distorted images (the epipolar constraint's gradient taken through the
+undistortion), so that it is compared with the general F at the same noise level.
 """
 
 from __future__ import annotations
@@ -28,6 +35,8 @@ from .kernels.linalg import _cholesky, _cholesky_solve
 __all__ = [
     "Distortion",
     "distort",
+    "epipolar_division_residuals",
+    "fit_fundamental_division",
     "fit_homography_division",
     "transfer_residuals",
     "undistort",
@@ -352,3 +361,185 @@ def transfer_residuals(H: np.ndarray, lam: float, a: np.ndarray, b: np.ndarray) 
     Sampson distance, so these compare with Sampson residuals at the same sigma."""
     t = _transfer(H.ravel() / np.linalg.norm(H), a, b, lam).reshape(-1, 2)
     return 0.5 * np.einsum("ij,ij->i", t, t)
+
+
+@njit(error_model="numpy", cache=True)
+def _epipolar_division(f, lam, a, b, r):
+    """Signed Sampson distances of ``x2u' F x1u = 0`` (F = f (9,), row-major) in the distorted
+    images, into r (n,); returns the cost r'r. With u = x / s, s = 1 + lam |x|^2, the gradient
+    of the constraint in a distorted point is J' l[:2], J = I / s - 2 lam x x' / s^2."""
+    cost = 0.0
+    for i in range(a.shape[0]):
+        x, y, u, v = a[i, 0], a[i, 1], b[i, 0], b[i, 1]
+        s1 = 1.0 + lam * (x * x + y * y)
+        s2 = 1.0 + lam * (u * u + v * v)
+        x1, y1, x2, y2 = x / s1, y / s1, u / s2, v / s2
+        # l2 = F x1u (the line in view 2), l1 = F' x2u (in view 1)
+        l20 = f[0] * x1 + f[1] * y1 + f[2]
+        l21 = f[3] * x1 + f[4] * y1 + f[5]
+        l22 = f[6] * x1 + f[7] * y1 + f[8]
+        l10 = f[0] * x2 + f[3] * y2 + f[6]
+        l11 = f[1] * x2 + f[4] * y2 + f[7]
+        num = x2 * l20 + y2 * l21 + l22
+        d1 = 2.0 * lam * (x * l10 + y * l11) / (s1 * s1)
+        g1x, g1y = l10 / s1 - d1 * x, l11 / s1 - d1 * y
+        d2 = 2.0 * lam * (u * l20 + v * l21) / (s2 * s2)
+        g2x, g2y = l20 / s2 - d2 * u, l21 / s2 - d2 * v
+        den = g1x * g1x + g1y * g1y + g2x * g2x + g2y * g2y
+        r[i] = num / np.sqrt(max(den, 1e-300))
+        cost += r[i] * r[i]
+    return cost
+
+
+@njit(error_model="numpy", cache=True)
+def _rank2(p, cols, fixed, f):
+    """F of rank 2 from its parameters p: the entries of two columns (cols[0], cols[1]; the
+    entry ``fixed`` of those six is 1) and the third column cols[2] = p[5] c0 + p[6] c1."""
+    k = 0
+    for t in range(6):
+        c, row = cols[t // 3], t % 3
+        if t == fixed:
+            f[3 * row + c] = 1.0
+        else:
+            f[3 * row + c] = p[k]
+            k += 1
+    for row in range(3):
+        f[3 * row + cols[2]] = p[5] * f[3 * row + cols[0]] + p[6] * f[3 * row + cols[1]]
+
+
+@njit(error_model="numpy", cache=True)
+def _lm_f_division(m, a, b, iters, free_lambda, max_lambda):
+    """Levenberg-Marquardt of :func:`fit_fundamental_division` in one call, from m (9,): F of
+    rank 2 on 7 parameters (:func:`_rank2`; the dependent column is the one m's null vector
+    weighs most) and lambda (clipped to +-max_lambda), forward-difference Jacobian. Returns (f
+    of unit norm, lambda, the standard error of lambda in units of the residuals' scale, the
+    final cost)."""
+    M = m.reshape(3, 3)
+    U, S, Vt = np.linalg.svd(M)
+    v = Vt[2]  # F v = 0 once F is of rank 2
+    j = np.argmax(np.abs(v))
+    cols = np.empty(3, np.int64)
+    cols[0], cols[1], cols[2] = (j + 1) % 3, (j + 2) % 3, j
+    M2 = (U * np.array([S[0], S[1], 0.0])) @ Vt
+    six = np.empty(6)
+    for t in range(6):
+        six[t] = M2[t % 3, cols[t // 3]]
+    fixed = np.argmax(np.abs(six))
+    n = a.shape[0]
+    npar = 8 if free_lambda else 7
+    p = np.zeros(npar)
+    k = 0
+    for t in range(6):
+        if t != fixed:
+            p[k] = six[t] / six[fixed]
+            k += 1
+    p[5], p[6] = -v[cols[0]] / v[j], -v[cols[1]] / v[j]
+    f = np.empty(9)
+    fq = np.empty(9)
+    _rank2(p, cols, fixed, f)
+    r = np.empty(n)
+    rq = np.empty(n)
+    rd = np.empty(n)
+    JT = np.empty((npar, n))
+    D = np.empty((npar, npar))
+    L = np.empty((npar, npar))
+    dp = np.empty(npar)
+    q = np.empty(npar)
+    lam = 0.0
+    cost = _epipolar_division(f, lam, a, b, r)
+    mu = 1e-3
+    A = np.zeros((npar, npar))
+    il = npar - 1  # lambda's index where it is free
+    have_j = False
+    for _ in range(iters):
+        for u in range(npar):  # forward differences, one parameter at a time
+            step = 1e-7 * max(abs(p[u]), 1e-2)
+            q[:] = p
+            q[u] += step
+            _rank2(q, cols, fixed, fq)
+            lq = q[il] if free_lambda else 0.0
+            _epipolar_division(fq, lq, a, b, rd)
+            for i in range(n):
+                JT[u, i] = (rd[i] - r[i]) / step
+        have_j = True
+        A = JT @ JT.T
+        g = JT @ r
+        if free_lambda and not -max_lambda < p[il] < max_lambda:  # lambda at its bound
+            g[il] = 0.0
+            for u in range(npar):
+                A[u, il] = A[il, u] = 0.0
+            A[il, il] = 1.0
+        improved = False
+        while True:
+            for u in range(npar):
+                for w in range(npar):
+                    D[u, w] = A[u, w]
+                D[u, u] += mu * (A[u, u] + 1e-12)
+            if _cholesky(D, L, False):
+                _cholesky_solve(L, -g, dp)
+            else:
+                dp[:] = 0.0
+            for u in range(npar):
+                q[u] = p[u] + dp[u]
+            if free_lambda:
+                q[il] = min(max(q[il], -max_lambda), max_lambda)
+            _rank2(q, cols, fixed, fq)
+            lq = q[il] if free_lambda else 0.0
+            cq = _epipolar_division(fq, lq, a, b, rq)
+            if cq < cost:
+                p[:] = q
+                f[:] = fq
+                lam = lq
+                r, rq = rq, r
+                mu /= 3
+                improved = cost - cq > 1e-6 * cost
+                cost = cq
+                break
+            mu *= 4
+            if mu > 1e8:
+                break
+        if not improved:
+            break
+    std = np.inf
+    if have_j and free_lambda and _cholesky(A, L, False):
+        std = 1.0 / L[il, il]
+    return f / np.sqrt((f * f).sum()), lam, std, cost
+
+
+def fit_fundamental_division(
+    M: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    iters: int = 30,
+    free_lambda: bool = True,
+    max_lambda: float = LensOptions.max_lambda,
+) -> tuple[np.ndarray, float, float]:
+    """F and lambda minimising the Sampson distances, in the distorted images, of the
+    undistorted matches ``a -> b`` to ``x2u' F x1u = 0`` (internal coordinates, inliers only),
+    from the fundamental matrix ``M``; returns (F of unit norm, lambda, its standard error in
+    units of the residuals' scale). As :func:`fit_homography_division`: F of rank 2 on 7
+    parameters and lambda (with ``free_lambda=False`` the same fit of F alone, the like-for-like
+    reference), compiled (:func:`_lm_f_division`)."""
+    f, lam, std, _ = _lm_f_division(
+        np.ascontiguousarray(M, dtype=np.float64).reshape(9),
+        np.ascontiguousarray(a, dtype=np.float64),
+        np.ascontiguousarray(b, dtype=np.float64),
+        int(iters),
+        bool(free_lambda),
+        float(max_lambda),
+    )
+    return f.reshape(3, 3), lam, std
+
+
+def epipolar_division_residuals(F: np.ndarray, lam: float, a: np.ndarray, b: np.ndarray):
+    """Squared Sampson distances (the F's residuals) of the matches under F and the division
+    model lambda, in the distorted images (:func:`fit_fundamental_division`)."""
+    r = np.empty(len(a))
+    _epipolar_division(
+        np.ascontiguousarray(F, dtype=np.float64).reshape(9) / np.linalg.norm(F),
+        float(lam),
+        np.ascontiguousarray(a, dtype=np.float64),
+        np.ascontiguousarray(b, dtype=np.float64),
+        r,
+    )
+    return r * r

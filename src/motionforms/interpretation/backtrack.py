@@ -23,7 +23,14 @@ from ..estimation.pipeline import Candidate, polish
 from ..options import DEFAULT, AnalyzeOptions
 from ..selection.criteria import criterion_penalty, parameter_penalty, prefer_simpler, stable
 from .candidates import form_of_kind
-from .choice import determines_nothing, implausible, no_evidence, reported_case, undetermined
+from .choice import (
+    at_a_limit,
+    determines_nothing,
+    implausible,
+    no_evidence,
+    reported_case,
+    undetermined,
+)
 from .fitting import fit_case
 from .physical import physical_parameters, raw_parameters
 from .search import interpret
@@ -79,7 +86,9 @@ def backtrack(
         perspective = f.semantics.intrinsics.p == 3
         return (no_evidence(f, h_dof) or determines_nothing(phys(f))
                 or implausible(phys(f), *sizes, perspective=perspective,
-                            options=options.plausibility))  # fmt: skip
+                               options=options.plausibility)
+                or (at_a_limit(raw_parameters(f), sizes[0], options.plausibility)
+                    if perspective else None))  # fmt: skip
 
     def accept(f) -> bool:
         return why(f) is None

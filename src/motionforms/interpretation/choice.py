@@ -9,6 +9,7 @@ from ..options import DEFAULT, PlausibilityOptions
 from ..selection.criteria import TIE
 
 __all__ = [
+    "at_a_limit",
     "determines_nothing",
     "implausible",
     "no_evidence",
@@ -39,7 +40,7 @@ def implausible(p: dict, size, size2=None, perspective: bool = True,
                 return f"principal point at ({x:.0f}, {y:.0f}) px, the image being {w:g} x {h:g}"
     w, h = size
     focal = (w + h) / 2
-    lo, hi = (w / 2 / np.tan(np.radians(fov) / 2) for fov in options.fov_deg[::-1])
+    lo, hi = _focal_range(w, options)
     for key in ("focal_px", "focal_1_px", "focal_2_px"):
         if key in p and not undetermined(p[key]["std"]):
             f = focal = p[key]["value"]
@@ -53,6 +54,39 @@ def implausible(p: dict, size, size2=None, perspective: bool = True,
             g = p[key]["value"]
             if abs(g) > options.skew * focal:
                 return f"skew {g:.4g} px for a focal length of {focal:.4g} px"
+    return None
+
+
+def _focal_range(w: float, options: PlausibilityOptions) -> tuple[float, float]:
+    """The focal lengths (px) of the field-of-view range for an image ``w`` px wide."""
+    lo, hi = (w / 2 / np.tan(np.radians(fov) / 2) for fov in options.fov_deg[::-1])
+    return lo, hi
+
+
+def at_a_limit(raw: dict, size, options: PlausibilityOptions = DEFAULT.plausibility) -> str | None:
+    """Why a perspective case's own intrinsic symbols (``raw``: name -> value, std) are no
+    camera's, or None: the pixel aspect ratio alpha_u / alpha_v. A determined one must lie in
+    ``options.aspect``. One the data leave open is an arbitrary value (where the fit left it),
+    but only within the span of the focal lengths cameras have (the field-of-view range of an
+    image ``size[0]`` wide: a factor of about 200): beyond it alpha_u is no lens's relative to
+    alpha_v, and the fit was carried there by an optimum at infinity (a limit of the case's
+    matrices that no finite camera gives: the stereo rig's alpha_u of 10^7 focal lengths), so
+    the other parameters, fitted with it, describe no camera either."""
+    lo_f, hi_f = _focal_range(size[0], options)
+    value = {k: q["value"] for k, q in raw.items()}
+    for frame in ("1", "2"):
+        av = value.get(f"f_{frame}", value.get("f", 1.0))
+        name = f"fu_{frame}" if f"fu_{frame}" in raw else "k"
+        if name not in raw or not av:
+            continue
+        ratio = abs(value[name] if name.startswith("fu") else value[name] * av) / abs(av)
+        lo, hi = (
+            options.aspect if not undetermined(raw[name]["std"]) else (lo_f / hi_f, hi_f / lo_f)
+        )
+        if not lo <= ratio <= hi:
+            return (f"pixel aspect ratio alpha_u / alpha_v = {ratio:.4g} in view {frame} (a "
+                    f"camera's is within {options.aspect[0]:g}-{options.aspect[1]:g}; "
+                    f"undetermined, within {lo_f / hi_f:.3g}-{hi_f / lo_f:.3g})")  # fmt: skip
     return None
 
 
