@@ -555,6 +555,14 @@ def _decide(res: FitResult, a, b, criterion: str, opts: dict, sel: SelectionOpti
     return ranking, final, h_vs_f
 
 
+def _spread(a, b, m: int):
+    """At most m of the matches a -> b, spread evenly over them (a lens test's subset)."""
+    if len(a) <= m:
+        return a, b
+    keep = np.linspace(0, len(a) - 1, m).astype(int)
+    return a[keep], b[keep]
+
+
 def _lens_on_all(g, a, b, H, lam, std, lens: LensOptions):
     """The division model fitted on all the general H's inliers, from the subset's fit."""
     if g.inliers.sum() <= lens.points:
@@ -587,10 +595,7 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float, lens: LensOptions,
         return None, {"adopted": False, "tested": False}, False
     # both fitted and measured alike: transfer errors in the (distorted) second image, fitted
     # on at most lens.points of the inliers spread over them (as the forms' refinement is)
-    ia, ib = a[g.inliers], b[g.inliers]
-    if len(ia) > lens.points:
-        keep = np.linspace(0, len(ia) - 1, lens.points).astype(int)
-        ia, ib = ia[keep], ib[keep]
+    ia, ib = _spread(a[g.inliers], b[g.inliers], lens.points)
     H, lam, std = fit_homography_division(g.M, ia, ib, max_lambda=lens.max_lambda)
     H0, _, _ = fit_homography_division(g.M, ia, ib, free_lambda=False)
     sigma = res.sigma
@@ -631,10 +636,7 @@ def _lens_f(res: FitResult, a, b, criterion: str, scale: float, lens: LensOption
     f = res.general.get("F")
     if f is None or f.inliers.sum() < lens.min_f_inliers:
         return None, None
-    ia, ib = a[f.inliers], b[f.inliers]
-    if len(ia) > lens.f_points:
-        keep = np.linspace(0, len(ia) - 1, lens.f_points).astype(int)
-        ia, ib = ia[keep], ib[keep]
+    ia, ib = _spread(a[f.inliers], b[f.inliers], lens.f_points)
     F, lam, std = fit_fundamental_division(f.M, ia, ib, max_lambda=lens.max_lambda)
     F0, _, _ = fit_fundamental_division(f.M, ia, ib, free_lambda=False)
     sigma, k = res.sigma, bank("F").general.dof
