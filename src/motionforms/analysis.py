@@ -386,8 +386,9 @@ def analyze(
     ``threshold_px``; ``min_noise_px`` is a floor of the noise level. With ``cases=True`` the
     selected form is backtracked to its cases and the best case's parameters are estimated
     (``Analysis.parameters``). With ``distortion=True`` a radial lens distortion (division
-    model) is estimated with the general H and, where the criterion asks for it, the matches are
-    undistorted before every form is fitted (``Analysis.distortion``; matrices then map
+    model) is estimated with the general H, or with the general F where the decision is an F,
+    and, where the criterion asks for it, the matches are undistorted before every form is
+    fitted (``Analysis.distortion``; matrices then map
     undistorted pixels). ``options`` (:class:`~motionforms.options.AnalyzeOptions`): the
     tuned numbers of every stage. The same input and seed give the same output.
     """
@@ -579,11 +580,10 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float, lens: LensOptions,
     (one parameter more) the general H by more than a tie, and the best F: a plane or a
     rotating camera seen through a distorting lens. Where the F wins, the scene may have
     parallax, which a division parameter fitted to a dominant plane could mimic (a dolly's
-    radial flow): the lens is then
-    only a candidate if it pays its parameter at the plane's own noise level, and the caller
-    adopts it only where undistorting the matches removes the F's parallax. Not tested where
-    the matches off the H outnumber its own. Returns (Distortion or None, the evidence, whether
-    it is only a candidate)."""
+    radial flow): the lens is then only a candidate if it pays its parameter at the plane's own
+    noise level, and the caller adopts it only where undistorting the matches removes the F's
+    parallax. Not tested where the matches off the H outnumber its own. Returns (Distortion or
+    None, the evidence, whether it is only a candidate)."""
     g, f = res.general.get("H"), res.general.get("F")
     fs = [c for c in res.candidates if c.kind == "F"]
     if g is None or g.inliers.sum() < 12:
