@@ -30,7 +30,8 @@ import numpy as np
 from numba import njit
 
 from ..options import LensOptions
-from .kernels.linalg import _cholesky, _cholesky_solve
+from .kernels.linalg import _cholesky
+from .lm import _damped_step
 
 __all__ = [
     "Distortion",
@@ -197,7 +198,6 @@ def _lm_division(m, a, b, iters, free_lambda, max_lambda):
     rq = np.empty(2 * n)
     JT = np.empty((10, 2 * n))
     A = np.empty((npar, npar))
-    D = np.empty((npar, npar))
     L = np.empty((npar, npar))
     g = np.empty(npar)
     dp = np.empty(npar)
@@ -221,14 +221,7 @@ def _lm_division(m, a, b, iters, free_lambda, max_lambda):
                 A[u, 8] = A[8, u] = 0.0
         improved = False
         while True:
-            for u in range(npar):
-                for v in range(npar):
-                    D[u, v] = A[u, v]
-                D[u, u] += mu * (A[u, u] + 1e-12)
-            if _cholesky(D, L, False):  # solve L L' dp = -g
-                _cholesky_solve(L, -g, dp)
-            else:
-                dp[:] = 0.0
+            _damped_step(A, g, mu, dp)
             for u in range(npar):
                 q[u] = p[u] + dp[u]
             for k in range(8):
@@ -441,7 +434,6 @@ def _lm_f_division(m, a, b, iters, free_lambda, max_lambda):
     rq = np.empty(n)
     rd = np.empty(n)
     JT = np.empty((npar, n))
-    D = np.empty((npar, npar))
     L = np.empty((npar, npar))
     dp = np.empty(npar)
     q = np.empty(npar)
@@ -471,14 +463,7 @@ def _lm_f_division(m, a, b, iters, free_lambda, max_lambda):
             A[il, il] = 1.0
         improved = False
         while True:
-            for u in range(npar):
-                for w in range(npar):
-                    D[u, w] = A[u, w]
-                D[u, u] += mu * (A[u, u] + 1e-12)
-            if _cholesky(D, L, False):
-                _cholesky_solve(L, -g, dp)
-            else:
-                dp[:] = 0.0
+            _damped_step(A, g, mu, dp)
             for u in range(npar):
                 q[u] = p[u] + dp[u]
             if free_lambda:
