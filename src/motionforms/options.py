@@ -50,6 +50,21 @@ def whole_number(v) -> int | None:
     return int(v)
 
 
+def _range(obj, name: str, ok, rule: str) -> None:
+    """An option that is a (low, high) tuple of two numbers (ints or floats, not bools) for
+    which ``ok(low, high)`` holds, ``rule`` saying what that is."""
+    v = getattr(obj, name)
+    numbers = (
+        isinstance(v, tuple)
+        and len(v) == 2
+        and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
+    )
+    if not numbers or not ok(*v):
+        raise InvalidInputError(
+            f"{type(obj).__name__}.{name} must be two numbers (low, high) {rule}; got {v!r}"
+        )
+
+
 def _positive(obj, *names: str, integer: bool = False, zero: bool = False) -> None:
     for n in names:
         v = getattr(obj, n)
@@ -149,25 +164,10 @@ class PlausibilityOptions:
     aspect: tuple[float, float] = (0.5, 2.0)
 
     def check(self) -> PlausibilityOptions:
-        v = self.fov_deg
-        numbers = (
-            isinstance(v, tuple)
-            and len(v) == 2
-            and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
+        _range(
+            self, "fov_deg", lambda lo, hi: 0 < lo < hi < 180, "of degrees, 0 < low < high < 180"
         )
-        if not numbers or not 0 < v[0] < v[1] < 180:
-            raise InvalidInputError(
-                "PlausibilityOptions.fov_deg must be two numbers (low, high) of degrees, "
-                f"0 < low < high < 180; got {self.fov_deg!r}"
-            )
-        a = self.aspect
-        if not (isinstance(a, tuple) and len(a) == 2 and all(
-                isinstance(x, (int, float)) and not isinstance(x, bool) for x in a)
-                and 0 < a[0] <= 1 <= a[1]):  # fmt: skip
-            raise InvalidInputError(
-                "PlausibilityOptions.aspect must be two numbers (low, high) with "
-                f"0 < low <= 1 <= high; got {self.aspect!r}"
-            )
+        _range(self, "aspect", lambda lo, hi: 0 < lo <= 1 <= hi, "with 0 < low <= 1 <= high")
         _positive(self, "centre", "skew")
         return self
 
@@ -263,13 +263,13 @@ class RobustOptions:
 @dataclass(frozen=True)
 class LensOptions:
     """The radial distortion test (division model with the general H, and with the general F
-    where an F explains the matches better than any H)."""
+    where the decision is an F)."""
 
     #: The lens is tested on at most this many of the general H's (or F's) inliers (spread over
     #: them); a lens that is kept is fitted again on all of them.
     points: int = 150
-    #: The F's test needs this many inliers: 9 parameters (8 of F, lambda) and enough matches
-    #: beyond them for the criterion to judge one parameter more.
+    #: The F's test needs this many inliers: 8 parameters (7 of an F of rank 2, lambda) and
+    #: enough matches beyond them for the criterion to judge one parameter more.
     min_f_inliers: int = 30
     #: The F's test on at most this many of its inliers: a radial F's parameter is weaker than
     #: a plane's (the epipolar constraint sees one component of each match's error), so it takes
