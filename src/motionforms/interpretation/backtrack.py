@@ -78,6 +78,13 @@ def backtrack(
             physical[id(f)] = physical_parameters(f, an.coordinates, (a[inliers], b[inliers]))
         return physical[id(f)]
 
+    raw_of: dict[int, dict] = {}
+
+    def raw(f) -> dict:
+        if id(f) not in raw_of:
+            raw_of[id(f)] = raw_parameters(f)
+        return raw_of[id(f)]
+
     sizes = an.input["image_size"], an.input.get("image_size_2")
 
     h_dof = bank("H").general.dof
@@ -87,7 +94,7 @@ def backtrack(
         return (no_evidence(f, h_dof) or determines_nothing(phys(f))
                 or implausible(phys(f), *sizes, perspective=perspective,
                                options=options.plausibility)
-                or (at_a_limit(raw_parameters(f), sizes[0], options.plausibility)
+                or (at_a_limit(raw(f), sizes[0], options.plausibility)
                     if perspective else None))  # fmt: skip
 
     def accept(f) -> bool:
@@ -170,7 +177,7 @@ def backtrack(
         "case_description": describe(parse_case(best.label)),
         "cases_tried": tried,
         "forms_backtracked": [cand.form for cand, _ in forms],
-        "raw": raw_parameters(best),
+        "raw": raw(best),
         "matrix_px": _case_matrix_px(an, best.M),
         **phys(best),
     }

@@ -76,10 +76,10 @@ def at_a_limit(raw: dict, size, options: PlausibilityOptions = DEFAULT.plausibil
     value = {k: q["value"] for k, q in raw.items()}
     for frame in ("1", "2"):
         av = value.get(f"f_{frame}", value.get("f", 1.0))
-        name = f"fu_{frame}" if f"fu_{frame}" in raw else "k"
+        name = f"fu_{frame}" if f"fu_{frame}" in raw else "k"  # alpha_u, or its ratio k
         if name not in raw or not av:
             continue
-        ratio = abs(value[name] if name.startswith("fu") else value[name] * av) / abs(av)
+        ratio = abs(value[name] / av) if name != "k" else abs(value["k"])
         lo, hi = (
             options.aspect if not undetermined(raw[name]["std"]) else (lo_f / hi_f, hi_f / lo_f)
         )
