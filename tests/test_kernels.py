@@ -96,6 +96,32 @@ def test_four_point_homography_and_degenerate_sample(rng):
     assert K._minimal(0, packed(line, line), np.arange(4), out) == 0
 
 
+def test_samples_sharing_a_point_or_with_a_twist_are_degenerate(rng):
+    """A point matched twice (at most one of its matches is right) gives no model, H or F; an
+    H sample whose triangles the views orient differently (a twisted quadrilateral: no plane
+    in front of both cameras maps so) or with three points on a line gives none either."""
+    H = np.array([[1.1, 0.05, 0.2], [-0.03, 0.95, -0.1], [0.02, 0.01, 1.0]])
+    a = np.array([[-0.8, -0.7], [0.9, -0.6], [0.7, 0.8], [-0.6, 0.9], [0.1, 0.2], [-0.3, 0.4],
+                  [0.5, -0.2]])  # fmt: skip
+    p = np.c_[a, np.ones(7)] @ H.T
+    b = p[:, :2] / p[:, 2:]
+    out = np.empty((3, 9))
+    assert K._minimal(0, packed(a[:4], b[:4]), np.arange(4), out) == 1
+    twisted = b[[0, 1, 3, 2]][:4]  # the last two images swapped: the quadrilateral crosses
+    assert K._minimal(0, packed(a[:4], twisted), np.arange(4), out) == 0
+    shared = b[:4].copy()
+    shared[3] = shared[0]  # two points of view 1 matched to one point of view 2
+    assert K._minimal(0, packed(a[:4], shared), np.arange(4), out) == 0
+    on_line = a[:4].copy()
+    on_line[2] = 0.5 * (on_line[0] + on_line[1])
+    assert K._minimal(0, packed(on_line, b[:4]), np.arange(4), out) == 0
+    sc = scene("g1f2s1c2t4R4u12Z3a2", rng, n=8, noise=0.0)
+    f1, f2 = sc.x1[:7] / 500, sc.x2[:7] / 500
+    assert K._minimal(1, packed(f1, f2), np.arange(7), out) >= 1
+    f2[5] = f2[2]
+    assert K._minimal(1, packed(f1, f2), np.arange(7), out) == 0
+
+
 @pytest.mark.parametrize("coef", [(1, -6, 11, -6), (2, 0, -2, 0), (0, 1, -3, 2), (1, 0, 0, 1)])
 def test_cubic_roots(coef):
     got = np.sort(K._real_cubic_roots(*map(float, coef)))
@@ -252,3 +278,22 @@ def test_msac_cost_does_not_depend_on_where_the_arrays_lie(kind, rng):
     )
     assert costs == {want}
     assert K.capped_sums(K.KIND[kind], np.array([m]), Q, t2)[0] == want
+
+
+def test_a_changed_kernel_source_drops_the_caches(tmp_path, monkeypatch):
+    """numba keys a cache on its own file; a kernel inlining another file's function would keep
+    its old code: a change to any compiled source drops every kernel cache, once."""
+    from motionforms.estimation.kernels import cache
+
+    src = tmp_path / "kernel.py"
+    src.write_text("x = 1\n")
+    pyc = tmp_path / "__pycache__"
+    pyc.mkdir()
+    monkeypatch.setattr(cache, "SOURCES", (src,))
+    monkeypatch.setattr(cache, "STAMP", pyc / "stamp")
+    (pyc / "kernel.f-1.py312.nbi").write_text("")
+    assert cache.drop_stale() and not list(pyc.glob("*.nbi"))  # no stamp yet: dropped
+    (pyc / "kernel.f-1.py312.nbi").write_text("")
+    assert not cache.drop_stale() and list(pyc.glob("*.nbi"))  # sources unchanged: kept
+    src.write_text("x = 2\n")
+    assert cache.drop_stale() and not list(pyc.glob("*.nbi"))

@@ -37,6 +37,27 @@ def test_general_fit_finds_the_inliers_and_the_noise(kind, scorer, outliers):
     assert abs(fit.sigma * c.scale / 0.7 - 1) < (0.3 if kind == "F" and outliers > 0.5 else 0.2)
 
 
+def test_a_point_matched_many_times_does_not_make_a_singular_homography():
+    """Real tentative matches can match one point of the second view from dozens of the
+    first (a blob everything resembles). A rank-1 homography, everything onto that point,
+    explains all of them exactly; with more of them than the plane has inliers, it won the
+    sampling and its noise level was 0. The plane's H must be found, with its noise level."""
+    rng = np.random.default_rng(8)
+    sc = scene(GENERAL["H"], rng, n=60, noise=0.7, outliers=0.1)
+    hub_x1 = rng.uniform(0, 1, size=(70, 2)) * sc.image_size
+    hub_x2 = np.tile(sc.x2[~sc.outlier][0], (70, 1))
+    c = Coordinates.for_image(sc.image_size, None, None)
+    a = c.to_internal(np.vstack([sc.x1, hub_x1]))
+    b = c.to_internal(np.vstack([sc.x2, hub_x2]))
+    fit = robust_general("H", a, b, np.random.default_rng(0), threshold=3.0 / c.scale)
+    sv = np.linalg.svd(fit.M, compute_uv=False)
+    assert sv[2] / sv[0] > 1e-3  # not the singular H
+    truth = np.r_[~sc.outlier, np.zeros(70, bool)]
+    tp = (fit.inliers & truth).sum()
+    assert tp / truth.sum() > 0.9 and fit.inliers[60:].sum() <= 1
+    assert abs(fit.sigma * c.scale / 0.7 - 1) < 0.3
+
+
 def test_general_fit_is_reproducible_with_a_seed():
     sc = scene(GENERAL["F"], np.random.default_rng(6), n=300, noise=0.5, outliers=0.3)
     _, a, b = _internal(sc)

@@ -15,6 +15,7 @@ Matrices are passed flat, row-major (``M.reshape(-1, 9)``); ``kind`` is 0 for H,
 
 from __future__ import annotations
 
+from . import cache  # noqa: F401 (first: drops caches a source change left stale)
 from .common import FAST, KIND
 from .linalg import _spd_solve
 from .minimal import _minimal, _real_cubic_roots, fundamental_7pt, homography_4pt

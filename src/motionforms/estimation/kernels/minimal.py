@@ -115,12 +115,73 @@ def _real_cubic_roots(c3, c2, c1, c0):
     return roots[:k]
 
 
+#: Relative tolerance of the sample checks (as OpenCV's ``haveCollinearPoints``: a twice
+#: signed area at rounding level of the points' spread is no area).
+SAMPLE_TOL = 1e-9
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _orientation(P, r0, i, j, k, tol):
+    """The sign of the triangle (i, j, k) in the view whose x row is r0: +1, -1, or 0 where its
+    twice signed area is within tol."""
+    ax, ay = P[r0, j] - P[r0, i], P[r0 + 1, j] - P[r0 + 1, i]
+    bx, by = P[r0, k] - P[r0, i], P[r0 + 1, k] - P[r0 + 1, i]
+    d = ax * by - ay * bx
+    return 0 if abs(d) <= tol else (1 if d > 0 else -1)
+
+
+@njit(error_model="numpy", cache=True)
+def _degenerate_sample(kind, P, idx):
+    """A sample no model should come from: two matches sharing a point in either image (of
+    one point matched to two, at most one match is right; a homography through both is
+    singular, and explains every match of that point exactly). For the 4-point H also, as in
+    OpenCV's usac: three points on a line in either image, or triangles whose orientation the
+    two views do not agree on (a homography between views of a plane in front of both cameras
+    keeps every triangle's orientation, or flips them all)."""
+    m = idx.shape[0]
+    tol = np.empty(2)
+    for view in range(2):
+        r0 = 2 * view
+        lo0, hi0, lo1, hi1 = np.inf, -np.inf, np.inf, -np.inf
+        for i in range(m):
+            x, y = P[r0, idx[i]], P[r0 + 1, idx[i]]
+            lo0, hi0, lo1, hi1 = min(lo0, x), max(hi0, x), min(lo1, y), max(hi1, y)
+        span = max(hi0 - lo0, hi1 - lo1)
+        if span == 0.0:
+            return True
+        tol[view] = SAMPLE_TOL * span * span
+        t = SAMPLE_TOL * span
+        for i in range(m):
+            for j in range(i + 1, m):
+                if (abs(P[r0, idx[i]] - P[r0, idx[j]]) <= t
+                        and abs(P[r0 + 1, idx[i]] - P[r0 + 1, idx[j]]) <= t):  # fmt: skip
+                    return True
+    if kind != 0:
+        return False
+    agree = 0
+    for i in range(m):
+        for j in range(i + 1, m):
+            for k in range(j + 1, m):
+                o1 = _orientation(P, 0, idx[i], idx[j], idx[k], tol[0])
+                o2 = _orientation(P, 2, idx[i], idx[j], idx[k], tol[1])
+                if o1 == 0 or o2 == 0:
+                    return True
+                s = o1 * o2
+                if agree == 0:
+                    agree = s
+                elif s != agree:
+                    return True
+    return False
+
+
 @njit(error_model="numpy", cache=True)
 def _minimal(kind, P, idx, out):
     """Models of one minimal sample into out (3, 9), unit norm: the 4-point H (null vector of
     the 8x9 DLT) or the 7-point F (up to 3 real roots of det(a F1 + (1 - a) F2) = 0). Returns
-    how many."""
+    how many: none for a degenerate sample (:func:`_degenerate_sample`)."""
     m = idx.shape[0]
+    if _degenerate_sample(kind, P, idx):
+        return 0
     rows = 2 * m if kind == 0 else m
     A = np.empty((rows, 9))
     r = np.empty((2, 9))
@@ -181,7 +242,8 @@ def _sample(x1, x2, m: int, name: str) -> np.ndarray:
 
 def homography_4pt(x1, x2) -> np.ndarray | None:
     """The homography H (unit norm) with x2 ~ H x1 through 4 matches (rows of the (4, 2)
-    arrays), or None for a degenerate sample (three collinear points)."""
+    arrays), or None for a degenerate sample (three collinear points, or a point repeated,
+    in either image)."""
     out = np.empty((3, 9))
     k = _minimal(0, _sample(x1, x2, 4, "homography_4pt"), np.arange(4), out)
     return out[0].reshape(3, 3).copy() if k else None
@@ -189,7 +251,8 @@ def homography_4pt(x1, x2) -> np.ndarray | None:
 
 def fundamental_7pt(x1, x2) -> list[np.ndarray]:
     """The 1 or 3 fundamental matrices (unit norm, det 0) with x2' F x1 = 0 through 7 matches
-    (rows of the (7, 2) arrays); empty for a degenerate sample."""
+    (rows of the (7, 2) arrays); empty for a degenerate sample (a point repeated in either
+    image)."""
     out = np.empty((3, 9))
     k = _minimal(1, _sample(x1, x2, 7, "fundamental_7pt"), np.arange(7), out)
     return [out[i].reshape(3, 3).copy() for i in range(k)]
