@@ -652,3 +652,20 @@ def test_assumptions_of_the_reported_case_are_said():
     given = analyze(sc.x1, sc.x2, image_size=sc.image_size, focal=(w + h) / 2,
                     principal_point=((w - 1) / 2, (h - 1) / 2)).to_dict()["parameters"]  # fmt: skip
     assert "assumed" not in given
+
+
+def test_a_form_without_inliers_is_backtracked_to_no_case():
+    """A runner-up form can have no inlier at the selection's noise level (real matches whose
+    duplicates were set aside: CMP plant); its backtracking finds no case instead of failing
+    on an empty system."""
+    from motionforms.interpretation.search import interpret
+
+    sc = scene("p3g1f1b1B1c1T1t13R4u9Z3a2", np.random.default_rng(2), n=80, noise=0.5)
+    an = analyze(sc.x1, sc.x2, image_size=sc.image_size, cases=False)
+    c = an.selected
+    a, b = an.coordinates.to_internal(sc.x1), an.coordinates.to_internal(sc.x2)
+    none = np.zeros(len(a), bool)
+    bt = interpret(catalog.form(c.form), c.M, a, b, none, an.sigma, "gric")
+    assert bt.fits == [] and bt.screened == 0
+    some = interpret(catalog.form(c.form), c.M, a, b, c.final_inliers(an.sigma), an.sigma, "gric")
+    assert some.fits  # the same form with its inliers is backtracked

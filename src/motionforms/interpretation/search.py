@@ -52,6 +52,8 @@ def interpret(
     parameter penalties of the form. ``accept(fit)``, if given, must hold too for a fit that
     explains the data to end the search (a plausibility test of its physical parameters).
     """
+    if int(np.count_nonzero(inliers)) < max(form.dof, 1):
+        return Backtracking([], 0)  # a runner-up without inliers at the noise level: no case
     _, n_cases, _ = candidates(form.id, options.max_candidate_cases)
     order = ordered(form.id, options.max_candidate_cases)
     a, b = x1[inliers], x2[inliers]
