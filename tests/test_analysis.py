@@ -669,3 +669,13 @@ def test_a_form_without_inliers_is_backtracked_to_no_case():
     assert bt.fits == [] and bt.screened == 0
     some = interpret(catalog.form(c.form), c.M, a, b, c.final_inliers(an.sigma), an.sigma, "gric")
     assert some.fits  # the same form with its inliers is backtracked
+
+
+def test_matches_sharing_a_point_are_reported():
+    sc = scene("p3g1f1b1B1c1T1t13R4u9Z3a2", np.random.default_rng(4), n=60, noise=0.5)
+    x1, x2 = sc.x1.copy(), sc.x2.copy()
+    x2[[5, 9, 12]] = x2[3]  # four points of the first image matched to one of the second
+    d = analyze(x1, x2, image_size=sc.image_size, cases=False).to_dict()
+    assert d["input"]["shared_points"] == {"matches": 4, "largest_group": 4}
+    assert "shared_points" not in analyze(sc.x1, sc.x2, image_size=sc.image_size,
+                                          cases=False).to_dict()["input"]  # fmt: skip

@@ -122,3 +122,36 @@ def test_many_outliers_keep_the_right_kind(kind):
     assert a.status == "ok" and a.selected.kind == kind
     inl = a.selected.inliers(a.sigma)
     assert (inl & ~sc.outlier).sum() > 0.8 * (~sc.outlier).sum()
+
+
+def test_matches_sharing_a_point_are_grouped_and_credited_once():
+    from motionforms.estimation.robust import best_of_each, credited, one_per_point
+
+    x1 = np.array([[0, 0], [1, 0], [2, 0], [3, 0], [4, 0]], float)
+    x2 = np.array([[0, 1], [0, 1], [5, 1], [6, 1], [7, 1]], float)
+    assert one_per_point(x1, x1 + 1) is None  # every match its own points
+    x1[3] = x1[2]  # match 3 shares match 2's first point; 0 and 1 share a second point
+    g = one_per_point(x1, x2)
+    assert g[0] == g[1] and g[2] == g[3] and len({g[0], g[2], g[4]}) == 3
+    chain = x2.copy()
+    chain[2] = chain[1]  # 1 shares with 0 (view 2) and now 2 with 1, 3 with 2 (view 1)
+    assert len(set(one_per_point(x1, chain)[:4])) == 1
+    r = np.array([4.0, 1.0, 2.0, 2.0, 9.0])
+    assert best_of_each(r, g).tolist() == [False, True, True, False, True]  # ties: the first
+    assert np.isinf(credited(r, g)[[0, 3]]).all() and credited(r, None) is r
+
+
+def test_a_point_matched_many_times_does_not_pull_the_epipole():
+    """An F with its epipole at a point matched from many others explains all those matches,
+    whatever their first points; with more of them than the scene has inliers it won. Of the
+    matches sharing a point only one is credited, and the scene's F is found."""
+    rng = np.random.default_rng(3)
+    sc = scene(GENERAL["F"], rng, n=100, noise=0.5, outliers=0.0)
+    hub_x1 = rng.uniform(0, 1, size=(150, 2)) * sc.image_size
+    hub_x2 = np.tile(rng.uniform(0.2, 0.8, size=2) * sc.image_size, (150, 1))
+    c = Coordinates.for_image(sc.image_size, None, None)
+    a = c.to_internal(np.vstack([sc.x1, hub_x1]))
+    b = c.to_internal(np.vstack([sc.x2, hub_x2]))
+    fit = robust_general("F", a, b, np.random.default_rng(0), threshold=3.0 / c.scale)
+    assert fit.inliers[:100].sum() > 90 and fit.inliers[100:].sum() <= 1
+    assert abs(fit.sigma * c.scale / 0.5 - 1) < 0.3

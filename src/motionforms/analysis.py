@@ -339,6 +339,23 @@ def _unique_matches(x1: np.ndarray, x2: np.ndarray) -> tuple[np.ndarray, np.ndar
     return x1[keep], x2[keep]
 
 
+def _shared_points(x1: np.ndarray, x2: np.ndarray) -> dict | None:
+    """How many matches share their point in one view with another match, and the largest
+    number on one point (None if none do). Of a point matched to several, at most one match is
+    right; a model through that point (a homography onto it, an F with its epipole there)
+    explains all of them, which the minimal samples guard against
+    (:func:`.estimation.kernels.minimal._degenerate_sample`)."""
+    shared = np.zeros(len(x1), bool)
+    largest = 1
+    for x in (x1, x2):
+        _, inv, counts = np.unique(x, axis=0, return_inverse=True, return_counts=True)
+        shared |= counts[inv.ravel()] > 1
+        largest = max(largest, int(counts.max(initial=1)))
+    if not shared.any():
+        return None
+    return {"matches": int(shared.sum()), "largest_group": largest}
+
+
 def _frozen(x: np.ndarray) -> np.ndarray:
     """The analysis's matches are read-only: the kernels' packed copy of them is then made
     once (:func:`.estimation.geometry.packed`)."""
@@ -440,6 +457,9 @@ def analyze(
     }
     if len(x1) < n_given:
         inp["duplicate_matches"] = n_given - len(x1)
+    shared = _shared_points(x1, x2)
+    if shared:
+        inp["shared_points"] = shared
     if sizes[1] != size:
         inp["image_size_2"] = list(sizes[1])
     if pps[1] is not None and pps[1] != pps[0]:

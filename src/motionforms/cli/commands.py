@@ -222,6 +222,13 @@ def _cmd_analyze(args) -> int:
         )
     if d["input"].get("duplicate_matches"):
         print(f"{d['input']['duplicate_matches']} repeated matches counted once")
+    shared = d["input"].get("shared_points")
+    if shared:
+        print(
+            f"{shared['matches']} matches share their point in one image with another (up to "
+            f"{shared['largest_group']} on one point): at most one of each is right; a "
+            "matcher's mutual-best check leaves none"
+        )
     rows = [[r["form"], r["kind"], r["dof"], r["criterion"], r["rms_px"], r["inliers"]]
             for r in d["ranking"]]  # fmt: skip
     print(_table(rows, ["form", "kind", "dof", d["input"]["criterion"], "rms px", "inliers"]))

@@ -108,7 +108,7 @@ def moved_general(general: dict[str, RobustFit], shifts) -> dict[str, RobustFit]
         M = np.linalg.solve(S2, g.M @ S1) if kind == "H" else S2.T @ g.M @ S1
         with np.errstate(invalid="ignore", divide="ignore"):  # a failed (zero) fit stays one
             M = M / np.linalg.norm(M)
-        out[kind] = RobustFit(kind, M, g.residuals, g.inliers, g.sigma, g.hypotheses)
+        out[kind] = RobustFit(kind, M, g.residuals, g.inliers, g.sigma, g.hypotheses, g.groups)
     return out
 
 

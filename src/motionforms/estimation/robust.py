@@ -17,7 +17,16 @@ from . import kernels
 from .geometry import capped_sums, packed, sampson, weighted_gram
 from .noise import mixture_scale, outlier_density
 
-__all__ = ["RobustFit", "robust_general", "plane_and_parallax", "CHI2_MEDIAN", "sigma_from_median"]
+__all__ = [
+    "RobustFit",
+    "robust_general",
+    "plane_and_parallax",
+    "one_per_point",
+    "best_of_each",
+    "credited",
+    "CHI2_MEDIAN",
+    "sigma_from_median",
+]
 
 #: Median of chi-square with 1 and 2 degrees of freedom: Sampson distances to F (codimension 1)
 #: and to H (codimension 2) of Gaussian noise are sigma^2 chi2_1 and sigma^2 chi2_2.
@@ -31,14 +40,55 @@ class RobustFit:
     kind: str
     M: np.ndarray  # 3x3, unit Frobenius norm
     residuals: np.ndarray  # squared Sampson distances of every match
-    inliers: np.ndarray  # bool mask
+    inliers: np.ndarray  # bool mask (of matches sharing a point, the closest one at most)
     sigma: float
     hypotheses: int
+    groups: np.ndarray | None = None  # :func:`one_per_point` of the matches
 
 
 def sigma_from_median(kind: str, med: float, n: int, p: int) -> float:
     """Rousseeuw's LMedS scale with the small-sample correction (1 + 5 / (n - p))."""
     return float(np.sqrt(med / CHI2_MEDIAN[kind]) * (1 + 5 / max(n - p, 1)))
+
+
+def one_per_point(x1: np.ndarray, x2: np.ndarray) -> np.ndarray | None:
+    """Groups of matches linked by a shared point (in either view: a point matched to several,
+    and whatever those share in turn), one id per match; None where every match has its own
+    points. Of a group at most one match is right: the pre-emptive scoring takes one of each,
+    or a model through the shared point (a homography onto it, an F with its epipole there)
+    would score every match of the group as an inlier."""
+    n = len(x1)
+    _, i1 = np.unique(x1, axis=0, return_inverse=True)
+    _, i2 = np.unique(x2, axis=0, return_inverse=True)
+    i1, i2 = i1.ravel(), i2.ravel()
+    n1, n2 = int(i1.max(initial=-1)) + 1, int(i2.max(initial=-1)) + 1
+    if n1 == n and n2 == n:
+        return None
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    graph = coo_matrix((np.ones(n), (i1, n1 + i2)), shape=(n1 + n2, n1 + n2))
+    _, label = connected_components(graph, directed=False)
+    return label[i1]
+
+
+def best_of_each(r: np.ndarray, groups: np.ndarray | None) -> np.ndarray:
+    """The match of each :func:`one_per_point` group with the smallest residual ``r`` (the
+    first of equal ones): the one a model is credited with. All matches where ``groups`` is
+    None."""
+    if groups is None:
+        return np.ones(len(r), bool)
+    order = np.lexsort((np.arange(len(r)), r, groups))
+    first = np.r_[True, groups[order][1:] != groups[order][:-1]]
+    out = np.zeros(len(r), bool)
+    out[order[first]] = True
+    return out
+
+
+def credited(r: np.ndarray, groups: np.ndarray | None) -> np.ndarray:
+    """Residuals ``r`` with the rivals of each group's best match at infinity: a truncated
+    cost then charges them the truncation whatever the model, the same constant for all."""
+    return r if groups is None else np.where(best_of_each(r, groups), r, np.inf)
 
 
 def _refit(kind: str, G: np.ndarray) -> np.ndarray:
@@ -50,16 +100,18 @@ def _refit(kind: str, G: np.ndarray) -> np.ndarray:
     return M / np.linalg.norm(M)
 
 
-def _local_optimisation(kind, M, x1, x2, m, t, iters: int = 3):
-    """Sampson-weighted refits on the inliers (within ``t``), while the truncated cost drops."""
+def _local_optimisation(kind, M, x1, x2, m, t, iters: int = 3, groups=None):
+    """Sampson-weighted refits on the inliers (within ``t``; of a group sharing a point, the
+    closest match), while the truncated cost drops."""
     r = sampson(kind, M, x1, x2)
     best = (np.inf, M, r)
     for _ in range(iters):
-        cost = float(np.minimum(r, t**2).sum())
+        cost = float(np.minimum(credited(r, groups), t**2).sum())
         if cost >= best[0] * (1 - 1e-6):
             break
         best = (cost, M, r)
-        G, count = weighted_gram(kind, M, x1, x2, t**2)
+        use = best_of_each(r, groups)
+        G, count = weighted_gram(kind, M, x1[use], x2[use], t**2)
         if count < m or not np.isfinite(G).all():
             break
         M = _refit(kind, G)
@@ -69,13 +121,13 @@ def _local_optimisation(kind, M, x1, x2, m, t, iters: int = 3):
 
 def _inner_optimisation(kind, M, r, x1, x2, s1, s2, m, t, rng,
                         subsets: int = RobustOptions.inner_subsets,
-                        inner_size: int = RobustOptions.inner_size):  # fmt: skip
+                        inner_size: int = RobustOptions.inner_size, groups=None):  # fmt: skip
     """LO-RANSAC's inner sampling (Chum et al.): least-squares fits on random subsets of the
     inliers (batched), scored on the pre-emptive matches (s1, s2); the best, if it beats M
     there, is refitted on all (:func:`_local_optimisation`) and kept if its truncated cost is
     lower. An outlier near a poorly determined model is absorbed by every refit on all the
     inliers (the refits converge to that compromise); a subset without it is not."""
-    inl = np.flatnonzero(r < t**2)
+    inl = np.flatnonzero(credited(r, groups) < t**2)
     size = min(inner_size * m, len(inl) // 2)
     if size < 2 * m or subsets == 0:
         return M, r
@@ -100,8 +152,8 @@ def _inner_optimisation(kind, M, r, x1, x2, s1, s2, m, t, rng,
     j = int(np.argmin(costs))
     if j == 0:
         return M, r
-    M2, r2 = _local_optimisation(kind, Ms[j - 1], x1, x2, m, t)
-    if np.minimum(r2, t**2).sum() < np.minimum(r, t**2).sum():
+    M2, r2 = _local_optimisation(kind, Ms[j - 1], x1, x2, m, t, groups=groups)
+    if np.minimum(credited(r2, groups), t**2).sum() < np.minimum(credited(r, groups), t**2).sum():
         return M2, r2
     return M, r
 
@@ -146,7 +198,13 @@ def robust_general(
     n = len(x1)
     m = MIN_SAMPLE[kind]
     dof = KINDS[kind].general_dof
-    sub = rng.permutation(n)[:preemptive] if n > preemptive else np.arange(n)
+    groups = one_per_point(x1, x2)
+    if groups is not None:  # one random match of each point matched several times
+        order = rng.permutation(n)
+        _, first = np.unique(groups[order], return_index=True)
+        sub = np.sort(order[np.sort(first)][:preemptive])
+    else:
+        sub = rng.permutation(n)[:preemptive] if n > preemptive else np.arange(n)
     s1, s2 = x1[sub], x2[sub]
     ns = len(sub)
     fixed = scorer == "msac" and threshold is not None
@@ -159,7 +217,7 @@ def robust_general(
     )  # fmt: skip
     if len(Ms) == 0:  # every sample degenerate
         r = np.full(n, np.inf)
-        return RobustFit(kind, np.zeros((3, 3)), r, np.zeros(n, bool), np.inf, int(drawn))
+        return RobustFit(kind, np.zeros((3, 3)), r, np.zeros(n, bool), np.inf, int(drawn), groups)
     Ms = Ms.reshape(-1, 3, 3)
     best_r = sampson(kind, Ms[0], s1, s2)
     if fixed:
@@ -173,32 +231,36 @@ def robust_general(
     # local optimisation of the few best hypotheses (LO-RANSAC); keep the best outcome
     best = None
     for j in np.argsort(cost, kind="stable")[:local_optimisations]:
-        M, r = _local_optimisation(kind, Ms[j], x1, x2, m, t)
-        if np.mean(r < t**2) >= ratio_floor:  # below it the model is not needed (see above)
-            M, r = _inner_optimisation(kind, M, r, x1, x2, s1, s2, m, t, rng, *inner)
-        c = float(np.minimum(r, t**2).sum())
+        M, r = _local_optimisation(kind, Ms[j], x1, x2, m, t, groups=groups)
+        if np.mean(credited(r, groups) < t**2) >= ratio_floor:  # below it: not needed (above)
+            M, r = _inner_optimisation(kind, M, r, x1, x2, s1, s2, m, t, rng, *inner,
+                                       groups=groups)  # fmt: skip
+        c = float(np.minimum(credited(r, groups), t**2).sum())
         if best is None or c < best[0]:
             best = (c, M, r)
     _, M, r = best
-    return _final_fit(kind, M, r, x2, t, int(drawn))
+    return _final_fit(kind, M, r, x2, t, int(drawn), groups)
 
 
 #: Epipoles drawn by the plane-and-parallax step (pairs of matches off the plane).
 PARALLAX_SAMPLES = 256
 
 
-def _final_fit(kind: str, M: np.ndarray, r: np.ndarray, x2, t: float, hypotheses: int):
+def _final_fit(kind: str, M: np.ndarray, r: np.ndarray, x2, t: float, hypotheses: int,
+               groups=None):  # fmt: skip
     """A RobustFit from a model and its residuals: the noise level is the mixture's scale
     (:mod:`.noise`), from the median scale of the residuals within ``t`` and not below half of
     it (a cluster of matches that the model fits exactly, its own sample, is not the noise);
-    the inliers are within 2.5 of it (``<=``: noise-free data has sigma 0)."""
+    the inliers are within 2.5 of it (``<=``: noise-free data has sigma 0). Of matches sharing
+    a point, only the closest counts (``groups``)."""
     dof = KINDS[kind].general_dof
-    inl0 = r < t**2
+    rc = credited(r, groups)
+    inl0 = rc < t**2
     sig0 = t / 2.5
     if inl0.sum() >= 5:
-        sig0 = sigma_from_median(kind, float(np.median(r[inl0])), int(inl0.sum()), dof) or sig0
-    sig = max(mixture_scale(kind, r, sig0, outlier_density(kind, x2))[0], 0.5 * sig0)
-    return RobustFit(kind, M, r, r <= (2.5 * sig) ** 2, sig, hypotheses)
+        sig0 = sigma_from_median(kind, float(np.median(rc[inl0])), int(inl0.sum()), dof) or sig0
+    sig = max(mixture_scale(kind, rc, sig0, outlier_density(kind, x2))[0], 0.5 * sig0)
+    return RobustFit(kind, M, r, rc <= (2.5 * sig) ** 2, sig, hypotheses, groups)
 
 
 def plane_and_parallax(
@@ -224,6 +286,8 @@ def plane_and_parallax(
     i = rng.integers(len(off), size=PARALLAX_SAMPLES)
     j = rng.integers(len(off), size=PARALLAX_SAMPLES)
     keep = i != j
+    if f.groups is not None:  # two matches of one point fix no epipole
+        keep &= f.groups[off[i]] != f.groups[off[j]]
     e = np.cross(lines[i[keep]], lines[j[keep]])
     norm = np.linalg.norm(e, axis=1)
     e = e[norm > 1e-12] / norm[norm > 1e-12, None]
@@ -236,7 +300,8 @@ def plane_and_parallax(
     Fs = Fs / np.linalg.norm(Fs, axis=(1, 2), keepdims=True)
     costs = capped_sums("F", Fs, x1, x2, t**2)
     best = Fs[int(np.argmin(costs))]
-    M, r = _local_optimisation("F", best, x1, x2, MIN_SAMPLE["F"], t)
-    if np.minimum(r, t**2).sum() >= np.minimum(f.residuals, t**2).sum():
+    g = f.groups
+    M, r = _local_optimisation("F", best, x1, x2, MIN_SAMPLE["F"], t, groups=g)
+    if np.minimum(credited(r, g), t**2).sum() >= np.minimum(credited(f.residuals, g), t**2).sum():
         return f
-    return _final_fit("F", M, r, x2, t, f.hypotheses + len(Fs))
+    return _final_fit("F", M, r, x2, t, f.hypotheses + len(Fs), g)

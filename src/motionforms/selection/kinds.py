@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..estimation.robust import best_of_each
 from ..options import DEFAULT, SelectionOptions
 from .criteria import CHI2_99, cross_kind_value
 
@@ -62,9 +63,12 @@ def parallax(h: RobustFit, f: RobustFit, min_sigma: float = 0.0,
     has a component across the line below w: (2 / pi) arcsin(w / rho). Their sum is the count
     chance explains (tail matches of the H, just outside its gate, are likely to be in the band;
     far outliers are not); the matches the F explains beyond it, less the two any epipole can
-    take, are parallax."""
+    take, are parallax. Of matches sharing a point (at most one of them right), only the one
+    closest to the H is counted: its rivals are not independent evidence."""
     sh, sf = plane_noise(h, f, min_sigma, options), max(f.sigma, min_sigma)
     off = h.residuals >= CHI2_99["H"] * sh**2
+    if h.groups is not None:  # of matches sharing a point, the one closest to the H
+        off &= best_of_each(h.residuals, h.groups)
     on_lines = f.residuals < CHI2_99["F"] * sf**2
     w = np.sqrt(CHI2_99["F"]) * sf
     rho = np.sqrt(h.residuals[off])
