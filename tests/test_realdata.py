@@ -212,3 +212,17 @@ def test_portrait_and_landscape_views_of_a_plane():
     pg = (G @ X.T).T
     err = np.linalg.norm(pg[:, :2] / pg[:, 2:] - a.transfer_px(a.x1[inl]), axis=1)
     assert inl.sum() > 100 and np.median(err) < 2.0
+
+
+@pytest.mark.slow
+def test_a_rotation_the_data_do_not_determine_is_not_reported_as_half_a_turn():
+    """OpenCV's stereo rig, pair 06, seed 2 (bench/stereo_rig.py): a case whose focal, rotation
+    parameter and translation the data do not determine ran its rotation parameter to 2e5,
+    where the angle saturates at half a turn, and reported 175.2 +- 0.18 degrees for a rig that
+    turns by about 1. Along the undetermined directions the angle changes: it is not reported as
+    determined, and whatever rotation is reported is the rig's small one."""
+    rig = OCV / "stereo_rig_chessboard"
+    an = analyze_images(rig / "left06.jpg", rig / "right06.jpg", seed=2)
+    p = an.parameters or {}
+    angle = (p.get("rotation_angle_deg") or {}).get("value")
+    assert angle is None or angle < 20

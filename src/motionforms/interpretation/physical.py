@@ -161,6 +161,11 @@ def _angle_axis(R: np.ndarray) -> np.ndarray:
     return out
 
 
+#: A quantity is not determined when moving x along a direction the data do not determine
+#: changes it by more than this, relative to its value (plus 1).
+PROBE_TOL = 1e-6
+
+
 def _variances(G: np.ndarray, cov: np.ndarray, null: np.ndarray) -> np.ndarray:
     """:func:`fitting.variance` of the gradients, rows of G (n, k), row by row its arithmetic;
     0 for a zero gradient."""
@@ -194,7 +199,14 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
     # computed at all of them at once, row by row the arithmetic of one vector
     k = len(x)
     step = 1e-6 * np.maximum(np.abs(x), 1e-3)
-    X = np.vstack([x, x + np.diag(step), x - np.diag(step)])
+    # and, along each direction the data do not determine, x moved by its component there (at
+    # least 1) both ways: a quantity that changes along it is not determined, however flat it is
+    # at x (an optimum at infinity of a rotation's parameter gives half a turn, where the angle
+    # saturates: its local gradient vanishes although its value is the parameter's arbitrary one)
+    null = fit.null
+    reach = np.maximum(np.abs(x @ null), 1.0) if null.size else np.zeros(0)
+    probes = [x + sgn * reach[j] * null[:, j] for j in range(null.shape[1]) for sgn in (1, -1)]
+    X = np.vstack([x, x + np.diag(step), x - np.diag(step), *probes])
 
     quantities: list = []  # (name, its values at X (2k + 1, size), scalar)
 
@@ -210,8 +222,12 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
         if not quantities:
             return
         V = np.concatenate([q[1] for q in quantities], 1)
-        g = np.ascontiguousarray(((V[1 : k + 1] - V[k + 1 :]) / (2 * step)[:, None]).T)
+        g = np.ascontiguousarray(((V[1 : k + 1] - V[k + 1 : 2 * k + 1]) / (2 * step)[:, None]).T)
         std = np.sqrt(np.maximum(_variances(g, cov, fit.null), 0))
+        if len(V) > 2 * k + 1:
+            with np.errstate(invalid="ignore"):
+                moved = np.abs(V[2 * k + 1 :] - V[0]).max(0) > PROBE_TOL * (np.abs(V[0]) + 1)
+            std = np.where(moved | ~np.isfinite(V[2 * k + 1 :]).all(0), np.inf, std)
         # a value the data do not determine (infinite std) is arbitrary: not reported
         vals = [float(u) if np.isfinite(e) else None for u, e in zip(V[0], std)]
         at = 0
