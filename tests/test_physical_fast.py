@@ -20,7 +20,12 @@ from motionforms.estimation.coordinates import Coordinates
 from motionforms.interpretation import physical, store
 from motionforms.interpretation.fitting import CaseFit, variance
 from motionforms.interpretation.model import PolynomialMap, polynomial_map, symbols_of
-from motionforms.interpretation.physical import PROBE_TOL, _intrinsic_factors, physical_parameters
+from motionforms.interpretation.physical import (
+    PROBE_REACH,
+    PROBE_TOL,
+    _intrinsic_factors,
+    physical_parameters,
+)
 from motionforms.synthetic import scene
 
 # ---- the reference: the previous implementation, verbatim but for its helpers' names ----
@@ -114,13 +119,14 @@ def _reference_physical_parameters(fit: CaseFit, coords: Coordinates, points=Non
             g[:, j] = (np.atleast_1d(fn(x + e)) - np.atleast_1d(fn(x - e))) / (2 * e[j])
         var = np.array([variance(gi, cov, fit.null) if np.any(gi) else 0.0 for gi in g])
         std = np.sqrt(np.maximum(var, 0))
-        # moved along a direction the data do not determine (by its component, at least 1,
+        # moved along a direction the data do not determine (by 1.5 times its component, at least 1,
         # both ways), a quantity that changes is not determined either
         for j in range(fit.null.shape[1]):
             n = fit.null[:, j]
             for sgn in (1, -1):
                 with np.errstate(invalid="ignore"):
-                    w = np.atleast_1d(fn(x + sgn * max(abs(x @ n), 1.0) * n)).astype(float)
+                    at = x + sgn * PROBE_REACH * max(abs(x @ n), 1.0) * n
+                    w = np.atleast_1d(fn(at)).astype(float)
                     moved = ~np.isfinite(w) | (np.abs(w - v) > PROBE_TOL * (np.abs(v) + 1))
                 std = np.where(moved, np.inf, std)
         # a value the data do not determine (infinite std) is arbitrary: not reported

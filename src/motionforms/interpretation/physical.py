@@ -164,6 +164,8 @@ def _angle_axis(R: np.ndarray) -> np.ndarray:
 #: A quantity is not determined when moving x along a direction the data do not determine
 #: changes it by more than this, relative to its value (plus 1).
 PROBE_TOL = 1e-6
+#: How far along such a direction, in units of the fit's component there.
+PROBE_REACH = 1.5
 
 
 def _variances(G: np.ndarray, cov: np.ndarray, null: np.ndarray) -> np.ndarray:
@@ -199,12 +201,13 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
     # computed at all of them at once, row by row the arithmetic of one vector
     k = len(x)
     step = 1e-6 * np.maximum(np.abs(x), 1e-3)
-    # and, along each direction the data do not determine, x moved by its component there (at
-    # least 1) both ways: a quantity that changes along it is not determined, however flat it is
-    # at x (an optimum at infinity of a rotation's parameter gives half a turn, where the angle
-    # saturates: its local gradient vanishes although its value is the parameter's arbitrary one)
+    # and, along each direction the data do not determine, x moved by 1.5 times its component
+    # there (at least 1; not 1: a parameter alone in its direction would land on 0) both ways: a
+    # quantity that changes along it is not determined, however flat it is at x (an optimum at
+    # infinity of a rotation's parameter gives half a turn, where the angle saturates: its local
+    # gradient vanishes although its value is the parameter's arbitrary one)
     null = fit.null
-    reach = np.maximum(np.abs(x @ null), 1.0) if null.size else np.zeros(0)
+    reach = PROBE_REACH * np.maximum(np.abs(x @ null), 1.0) if null.size else np.zeros(0)
     probes = [x + sgn * reach[j] * null[:, j] for j in range(null.shape[1]) for sgn in (1, -1)]
     X = np.vstack([x, x + np.diag(step), x - np.diag(step), *probes])
 
