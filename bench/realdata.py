@@ -1,7 +1,7 @@
 """Real two-view data (issue 10): the CMP homogr (GT: H) and kusvod2 (GT: F) pairs.
 
     python bench/realdata.py [--mode matches|images|both] [--pairs NAME ...] [--json FILE]
-                             [--seed 0] [--data DIR] [--option STAGE.FIELD=VALUE ...]
+                             [--seed 0] [--seeds 1] [--data DIR] [--option STAGE.FIELD=VALUE ...]
 
 Data: ``../shared/realdata`` (its README states the conventions, checked there). For each of
 the 16 ``cmp_homogr_H`` pairs and the 16 ``cmp_kusvod2_F`` pairs:
@@ -28,6 +28,12 @@ the 16 ``cmp_homogr_H`` pairs and the 16 ``cmp_kusvod2_F`` pairs:
 * ratio ``ours / MAGSAC``: with the metric of the pair's ground-truth kind, against MAGSAC's
   model of that kind; ``inf`` (a failure, "wrong kind") where our selected kind is not the GT
   kind or nothing is selected.
+
+With ``--seeds N`` the whole run is repeated with the seeds ``seed .. seed + N - 1`` (ours and
+the peers alike; the tables of the first only) and summarised across them: on a few dozen real
+matches a pair's outcome can change with the random samples (two forms within a tie, one far
+better at the validation points than the other), so one seed's count and median move by a
+pair or two from a change that touches the sampling only; compare changes over several seeds.
 
 Also printed: the GT model's own error at the validation points (a check of the loading: the
 homogr GT fits them to 0.00 px; corr and zoom have no GT F), the selected forms that are not
@@ -475,53 +481,94 @@ def print_summary(rows: list[dict], mode: str) -> dict:
     return s
 
 
+def across_seeds(runs: list[list[dict]], mode: str, first: int) -> dict:
+    """The summaries of several seeds' runs, and across them: the mean right-kind count and
+    the median over the pairs of each pair's median ratio (wrong kind = inf)."""
+    per: dict[str, list[float]] = {}
+    counts, medians = [], []
+    for rows in runs:
+        s = summary(rows, mode)
+        counts.append(s["right_kind"])
+        medians.append(s["median_ratio_vs_magsac"])
+        for r in rows:
+            if r["mode"] == mode:
+                ratio = r["ratio_vs_magsac"] if r["right_kind"] else math.inf
+                per.setdefault(r["pair"], []).append(math.inf if ratio is None else ratio)
+    out = {
+        "mode": mode,
+        "seeds": [first + k for k in range(len(runs))],
+        "right_kind": counts,
+        "mean_right_kind": round(float(np.mean(counts)), 2),
+        "median_ratio_vs_magsac": medians,
+        "median_of_pair_medians": float(np.median([np.median(v) for v in per.values()])),
+        "pairs_always_right": sum(all(np.isfinite(v)) for v in per.values()),
+        "pairs_never_right": sum(not any(np.isfinite(v)) for v in per.values()),
+    }
+    print(
+        f"\n== mode {mode}, seeds {out['seeds'][0]}-{out['seeds'][-1]} ==\nright kind "
+        f"{counts} (mean {out['mean_right_kind']}); always right {out['pairs_always_right']}, "
+        f"never {out['pairs_never_right']} of {len(per)}; median ratio "
+        f"{[round(m, 3) for m in medians]}; median of the pairs' medians "
+        f"{out['median_of_pair_medians']:.3f}"
+    )
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--mode", choices=["matches", "images", "both"], default="matches")
     ap.add_argument("--pairs", nargs="+", help="restrict to these pair names")
     ap.add_argument("--json", help="write every row (and the summaries) to this file")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seeds", type=int, default=1, help="repeat with this many seeds from --seed")
     ap.add_argument("--data", type=Path, default=DATA)
     add_option_argument(ap)
     args = ap.parse_args()
     global OPTIONS
     OPTIONS = options_from(args.option)
     modes = ["matches", "images"] if args.mode == "both" else [args.mode]
-    rows = []
+    rows, others = [], []
     t0 = time.perf_counter()
-    for mode in modes:
-        for dataset, gt_kind in DATASETS:
-            d = args.data / dataset
-            names = sorted(p.name[: -len("_pts.txt")] for p in d.glob("*_pts.txt"))
-            names = [n for n in names if not args.pairs or n in args.pairs]
-            part = []
-            for name in names:
-                pair = load_pair(d, name)
-                if mode == "images" and pair["images"] is None:
-                    continue
-                part.append(evaluate(dataset, gt_kind, name, pair, mode, args.seed))
-            rows.extend(part)
-            if part:
-                print_table(part, f"{dataset} (GT {gt_kind}), mode {mode}")
+    for k in range(max(args.seeds, 1)):
+        seed = args.seed + k
+        out = rows if k == 0 else []
+        for mode in modes:
+            for dataset, gt_kind in DATASETS:
+                d = args.data / dataset
+                names = sorted(p.name[: -len("_pts.txt")] for p in d.glob("*_pts.txt"))
+                names = [n for n in names if not args.pairs or n in args.pairs]
+                part = []
+                for name in names:
+                    pair = load_pair(d, name)
+                    if mode == "images" and pair["images"] is None:
+                        continue
+                    part.append(evaluate(dataset, gt_kind, name, pair, mode, seed))
+                out.extend(part)
+                if part and k == 0:
+                    print_table(part, f"{dataset} (GT {gt_kind}), mode {mode}")
+        if k:
+            others.append(out)
     print(
         "\nerrors at the validation points, px: ours (in our selected kind's metric), MAGSAC H"
         " / F, pycolmap H / F, gt = the dataset's model; cm = pycolmap's configuration as H/F;"
         " ratio = ours / MAGSAC of the GT kind, r_cm = ours / pycolmap"
     )
     sums = [print_summary(rows, m) for m in modes]
+    across = [across_seeds([rows, *others], m, args.seed) for m in modes] if others else []
     meta = {
         **code_version(),
         "machine": f"{platform.machine()}, {os.cpu_count()} cores",
         "opencv": cv2.__version__,
         "pycolmap": pycolmap.__version__,
         "seed": args.seed,
+        "seeds": max(args.seeds, 1),
         "wall_s": round(time.perf_counter() - t0, 1),
     }
     print(f"\n{json.dumps(meta)}")
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(
-                jsonable({"meta": meta, "summaries": sums, "rows": rows}),
+                jsonable({"meta": meta, "summaries": sums, "rows": rows, "across_seeds": across}),
                 fh,
                 indent=1,
                 default=str,
