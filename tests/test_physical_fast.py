@@ -244,6 +244,10 @@ def _reference_physical_parameters(fit: CaseFit, coords: Coordinates, points=Non
         put("rotation_axis", lambda th: np.linalg.det(S_of(th, 2)) * S_of(th, 2) @ unit_axis(th))
     elif d.R != 1 and d.a == "quarter":
         out["rotation_angle_deg"] = {"value": 90.0, "std": 0.0}
+    if intr.p != 3:  # an affine camera's magnifications: their ratio only
+        for label in ("focal_px", "focal_1_px", "focal_2_px"):
+            if label in out:
+                out[label] = {"value": None, "std": float("inf")}
     return out
 
 
@@ -390,3 +394,27 @@ def test_cheirality_counts_of_both_signs_are_those_of_each():
             assert both[:2] == [_ref_in_front(Rt, tt, r1, r2), _ref_in_front(Rt, -tt, r1, r2)]
             assert both[2:] == [_ref_in_front(R, tt, r1, r2), _ref_in_front(R, -tt, r1, r2)]
             assert physical._in_front(Rt, tt, r1, r2) == both[0]
+
+
+def test_an_affine_cameras_magnifications_are_not_focal_lengths():
+    """An orthographic camera's alpha is pixels per unit of the scene, whose scale no match
+    fixes: CMP boat had reported focal lengths of 6.8 and 2.9 px for an 850 px image (its unit
+    translation set the scale). They are not reported (a ratio of two would be)."""
+    from motionforms import catalog
+    from motionforms.interpretation.search import interpret
+
+    label = "p1g1f2s1b1B1c1R4r1a2u9W3T2t5D3Z3"  # orthographic, constant alpha, roll, t along y
+    form = catalog.form(catalog.case(label).form)
+    rng = np.random.default_rng(0)
+    a = rng.uniform(-0.5, 0.5, size=(200, 2))
+    c, s_ = np.cos(np.radians(7.8)), np.sin(np.radians(7.8))
+    A = np.array([[c, -s_], [s_, c]])
+    b = a @ A.T + np.array([0.0, 0.05]) + rng.normal(scale=1e-4, size=(200, 2))
+    M = np.eye(3)
+    M[:2, :2], M[:2, 2] = A, (0.0, 0.05)
+    bt = interpret(form, M, a, b, np.ones(200, bool), 1e-4, "gric")
+    fit = next(f for f in bt.fits if f.label == label)
+    assert fit.rms < 3e-4  # it explains the matches
+    got = physical_parameters(fit, Coordinates.for_image((850, 680), None, None))
+    assert got["focal_px"]["value"] is None and got["focal_px"]["std"] == np.inf
+    assert abs(got["rotation_angle_deg"]["value"] - 7.8) < 0.05

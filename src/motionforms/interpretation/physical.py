@@ -334,4 +334,11 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
     propagate()
     if d.R != 1 and d.a == "quarter":  # not free_angle
         out["rotation_angle_deg"] = {"value": 90.0, "std": 0.0}
+    if intr.p != 3:
+        # an affine camera's alpha is a magnification, pixels per unit of the scene, whose
+        # scale no match fixes (a unit translation fixes it in the parameterisation only):
+        # its ratio is the zoom, its value is not a focal length
+        for label in ("focal_px", "focal_1_px", "focal_2_px"):
+            if label in out:
+                out[label] = {"value": None, "std": float("inf")}
     return out
