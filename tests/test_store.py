@@ -64,3 +64,21 @@ def test_an_unwritable_place_means_no_cache(tmp_path, monkeypatch):
         assert store.cached("x", lambda: 42) == 42  # nothing stored, nothing raised
     finally:
         store._connection.cache_clear()
+
+
+def test_files_of_other_catalogs_are_pruned_to_the_most_recent(fresh_cache):
+    import os
+
+    fresh_cache.mkdir(parents=True)
+    old = []
+    for i in range(store.KEEP + 3):
+        p = fresh_cache / f"backtracking-old{i}.sqlite"
+        p.write_bytes(b"")
+        os.utime(p, (1000 + i, 1000 + i))  # old0 the least recently used
+        old.append(p)
+    (fresh_cache / "unrelated.txt").write_text("kept")
+    assert store._connection() is not None
+    left = sorted(p.name for p in fresh_cache.glob("backtracking-old*.sqlite"))
+    assert left == sorted(p.name for p in old[-store.KEEP :])
+    assert (fresh_cache / "unrelated.txt").exists()
+    assert len(list(fresh_cache.glob("backtracking-*.sqlite"))) == store.KEEP + 1  # + current

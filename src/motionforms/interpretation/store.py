@@ -10,6 +10,9 @@ is keyed by the catalog file in use (path, size, modification time) and by :data
 never reads stale entries. It lives in ``$MOTIONFORMS_CACHE``, else
 ``$XDG_CACHE_HOME/motionforms``, else ``~/.cache/motionforms``; where none is writable, nothing
 is stored and everything is derived in memory, as before. Values are pickles this module wrote.
+Each catalog file and version has its own file (3 to 30 MB); of the others, the :data:`KEEP`
+most recently used are kept and older ones removed, so that checkouts and upgrades do not fill
+the disk.
 """
 
 from __future__ import annotations
@@ -30,6 +33,8 @@ __all__ = ["VERSION", "cache_dir", "cached"]
 
 #: Raised when the stored values change meaning (their layout, or the derivation behind them).
 VERSION = 2
+#: Cache files of other catalogs or versions kept (the most recently used).
+KEEP = 4
 
 
 def cache_dir() -> Path:
@@ -57,13 +62,26 @@ def _connection() -> sqlite3.Connection | None:
     try:
         d = cache_dir()
         d.mkdir(parents=True, exist_ok=True)
-        con = sqlite3.connect(d / f"backtracking-{_catalog_key()}.sqlite", timeout=5.0,
-                              check_same_thread=False)  # fmt: skip
+        path = d / f"backtracking-{_catalog_key()}.sqlite"
+        _prune(d, path)
+        con = sqlite3.connect(path, timeout=5.0, check_same_thread=False)
         con.execute("CREATE TABLE IF NOT EXISTS kv (key TEXT PRIMARY KEY, value BLOB)")
         con.commit()
         return con
     except (OSError, sqlite3.Error):
         return None
+
+
+def _prune(d: Path, current: Path) -> None:
+    """Remove the cache files of other catalogs or versions beyond the :data:`KEEP` most
+    recently used (another process's file in use is only recomputed there, if ever needed)."""
+    try:
+        others = [p for p in d.glob("backtracking-*.sqlite") if p != current]
+        others.sort(key=lambda p: p.stat().st_mtime, reverse=True)
+        for p in others[KEEP:]:
+            p.unlink(missing_ok=True)
+    except OSError:
+        pass
 
 
 def cached(key: str, compute: Callable[[], Any]) -> Any:
