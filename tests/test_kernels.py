@@ -297,3 +297,37 @@ def test_a_changed_kernel_source_drops_the_caches(tmp_path, monkeypatch):
     assert not cache.drop_stale() and list(pyc.glob("*.nbi"))  # sources unchanged: kept
     src.write_text("x = 2\n")
     assert cache.drop_stale() and not list(pyc.glob("*.nbi"))
+
+
+def test_a_sample_against_the_oriented_epipolar_constraint_gives_not_its_f(rng):
+    """A match moved along its epipolar line to the other side of the epipole still satisfies
+    x2' F x1 = 0, but no scene in front of both cameras gives it (Chum, Werner and Matas): the
+    7-point solver keeps the true F for the scene's sample and drops it for the moved one."""
+    sc = scene("g1f2s1c2t4R4u12Z3a2", rng, n=40, noise=0.0)
+    a, b = sc.x1 / 500, sc.x2 / 500
+    out = np.empty((3, 9))
+    k = K._minimal(1, packed(a, b), np.arange(7), out)
+    worst = [sampson("F", out[j].reshape(3, 3), a, b).max() for j in range(k)]
+    assert min(worst) < 1e-16
+    F = out[int(np.argmin(worst))].reshape(3, 3)
+    e2 = np.linalg.svd(F.T)[2][-1]
+    moved = b.copy()
+    moved[0] = 2 * e2[:2] / e2[2] - b[0]  # through the epipole, on the same line
+    assert abs(np.r_[moved[0], 1] @ F @ np.r_[a[0], 1]) < 1e-9
+    k = K._minimal(1, packed(a, moved), np.arange(7), out)
+    assert all(sampson("F", out[j].reshape(3, 3), a[1:], b[1:]).max() > 1e-12 for j in range(k))
+
+
+def test_a_singular_homography_explains_no_match(rng):
+    """A rank-1 matrix maps every point onto one: its Sampson distances are small near that
+    point although it is no homography (random matches in a small image selected one)."""
+    x1, x2 = rng.normal(size=(50, 2)) * 0.1, rng.normal(size=(50, 2)) * 0.1
+    rank1 = np.outer([0.0, 0.0, 1.0], [0.49, 0.87, 0.0])  # everything onto the origin
+    good = np.array([[1.0, 0.02, 0.01], [-0.01, 0.98, 0.0], [0.0, 0.01, 1.0]])
+    assert np.isinf(sampson("H", rank1, x1, x2)).all()
+    assert np.isfinite(sampson("H", good, x1, x2)).all()
+    both = np.stack([rank1, good]).reshape(-1, 9)
+    r = K.sampson_many(0, both, packed(x1, x2))
+    assert np.isinf(r[0]).all() and np.isfinite(r[1]).all()
+    sums = K.capped_sums(0, both, packed(x1, x2), 0.5)
+    assert sums[0] == 50 * 0.5 and sums[1] < 50 * 0.5

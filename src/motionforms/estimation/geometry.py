@@ -84,9 +84,13 @@ def sampson_h(H: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
     """Squared Sampson distances of x2 ~ H x1 (first-order distance in the joint 4-D space)."""
     H = np.asarray(H)
     single = H.ndim == 2
-    e1, e2, a11, a12, a22 = _homography_terms(H[None] if single else H, x1, x2)
+    Hs = H[None] if single else H
+    e1, e2, a11, a12, a22 = _homography_terms(Hs, x1, x2)
     det = np.maximum(a11 * a22 - a12**2, 1e-300)
     r = (a22 * e1**2 - 2 * a12 * e1 * e2 + a11 * e2**2) / det
+    n = np.sqrt(np.sum(Hs**2, axis=(1, 2)))
+    singular = np.abs(np.linalg.det(Hs)) <= kernels.SINGULAR_H * n**3  # onto a line or point
+    r = np.where(singular[:, None], np.inf, r)
     return r[0] if single else r
 
 

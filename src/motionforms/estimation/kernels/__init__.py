@@ -19,12 +19,20 @@ from . import cache  # noqa: F401 (first: drops caches a source change left stal
 from .common import FAST, KIND
 from .linalg import _spd_solve
 from .minimal import _minimal, _real_cubic_roots, fundamental_7pt, homography_4pt
-from .residuals import _epipolar, capped_sums, gram9, sampson_many, weighted_gram
+from .residuals import (
+    SINGULAR_H,
+    _epipolar,
+    capped_sums,
+    gram9,
+    sampson_many,
+    weighted_gram,
+)
 from .sampling import _median, draw_samples, sample_loop
 from .subspaces import fit_subspaces
 
 __all__ = [
     "FAST",
+    "SINGULAR_H",
     "KIND",
     "capped_sums",
     "compiled",

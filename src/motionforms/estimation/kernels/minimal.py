@@ -219,15 +219,58 @@ def _minimal(kind, P, idx, out):
     c2 = 0.5 * (dp + dm) - c0
     c1 = 0.5 * (dp - dm) - c3
     ts = _real_cubic_roots(c3, c2, c1, c0)
+    kept = 0
     for k in range(ts.shape[0]):
         nrm = 0.0
         for i in range(9):
-            out[k, i] = F2[i] + ts[k] * D[i]
-            nrm += out[k, i] * out[k, i]
+            out[kept, i] = F2[i] + ts[k] * D[i]
+            nrm += out[kept, i] * out[kept, i]
         nrm = np.sqrt(nrm)
         for i in range(9):
-            out[k, i] /= nrm
-    return ts.shape[0]
+            out[kept, i] /= nrm
+        if _oriented(out[kept], P, idx):
+            kept += 1
+    return kept
+
+
+@njit(error_model="numpy", cache=True)
+def _oriented(f, P, idx):
+    """The oriented epipolar constraint (Chum, Werner and Matas 2004; OpenCV's usac): the
+    points of a scene in front of both cameras put every match on the same side,
+    e2 x x2 ~ +F x1 for one sign of the epipole e2 (F' e2 = 0). A sample whose matches
+    disagree is not of such a scene. Signs within rounding of 0 do not count."""
+    # e2: the largest cross product of two columns of F (each column is orthogonal to e2)
+    e = np.zeros(3)
+    best = -1.0
+    for a, b in ((0, 1), (0, 2), (1, 2)):
+        cx = f[3 + a] * f[6 + b] - f[6 + a] * f[3 + b]
+        cy = f[6 + a] * f[b] - f[a] * f[6 + b]
+        cz = f[a] * f[3 + b] - f[3 + a] * f[b]
+        n = cx * cx + cy * cy + cz * cz
+        if n > best:
+            best, e[0], e[1], e[2] = n, cx, cy, cz
+    if best <= 0.0:
+        return True
+    sign = 0
+    for j in range(idx.shape[0]):
+        i = idx[j]
+        x, y, u, v = P[0, i], P[1, i], P[2, i], P[3, i]
+        lx = f[0] * x + f[1] * y + f[2]  # F x1
+        ly = f[3] * x + f[4] * y + f[5]
+        lz = f[6] * x + f[7] * y + f[8]
+        ex = e[1] - e[2] * v  # e2 x (u, v, 1)
+        ey = e[2] * u - e[0]
+        ez = e[0] * v - e[1] * u
+        d = ex * lx + ey * ly + ez * lz
+        scale = np.sqrt((ex * ex + ey * ey + ez * ez) * (lx * lx + ly * ly + lz * lz))
+        if abs(d) <= 1e-9 * scale:
+            continue
+        sj = 1 if d > 0 else -1
+        if sign == 0:
+            sign = sj
+        elif sj != sign:
+            return False
+    return True
 
 
 def _sample(x1, x2, m: int, name: str) -> np.ndarray:

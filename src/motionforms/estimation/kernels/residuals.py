@@ -52,6 +52,26 @@ def _homography_terms(m, x, y, u, v):
     return e1, e2, j11, j12, j21, j22, c, a11, a12, a22
 
 
+#: A homography whose determinant is within this of its (Frobenius) norm cubed is singular:
+#: it maps the plane onto a line or a point, and the Sampson distance to it means nothing (a
+#: rank-1 "homography" onto the image centre is close to every match near it: random matches
+#: in a small image selected one). No form of the catalog is singular by its pattern.
+SINGULAR_H = 1e-9
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _singular(kind, m):
+    """Whether m (9-tuple) is a singular homography (never for an F: kind 1)."""
+    if kind != 0:
+        return False
+    det = (m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6])
+           + m[2] * (m[3] * m[7] - m[4] * m[6]))  # fmt: skip
+    n2 = 0.0
+    for i in range(9):
+        n2 += m[i] * m[i]
+    return abs(det) <= SINGULAR_H * n2 * np.sqrt(n2)
+
+
 @njit(error_model="numpy", cache=True, inline="always")
 def _sampson1(kind, m, x, y, u, v):
     """Squared Sampson distance of one match (x, y) -> (u, v) to the model m (9-tuple)."""
@@ -72,6 +92,9 @@ def sampson_many(kind, M, P):
     out = np.empty((S, N))
     for s in range(S):
         m = _model(M, s)
+        if _singular(kind, m):
+            out[s, :] = np.inf
+            continue
         for i in range(N):
             out[s, i] = _sampson1(kind, m, X[i], Y[i], U[i], V[i])
     return out
@@ -116,6 +139,9 @@ def capped_sums(kind, M, P, cap):
     r = np.empty(N)
     for s in range(S):
         m = _model(M, s)
+        if _singular(kind, m):
+            out[s] = N * cap  # every match an outlier
+            continue
         for i in range(N):
             r[i] = _sampson1(kind, m, X[i], Y[i], U[i], V[i])
         out[s] = _total(_lanes(r, 0, N, cap, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)))

@@ -11,7 +11,7 @@ from numba import njit
 
 from .common import FAST
 from .minimal import _minimal
-from .residuals import _lanes, _model, _sampson1, _total
+from .residuals import _lanes, _model, _sampson1, _singular, _total
 
 
 @njit(error_model="numpy", cache=True, fastmath=FAST)
@@ -21,6 +21,8 @@ def _msac_cost(kind, m, Q, r, t2, bound):
     the loops in between vectorise; summed in :func:`.residuals._lanes`' fixed order."""
     n = Q.shape[1]
     X, Y, U, V = Q[0], Q[1], Q[2], Q[3]
+    if _singular(kind, m):
+        return np.inf
     a = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for lo in range(0, n, 32):
         hi = min(lo + 32, n)
@@ -35,6 +37,9 @@ def _msac_cost(kind, m, Q, r, t2, bound):
 @njit(error_model="numpy", cache=True, fastmath=FAST)
 def _residuals(kind, m, Q, r):
     X, Y, U, V = Q[0], Q[1], Q[2], Q[3]
+    if _singular(kind, m):
+        r[:] = np.inf
+        return
     for i in range(Q.shape[1]):
         r[i] = _sampson1(kind, m, X[i], Y[i], U[i], V[i])
 
