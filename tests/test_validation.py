@@ -136,6 +136,23 @@ def test_random_matches_in_a_thin_or_coarse_image_are_not_ok():
             assert a.status == Status.DEGENERATE, (size, seed, a.selected and a.selected.form)
 
 
+def test_random_matches_the_fuzzer_found_ok_are_not_ok(tmp_path):
+    """bench/fuzz.py seed 3, random_matches:36: 1149 random matches in a 121 x 107 image. A
+    near-singular H34 took 1147 of them at a noise level of 17 px; the re-paired matches'
+    fit, with 64 samples of which the sample checks refuse many, found half as many, and the
+    selection passed as better than chance. The re-paired fit now has the analysis's own
+    sampling budget."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parents[1] / "bench"))
+    import fuzz
+
+    rng = np.random.default_rng([3, fuzz.TARGET_ID["random_matches"], 36])
+    a = fuzz.gen_random_matches(rng, tmp_path).call()
+    assert a.status == Status.DEGENERATE, a.selected and a.selected.form
+
+
 # ----------------------------------------------------------------- limits and the readers
 
 

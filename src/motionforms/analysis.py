@@ -521,7 +521,8 @@ def analyze(
                 ranking, final, h_vs_f = _decide(res, a, b, criterion, opts, sel)
         best = ranking[0]
         why = _why_selected(ranking, h_vs_f, sel.tie)
-        reason = _chance(a, b, best, res.sigma, seed, threshold_px / coords.scale, sel)
+        reason = _chance(a, b, best, res.sigma, seed, threshold_px / coords.scale, sel,
+                         options.robust)  # fmt: skip
         status = Status.DEGENERATE if reason else Status.OK
         out = Analysis(
             status, reason, coords, res.sigma, None if reason else best, ranking, inp,
@@ -797,10 +798,13 @@ def _chance(
     seed: int,
     threshold: float,
     sel: SelectionOptions,
+    robust: RobustOptions = DEFAULT.robust,
 ) -> str | None:
     """Is the selection better than chance? Compare with the matches shuffled (pairs broken):
-    the general model of the same kind, fitted the same way to re-paired matches, explains some
-    matches by chance; the selected model must explain clearly more."""
+    the general model of the same kind, fitted the same way to re-paired matches (the same
+    sampling budget as the analysis's own general fit: with fewer samples the re-paired fit
+    finds less than the analysis could, and random matches passed), explains some matches by
+    chance; the selected model must explain clearly more."""
     from .estimation.robust import robust_general
 
     real = int(best.inliers(sigma).sum())
@@ -826,9 +830,10 @@ def _chance(
     rng = np.random.default_rng(seed + 1)
     m = min(len(a), 300)
     sub = rng.permutation(len(a))[:m]
+    lo, hi = robust.hypotheses(best.kind)
     shuffled = robust_general(
         best.kind, a[sub], b[rng.permutation(len(b))[:m]], rng, threshold=threshold,
-        max_hypotheses=64, min_hypotheses=64, local_optimisations=1,
+        max_hypotheses=hi, min_hypotheses=lo, local_optimisations=1,
     )  # fmt: skip
     null = int((shuffled.residuals < CAP * sigma**2).sum()) * len(a) / m
     if real < sel.chance_ratio * null + sel.chance_margin:
