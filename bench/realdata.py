@@ -485,11 +485,12 @@ def across_seeds(runs: list[list[dict]], mode: str, first: int) -> dict:
     """The summaries of several seeds' runs, and across them: the mean right-kind count and
     the median over the pairs of each pair's median ratio (wrong kind = inf)."""
     per: dict[str, list[float]] = {}
-    counts, medians = [], []
+    counts, medians, right = [], [], []
     for rows in runs:
         s = summary(rows, mode)
         counts.append(s["right_kind"])
         medians.append(s["median_ratio_vs_magsac"])
+        right.append(s["median_ratio_vs_magsac_right_kind"])
         for r in rows:
             if r["mode"] == mode:
                 ratio = r["ratio_vs_magsac"] if r["right_kind"] else math.inf
@@ -500,6 +501,7 @@ def across_seeds(runs: list[list[dict]], mode: str, first: int) -> dict:
         "right_kind": counts,
         "mean_right_kind": round(float(np.mean(counts)), 2),
         "median_ratio_vs_magsac": medians,
+        "median_ratio_vs_magsac_right_kind": right,
         "median_of_pair_medians": float(np.median([np.median(v) for v in per.values()])),
         "pairs_always_right": sum(all(np.isfinite(v)) for v in per.values()),
         "pairs_never_right": sum(not any(np.isfinite(v)) for v in per.values()),
@@ -508,7 +510,8 @@ def across_seeds(runs: list[list[dict]], mode: str, first: int) -> dict:
         f"\n== mode {mode}, seeds {out['seeds'][0]}-{out['seeds'][-1]} ==\nright kind "
         f"{counts} (mean {out['mean_right_kind']}); always right {out['pairs_always_right']}, "
         f"never {out['pairs_never_right']} of {len(per)}; median ratio "
-        f"{[round(m, 3) for m in medians]}; median of the pairs' medians "
+        f"{[round(m, 3) for m in medians]} (right-kind pairs only "
+        f"{[round(m, 3) for m in right]}); median of the pairs' medians "
         f"{out['median_of_pair_medians']:.3f}"
     )
     return out
