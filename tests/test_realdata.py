@@ -226,3 +226,16 @@ def test_a_rotation_the_data_do_not_determine_is_not_reported_as_half_a_turn():
     p = an.parameters or {}
     angle = (p.get("rotation_angle_deg") or {}).get("value")
     assert angle is None or angle < 20
+
+
+@pytest.mark.slow
+def test_a_corridors_forward_motion_is_an_f_although_most_matches_are_on_a_plane():
+    """CMP kusvod2 corr (a camera moving down a corridor; the dataset's model is an F), SIFT
+    matches, seed 0: 89 % of the F's inliers are within the best H's gate, and COLMAP's planar
+    share had made it an H; the F beats the H by 157, with parallax 7 standard deviations
+    beyond chance: it explains clearly more, and is kept."""
+    d = DATA / "cmp_kusvod2_F"
+    an = analyze_images(d / "corrA.png", d / "corrB.png", seed=0, cases=False)
+    hf = an.h_vs_f
+    assert hf["planar_share"] >= 0.8 and hf["parallax"]["z"] > 3
+    assert an.selected.kind == "F" and hf["why"] == "criterion"

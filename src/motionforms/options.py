@@ -181,7 +181,8 @@ class SelectionOptions:
     #: An F whose inliers are this share within the best H's 99 % gate is a plane's degenerate
     #: F whatever its parallax (COLMAP's ``max_H_inlier_ratio``; the chance model of the
     #: parallax test takes the direction of an H's error as random, which a strong change of
-    #: viewpoint makes it not: the graffiti wall's matches are 3.1 standard deviations above).
+    #: viewpoint makes it not: the graffiti wall's matches are 3.1 standard deviations above),
+    #: unless the F beats the H by more than a parameter's penalty (it explains clearly more).
     planar_share: float = 0.8
     #: Parallax is significant when the matches that the F explains and the H does not exceed
     #: what chance puts in the F's band by this many standard deviations (one-sided 99.9 %).

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..estimation.robust import best_of_each
 from ..options import DEFAULT, SelectionOptions
-from .criteria import CHI2_99, cross_kind_value
+from .criteria import CHI2_99, cross_kind_value, parameter_penalty
 
 if TYPE_CHECKING:
     from ..estimation.pipeline import Candidate
@@ -92,7 +92,10 @@ def choose_kind(
     (:func:`.criteria.cross_kind_value`); within a kind the ranking stands. An F that wins by
     the criterion must also show parallax (:func:`parallax`, on the general fits): without it,
     it is a plane's degenerate F, whose epipole the matches do not determine, and the H goes
-    first. Returns the ranking and the evidence."""
+    first. An F with most of its inliers (``options.planar_share``) within the H's gate is a
+    plane's unless it beats the H by more than a parameter's penalty (the corridor's forward
+    motion: F by 157 with 89 % of its inliers on the H's plane). Returns the ranking and the
+    evidence."""
     hs = [c for c in ranking if c.kind == "H"]
     fs = [c for c in ranking if c.kind == "F"]
     if not hs or not fs:
@@ -108,7 +111,11 @@ def choose_kind(
         par = parallax(general["H"], general["F"], min_sigma, options)
         if first is f and not par.significant:
             first, why = h, "no parallax"
-    if first is f and share >= options.planar_share:
+    if (
+        first is f
+        and share >= options.planar_share
+        and eh - ef <= parameter_penalty(criterion, len(h.residuals))
+    ):  # an F that explains clearly more (a parameter's penalty) is not overridden
         first, why = h, "planar"
     info = {"h": h.form, "f": f.form, "h_criterion": round(eh, 4), "f_criterion": round(ef, 4),
             "planar_share": round(share, 4), "chosen": first.kind, "why": why}  # fmt: skip
