@@ -344,3 +344,23 @@ def test_report_to_an_unwritable_directory_is_exit_2(tmp_path, capsys):
                          str(tmp_path / "a-file" / "report"), "--json")  # fmt: skip
     assert code == 2 and len(err.strip().splitlines()) == 1
     assert json.loads(out)["error"]["type"] in ("FileExistsError", "NotADirectoryError")
+
+
+def test_an_h_chosen_over_significant_parallax_says_so(capsys, tmp_path):
+    """A plane at depth 10 with a fifth of the points 3-6 units off it: GRIC prefers the
+    plane's H (it charges the F its extra dimension on every match), while the parallax is far
+    beyond chance. The H-or-F line says both."""
+    import numpy as np
+
+    sys.path.insert(0, str(__import__("pathlib").Path(__file__).parent))
+    from test_parallax import _views
+
+    x1, x2 = _views(np.random.default_rng(0), 0.2)
+    q = tmp_path / "m.npy"
+    np.save(q, np.c_[500 * x1 + (640, 480), 500 * x2 + (640, 480)])
+    code, out, _ = run(capsys, "analyze", "--matches", str(q), "--image-size", "1280", "960",
+                       "--json")  # fmt: skip
+    hf = json.loads(out)["h_vs_f"]
+    assert code == 0 and hf["chosen"] == "H" and hf["parallax"]["significant"]
+    code, text, _ = run(capsys, "analyze", "--matches", str(q), "--image-size", "1280", "960")
+    assert "beyond chance: the scene may be 3-D" in text

@@ -210,6 +210,11 @@ def _cmd_analyze(args) -> int:
                    f"lines, {par['chance']:g} by chance (z {par['z']:g})")  # fmt: skip
             if hf["why"] == "no parallax":
                 why += ": a plane's F"
+            elif hf["why"] == "planar":
+                why += ", but most of the F's inliers are on the H's plane"
+            elif hf["chosen"] == "H" and par.get("significant"):
+                why += (", beyond chance: the scene may be 3-D, the criterion prefers the "
+                        "plane that most matches lie on")  # fmt: skip
         print(
             f"H or F (an outlier costing both alike): {hf['h']} {hf['h_criterion']}, "
             f"{hf['f']} {hf['f_criterion']}{'; ' + why if why else ''} -> {hf['chosen']}"

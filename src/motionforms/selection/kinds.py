@@ -121,5 +121,5 @@ def choose_kind(
             "planar_share": round(share, 4), "chosen": first.kind, "why": why}  # fmt: skip
     if par is not None:
         info["parallax"] = {"matches": par.matches, "chance": round(par.chance, 2),
-                            "z": round(par.z, 2)}  # fmt: skip
+                            "z": round(par.z, 2), "significant": par.significant}  # fmt: skip
     return [first] + [c for c in ranking if c is not first], info
