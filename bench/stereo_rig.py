@@ -1,7 +1,11 @@
 """A real, fixed stereo rig (issue 10): the pose of each pair against a chessboard calibration.
 
     python bench/stereo_rig.py [--mode default|focal|both] [--undistorted] [--json FILE]
-                               [--seed 0] [--data DIR]
+                               [--seed 0] [--seeds 1] [--data DIR]
+
+``--seeds N``: ours again with the seeds ``seed + 1 .. seed + N - 1`` (the tables and the peers
+are the first seed's), a summary line each and the totals: a pair's pose can change with the
+random samples, and one seed's count is not the rig's.
 
 Data: ``../shared/realdata/opencv_samples/stereo_rig_chessboard`` (13 pairs leftNN / rightNN of
 one rig, 640 x 480, ``intrinsics.yml`` with M1 D1 M2 D2; the lenses are distorted).
@@ -349,6 +353,7 @@ def main() -> None:
     )
     ap.add_argument("--json", help="write the reference, every row and the summaries here")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seeds", type=int, default=1, help="ours with this many seeds from --seed")
     ap.add_argument("--data", type=Path, default=DATA)
     args = ap.parse_args()
     t_start = time.perf_counter()
@@ -465,11 +470,38 @@ def main() -> None:
             f"(median {_f(s['rot_err_own_median_deg'])}), t median "
             f"{_f(s['t_err_own_median_deg'], 1)} (<= 10 deg: {s['t_err_own_le_10deg']})"
         )
+    sums["seeds"] = across = {}
+    for m in modes:
+        per = [sums[m]]
+        for k in range(1, max(args.seeds, 1)):
+            kw = {} if m == "default" else {"focal": fx, "principal_point": (cx, cy)}
+            rs = [
+                row_of(analyze_images(d / f"left{n}.jpg", d / f"right{n}.jpg",
+                                      seed=args.seed + k, **kw), m, n, ref, 0.0)
+                for n in names
+            ]  # fmt: skip
+            per.append(summary(rs))
+            print_summary(per[-1], f"{m}, seed {args.seed + k}")
+        if len(per) > 1:
+            across[m] = {
+                "seeds": [args.seed + k for k in range(len(per))],
+                "rot_err_own_le_2deg": [s_["rot_err_own_le_2deg"] for s_ in per],
+                "quarter_turns": [s_["quarter_turns"] for s_ in per],
+                "angle_gt_5deg": [s_["angle_gt_5deg"] for s_ in per],
+            }
+            a = across[m]
+            print(
+                f"-- {m}, seeds {a['seeds'][0]}-{a['seeds'][-1]}: rotation within 2 deg of the "
+                f"own calibration {a['rot_err_own_le_2deg']} (of {len(names)}); quarter turns "
+                f"{sum(len(q) for q in a['quarter_turns'])}; angles over 5 deg "
+                f"{sum(len(q) for q in a['angle_gt_5deg'])}"
+            )
     meta = {
         **code_version(),
         "machine": f"{platform.machine()}, {os.cpu_count()} cores",
         "opencv": cv2.__version__,
         "seed": args.seed,
+        "seeds": max(args.seeds, 1),
         "wall_s": round(time.perf_counter() - t_start, 1),
     }
     print(f"\n{json.dumps(meta)}")
