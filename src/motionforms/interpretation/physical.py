@@ -197,8 +197,9 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
     s = coords.scale
     out: dict = {}
     # the parameters and their central differences' steps (relative to the parameters), as
-    # one batch X (2k + 1, k): x, x + step_j e_j (j < k), x - step_j e_j; every quantity is
-    # computed at all of them at once, row by row the arithmetic of one vector
+    # one batch X (2k + 1 + 2m, k): x, x + step_j e_j (j < k), x - step_j e_j, then two probes
+    # per undetermined direction (m of them, below); every quantity is computed at all of them
+    # at once, row by row the arithmetic of one vector
     k = len(x)
     step = 1e-6 * np.maximum(np.abs(x), 1e-3)
     # and, along each direction the data do not determine, x moved by 1.5 times its component
