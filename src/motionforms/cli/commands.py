@@ -231,8 +231,8 @@ def _cmd_analyze(args) -> int:
     if shared:
         print(
             f"{shared['matches']} matches share their point in one image with another (up to "
-            f"{shared['largest_group']} on one point): at most one of each is right; a "
-            "matcher's mutual-best check leaves none"
+            f"{shared['largest_group']} on one point): at most one match of a point is right, "
+            "and a model is credited with one"
         )
     rows = [[r["form"], r["kind"], r["dof"], r["criterion"], r["rms_px"], r["inliers"]]
             for r in d["ranking"]]  # fmt: skip
