@@ -65,6 +65,10 @@ def _connection() -> sqlite3.Connection | None:
         path = d / f"backtracking-{_catalog_key()}.sqlite"
         _prune(d, path)
         con = sqlite3.connect(path, timeout=5.0, check_same_thread=False)
+        # a cache: an entry lost with a crash is derived again, so no sync to disk at every
+        # new entry (a rollback journal's commit took 1.2 ms, half of a first analysis's time)
+        con.execute("PRAGMA journal_mode=WAL")
+        con.execute("PRAGMA synchronous=NORMAL")
         con.execute("CREATE TABLE IF NOT EXISTS kv (key TEXT PRIMARY KEY, value BLOB)")
         con.commit()
         return con
@@ -79,7 +83,8 @@ def _prune(d: Path, current: Path) -> None:
         others = [p for p in d.glob("backtracking-*.sqlite") if p != current]
         others.sort(key=lambda p: p.stat().st_mtime, reverse=True)
         for p in others[KEEP:]:
-            p.unlink(missing_ok=True)
+            for f in (p, p.with_name(p.name + "-wal"), p.with_name(p.name + "-shm")):
+                f.unlink(missing_ok=True)
     except OSError:
         pass
 
