@@ -332,10 +332,13 @@ def _unique_matches(x1: np.ndarray, x2: np.ndarray) -> tuple[np.ndarray, np.ndar
     (a keypoint detected twice with two orientations, a pair listed twice) is one observation:
     counted twice it doubles its weight in every criterion, and a model through a few repeated
     matches fits them exactly, which no noise level can describe."""
-    _, first = np.unique(np.hstack([x1, x2]), axis=0, return_index=True)
-    if len(first) == len(x1):
+    rows = np.hstack([x1, x2])
+    order = np.lexsort(rows.T[::-1])  # stable: equal rows keep their order
+    r = rows[order]
+    first = np.r_[True, (r[1:] != r[:-1]).any(axis=1)]
+    if first.all():
         return x1, x2
-    keep = np.sort(first)
+    keep = np.sort(order[first])
     return x1[keep], x2[keep]
 
 
@@ -345,11 +348,13 @@ def _shared_points(x1: np.ndarray, x2: np.ndarray) -> dict | None:
     right; a model through that point (a homography onto it, an F with its epipole there)
     explains all of them, which the minimal samples guard against
     (:func:`.estimation.kernels.minimal._degenerate_sample`)."""
+    from .estimation.robust import point_ids
+
     shared = np.zeros(len(x1), bool)
     largest = 1
     for x in (x1, x2):
-        _, inv, counts = np.unique(x, axis=0, return_inverse=True, return_counts=True)
-        shared |= counts[inv.ravel()] > 1
+        inv, counts = point_ids(x)
+        shared |= counts[inv] > 1
         largest = max(largest, int(counts.max(initial=1)))
     if not shared.any():
         return None

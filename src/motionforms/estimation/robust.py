@@ -7,6 +7,7 @@ then fitted and scored (see :mod:`motionforms.estimation.pipeline`).
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,6 +23,7 @@ __all__ = [
     "robust_general",
     "plane_and_parallax",
     "one_per_point",
+    "point_ids",
     "best_of_each",
     "credited",
     "CHI2_MEDIAN",
@@ -51,25 +53,45 @@ def sigma_from_median(kind: str, med: float, n: int, p: int) -> float:
     return float(np.sqrt(med / CHI2_MEDIAN[kind]) * (1 + 5 / max(n - p, 1)))
 
 
+def point_ids(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The index of each row's distinct point in ``x`` (N, 2), and how many rows each distinct
+    point has (a 1-D sort of the points as complex numbers: ``np.unique(axis=0)`` costs ten
+    times more)."""
+    c = np.ascontiguousarray(x, dtype=np.float64).view(np.complex128).ravel()
+    _, inv, counts = np.unique(c, return_inverse=True, return_counts=True)
+    return inv.ravel(), counts
+
+
+_GROUPS: dict = {}
+
+
 def one_per_point(x1: np.ndarray, x2: np.ndarray) -> np.ndarray | None:
     """Groups of matches linked by a shared point (in either view: a point matched to several,
     and whatever those share in turn), one id per match; None where every match has its own
     points. Of a group at most one match is right: the pre-emptive scoring takes one of each,
     or a model through the shared point (a homography onto it, an F with its epipole there)
-    would score every match of the group as an inlier."""
+    would score every match of the group as an inlier. Kept for read-only arrays (an
+    analysis's frozen matches, fitted several times), as :func:`.geometry.packed` is."""
+    frozen = not x1.flags.writeable and not x2.flags.writeable
+    if frozen:
+        hit = _GROUPS.get((id(x1), id(x2)))
+        if hit is not None and hit[0]() is x1 and hit[1]() is x2:
+            return hit[2]
     n = len(x1)
-    _, i1 = np.unique(x1, axis=0, return_inverse=True)
-    _, i2 = np.unique(x2, axis=0, return_inverse=True)
-    i1, i2 = i1.ravel(), i2.ravel()
-    n1, n2 = int(i1.max(initial=-1)) + 1, int(i2.max(initial=-1)) + 1
-    if n1 == n and n2 == n:
-        return None
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+    (i1, c1), (i2, c2) = point_ids(x1), point_ids(x2)
+    label = None
+    if len(c1) < n or len(c2) < n:
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import connected_components
 
-    graph = coo_matrix((np.ones(n), (i1, n1 + i2)), shape=(n1 + n2, n1 + n2))
-    _, label = connected_components(graph, directed=False)
-    return label[i1]
+        n1, n2 = len(c1), len(c2)
+        graph = coo_matrix((np.ones(n), (i1, n1 + i2)), shape=(n1 + n2, n1 + n2))
+        label = connected_components(graph, directed=False)[1][i1]
+    if frozen:
+        if len(_GROUPS) >= 8:
+            _GROUPS.pop(next(iter(_GROUPS)))
+        _GROUPS[(id(x1), id(x2))] = (weakref.ref(x1), weakref.ref(x2), label)
+    return label
 
 
 def best_of_each(r: np.ndarray, groups: np.ndarray | None) -> np.ndarray:
