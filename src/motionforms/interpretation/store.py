@@ -67,8 +67,11 @@ def _connection() -> sqlite3.Connection | None:
         con = sqlite3.connect(path, timeout=5.0, check_same_thread=False)
         # a cache: an entry lost with a crash is derived again, so no sync to disk at every
         # new entry (a rollback journal's commit took 1.2 ms, half of a first analysis's time)
-        con.execute("PRAGMA journal_mode=WAL")
-        con.execute("PRAGMA synchronous=NORMAL")
+        try:
+            con.execute("PRAGMA journal_mode=WAL")
+            con.execute("PRAGMA synchronous=NORMAL")
+        except sqlite3.Error:  # where the log cannot be made, as it was (a rollback journal)
+            pass
         con.execute("CREATE TABLE IF NOT EXISTS kv (key TEXT PRIMARY KEY, value BLOB)")
         con.commit()
         return con
