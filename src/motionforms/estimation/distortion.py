@@ -31,6 +31,7 @@ from numba import njit
 
 from ..options import LensOptions
 from .kernels.linalg import _cholesky
+from .kernels.residuals import _epipolar
 from .lm import _damped_step
 
 __all__ = [
@@ -367,13 +368,8 @@ def _epipolar_division(f, lam, a, b, r):
         s1 = 1.0 + lam * (x * x + y * y)
         s2 = 1.0 + lam * (u * u + v * v)
         x1, y1, x2, y2 = x / s1, y / s1, u / s2, v / s2
-        # l2 = F x1u (the line in view 2), l1 = F' x2u (in view 1)
-        l20 = f[0] * x1 + f[1] * y1 + f[2]
-        l21 = f[3] * x1 + f[4] * y1 + f[5]
-        l22 = f[6] * x1 + f[7] * y1 + f[8]
-        l10 = f[0] * x2 + f[3] * y2 + f[6]
-        l11 = f[1] * x2 + f[4] * y2 + f[7]
-        num = x2 * l20 + y2 * l21 + l22
+        # l2 = F x1u (the line in view 2), l1 = F' x2u (in view 1): their first two entries
+        l20, l21, l10, l11, num, _ = _epipolar(f, x1, y1, x2, y2)
         d1 = 2.0 * lam * (x * l10 + y * l11) / (s1 * s1)
         g1x, g1y = l10 / s1 - d1 * x, l11 / s1 - d1 * y
         d2 = 2.0 * lam * (u * l20 + v * l21) / (s2 * s2)

@@ -23,8 +23,7 @@ from numba import njit
 
 from ..kind import KINDS
 from .kernels import _epipolar, _spd_solve
-from .kernels.minimal import _det3
-from .kernels.residuals import _homography_terms
+from .kernels.residuals import _det3, _homography_terms
 
 __all__ = ["evaluate", "fit_linear", "fit_sampson", "sampson_jacobian", "screen_fit"]
 

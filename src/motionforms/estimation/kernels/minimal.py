@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .residuals import _rows
+from .residuals import _det3, _rows
 
 
 @njit(error_model="numpy", cache=True)
@@ -54,15 +54,6 @@ def _null_space(A, m):
         for i in range(m):
             out[k, cols[i]] = -A[i, m + k]
     return out
-
-
-@njit(error_model="numpy", cache=True, inline="always")
-def _det3(M):
-    return (
-        M[0] * (M[4] * M[8] - M[5] * M[7])
-        - M[1] * (M[3] * M[8] - M[5] * M[6])
-        + M[2] * (M[3] * M[7] - M[4] * M[6])
-    )
 
 
 @njit(error_model="numpy", cache=True)

@@ -52,6 +52,16 @@ def _homography_terms(m, x, y, u, v):
     return e1, e2, j11, j12, j21, j22, c, a11, a12, a22
 
 
+@njit(error_model="numpy", cache=True, inline="always")
+def _det3(M):
+    """The determinant of a 3 x 3 matrix, row-major (9 entries: an array or a tuple)."""
+    return (
+        M[0] * (M[4] * M[8] - M[5] * M[7])
+        - M[1] * (M[3] * M[8] - M[5] * M[6])
+        + M[2] * (M[3] * M[7] - M[4] * M[6])
+    )
+
+
 #: A homography whose determinant is within this of its (Frobenius) norm cubed is singular:
 #: it maps the plane onto a line or a point, and the Sampson distance to it means nothing (a
 #: rank-1 "homography" onto the image centre is close to every match near it: random matches
@@ -64,8 +74,7 @@ def _singular(kind, m):
     """Whether m (9-tuple) is a singular homography (never for an F: kind 1)."""
     if kind != 0:
         return False
-    det = (m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6])
-           + m[2] * (m[3] * m[7] - m[4] * m[6]))  # fmt: skip
+    det = _det3(m)
     n2 = 0.0
     for i in range(9):
         n2 += m[i] * m[i]
