@@ -128,12 +128,16 @@ def _local_optimisation(kind, M, x1, x2, m, t, iters: int = 3, groups=None):
     r = sampson(kind, M, x1, x2)
     best = (np.inf, M, r)
     for _ in range(iters):
-        cost = float(np.minimum(credited(r, groups), t**2).sum())
+        # the closest of each group (without groups: all matches, the frozen arrays as given,
+        # whose packed copy the kernels keep)
+        use = None if groups is None else best_of_each(r, groups)
+        rc = r if use is None else np.where(use, r, np.inf)
+        cost = float(np.minimum(rc, t**2).sum())
         if cost >= best[0] * (1 - 1e-6):
             break
         best = (cost, M, r)
-        use = best_of_each(r, groups)
-        G, count = weighted_gram(kind, M, x1[use], x2[use], t**2)
+        y1, y2 = (x1, x2) if use is None else (x1[use], x2[use])
+        G, count = weighted_gram(kind, M, y1, y2, t**2)
         if count < m or not np.isfinite(G).all():
             break
         M = _refit(kind, G)
