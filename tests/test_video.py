@@ -118,13 +118,13 @@ def test_video_step_leaving_one_frame(phases_video):
         analyze_video(phases_video, max_frames=1, cases=False, progress=False)
 
 
-def _layered_clip(path, n, centre_step=(0.0, 0.0, 0.0), zoom=1.0):
-    """A scene of two planes (a wall at 5 m, a poster at 2 m in front of its centre), the
-    camera moving by ``centre_step`` metres a frame (x right, y down, z forward) or zooming:
-    real parallax between the two depths, rendered exactly by a homography per plane."""
+def _layered_clip(path, n, centre_step=(0.0, 0.0, 0.0), zoom=1.0, poster=0.5):
+    """A scene of two planes (a wall at 5 m, a poster at 2 m in front of its centre, ``poster``
+    of the view wide), the camera moving by ``centre_step`` metres a frame (x right, y down,
+    z forward) or zooming: real parallax between the two depths, rendered exactly by a
+    homography per plane."""
     cv2 = pytest.importorskip("cv2")
     wall = cv2.imread(str(PHOTO))
-    poster = cv2.imread(str(DATA / "cmp_kusvod2_F" / "bookshB.png"))
     w, h, f = 480, 336, 420.0
     C = np.array([[1, 0, (w - 1) / 2], [0, 1, (h - 1) / 2], [0, 0, 1.0]])
 
@@ -132,7 +132,10 @@ def _layered_clip(path, n, centre_step=(0.0, 0.0, 0.0), zoom=1.0):
     def texture(img, width, height):
         return cv2.resize(img, (width, height), interpolation=cv2.INTER_AREA)
 
-    W0, P0 = texture(wall, int(w * 1.6), int(h * 1.6)), texture(poster, w // 2, h // 2)
+    W0 = texture(wall, int(w * 1.6), int(h * 1.6))
+    P0 = texture(
+        cv2.imread(str(DATA / "cmp_kusvod2_F" / "bookshB.png")), int(w * poster), int(h * poster)
+    )
     to_w = np.array([[1, 0, -(W0.shape[1] - 1) / 2], [0, 1, -(W0.shape[0] - 1) / 2], [0, 0, 1]])
     to_p = np.array([[1, 0, -(P0.shape[1] - 1) / 2], [0, 1, -(P0.shape[0] - 1) / 2], [0, 0, 1]])
     out = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 25.0, (w, h))
@@ -177,6 +180,27 @@ def test_translation_and_zoom_told_apart(tmp_path, move, want):
         d = np.array(seg["rates"]["translation_direction"]["value"])
         truth = np.array(move["centre_step"]) / np.linalg.norm(move["centre_step"])
         assert np.degrees(np.arccos(d @ truth)) < 5
+
+
+@pytest.mark.slow
+def test_a_slow_dolly_is_measured_again_and_not_a_zoom(tmp_path):
+    """A dolly of 1 cm a frame towards a wall at 5 m with a small poster at 2 m (0.3 of the
+    view): the poster's tracks carry the parallax, too few for the criterion, which keeps a
+    zoom's H; the chained tracks' own drift under the scale change is parallax-like too.
+    Measured again across each key pair (the first frame warped by its H, one Lucas-Kanade
+    step), the parallax stands out from the noise: a dolly. Without it: a zoom."""
+    if not PHOTO.exists():
+        pytest.skip("shared/realdata is not beside the repo")
+    from motionforms.options import VideoOptions
+
+    clip = _layered_clip(tmp_path / "clip.avi", 30, centre_step=(0, 0, 0.01), poster=0.3)
+    names = {}
+    for again in (False, True):
+        v = analyze_video(clip, progress=False, cases=False, options=VideoOptions(remeasure=again))
+        names[again] = [s["primitives"] for s in v.segments]
+    assert names == {False: [["zoom-in"]], True: [["dolly-in"]]}
+    keys = [p for p in v.pairs if p["kind_of_pair"] == "key"]
+    assert any("remeasured" in p for p in keys)
 
 
 def test_corners_on_a_repeated_texture_are_not_tracked():

@@ -396,6 +396,12 @@ class VideoOptions:
     #: The stream ends after this many unreadable frames in a row (a header may claim
     #: billions of frames of which a few exist: each is tried and fails).
     max_unreadable: int = 50
+    #: Measure again a key pair whose parallax is beyond chance but whose criterion keeps
+    #: the H (:func:`motionforms.video.tracking.remeasure`: the chained tracks' drift under
+    #: a zoom or a roll reads as parallax); the frames are kept, JPEG-compressed at
+    #: ``frame_quality`` (about 100 kB a 640 x 448 frame), for it.
+    remeasure: bool = True
+    frame_quality: int = 95
 
     def check(self) -> VideoOptions:
         if not isinstance(self.tracking, TrackingOptions):
@@ -406,6 +412,15 @@ class VideoOptions:
         self.analysis.check()
         _positive(self, "significance", "key_shared", "focal_rel_std")
         _positive(self, "min_tracks", "samples", "max_unreadable", integer=True)
+        if not isinstance(self.remeasure, bool):
+            raise InvalidInputError(
+                f"VideoOptions.remeasure must be True or False, got {self.remeasure!r}"
+            )
+        if not (isinstance(self.frame_quality, int) and 1 <= self.frame_quality <= 100):
+            raise InvalidInputError(
+                f"VideoOptions.frame_quality must be an integer from 1 to 100, got "
+                f"{self.frame_quality!r}"
+            )
         if self.min_tracks < 6:
             raise InvalidInputError(f"VideoOptions.min_tracks must be >= 6, got {self.min_tracks}")
         return self

@@ -38,7 +38,7 @@ from ..progress import progress_bar
 from .motion import RotationMotion, fit_rotation
 from .primitives import PRIMITIVES
 from .sequence import Sequence, analysed, reading
-from .tracking import Tracker
+from .tracking import Frames, Tracker
 
 __all__ = ["PRIMITIVES", "VideoError", "TooFewFramesError", "VideoAnalysis", "analyze_video"]
 
@@ -119,6 +119,7 @@ class _TrackingThread(threading.Thread):
         waiting = max(2, min(16, self.QUEUE_BYTES // max(1, frame_pixels)))
         self.queue: queue.Queue = queue.Queue(maxsize=waiting)
         self.tracker: Tracker | None = None
+        self.frames = Frames(opts.frame_quality) if opts.remeasure else None
         self.seconds = 0.0
 
     def run(self) -> None:
@@ -134,6 +135,8 @@ class _TrackingThread(threading.Thread):
                     continue
                 t1 = time.perf_counter()
                 self.tracker.add(index, grey)
+                if self.frames is not None:
+                    self.frames.add(index, grey)
                 t = self.tracker.tracks
                 pair = (
                     t.matches(len(t.frames) - 2, len(t.frames) - 1)
@@ -301,13 +304,14 @@ def analyze_video(
     tracks = tracker.tracks
     bar = progress_bar("video phases") if progress else None
     t1 = time.perf_counter()
-    seq = Sequence(size, fps, tracks, motions, centre, f0, focal, cases, seed, opts, bar)
+    seq = Sequence(size, fps, tracks, motions, centre, f0, focal, cases, seed, opts, bar,
+                   frames=track.frames)  # fmt: skip
     readings = seq.phases()
     result.focal = seq.focal_info
     result.segments = [r.segment for r in readings]
     result.pairs = [row for r in readings for row in r.rows]
     for p in result.pairs:
-        for k in ("_analysis", "_x", "_moving", "_moving_of", "_cases"):
+        for k in ("_analysis", "_x", "_moving", "_moving_of", "_moving_f", "_cases"):
             p.pop(k, None)
     result.pairs.sort(key=lambda p: (p["frames"][0], p["kind_of_pair"] != "consecutive"))
     t_key = time.perf_counter() - t1

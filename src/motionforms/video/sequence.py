@@ -4,9 +4,10 @@
 consecutive pairs' fits, the focal) and reads a phase (:meth:`Sequence.read`): its key pairs
 analysed by the papers' method, its model (the camera turned and zoomed, or it moved), its
 rates, totals and names. :meth:`Sequence.phases` reads the change points' phases and merges
-neighbours that read the same, or a moving phase and a neighbour too short to have shown the
-move that moves the image alike: a translation's image motion changes as the tracks on the
-near and the far surfaces come and go, so its change points cut one move in several.
+neighbours that read the same, or a moving phase and a neighbour that moves the image alike
+and shows the move's parallax or is too short to have shown it (:meth:`Sequence._alike`): a
+translation's image motion changes as the tracks on the near and the far surfaces come and
+go, so its change points cut one move in several.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from ..options import VideoOptions
 from .motion import RotationMotion, TranslationMotion, fit_rotation, fit_translation
 from .phases import change_points, combine
 from .primitives import name_primitives
-from .tracking import Tracks
+from .tracking import Frames, Tracks, remeasure
 
 __all__ = ["Sequence", "analysed", "rate", "reading"]
 
@@ -52,19 +53,22 @@ def analysed(x1, x2, size, focal, principal_point, cases, seed, opts, floor) -> 
     return out
 
 
-def moving_f(an):
+def moving_f(an, measured: bool = False):
     """The F of a pair that shows that the camera moved, or None: the selected F, or the best
     F where the criterion prefers it and its parallax is significant although the selection
     kept the H for its planar share. That share (COLMAP's test, in the selection)
     guards a reconstruction against a plane's degenerate F; whether the camera moved is
     asked of the criterion and the parallax, and a far wall holding most tracks behind a near
-    object is a video's common case of a share above it with a translation."""
+    object is a video's common case of a share above it with a translation. With
+    ``measured`` (the pair measured again across its baseline, :func:`.tracking.remeasure`,
+    so that the plane hypothesis leaves noise only), parallax beyond chance is enough: the
+    criterion keeps the H of a slow dolly whose parallax only a fifth of the tracks carry."""
     if an is None or an.status != "ok":
         return None
     if an.selected.kind == "F":
         return an.selected
     hf = an.h_vs_f or {}  # "planar": the F won by the criterion and showed parallax
-    if hf.get("why") == "planar":
+    if hf.get("why") == "planar" or (measured and (hf.get("parallax") or {}).get("significant")):
         return next((c for c in an.ranking if c.form == hf["f"]), None)
     return None
 
@@ -173,6 +177,7 @@ class Sequence:
     seed: int
     opts: VideoOptions
     bar: object = None
+    frames: Frames | None = None  # the kept frames, by frame number, for :meth:`remeasured`
     _keys: dict = field(default_factory=dict)
     focal_info: dict = field(default_factory=dict)
 
@@ -198,9 +203,40 @@ class Sequence:
                               DEFAULT_MIN_NOISE_PX))  # fmt: skip
             e["_x"], e["_cases"] = (x1, x2, ka, kb), cases
             moved = moving_f(e.get("_analysis"))
-            e["_moving"] = e if moved is not None else None
+            if moved is None and (e.get("parallax_z") or 0.0) > self.opts.significance:
+                e = self.remeasured(e, cases)
+                moved = moving_f(e.get("_analysis"), measured="remeasured" in e)
+            e["_moving"], e["_moving_f"] = (e if moved is not None else None), moved
             self._keys[ka, kb] = e
         return self._keys[ka, kb]
+
+    def remeasured(self, e: dict, cases: bool) -> dict:
+        """Key pair ``e`` analysed again on its tracks measured across the pair
+        (:func:`.tracking.remeasure`, by the best H), where the frames are kept and no lens
+        was adopted; ``e`` as it was otherwise. Through an adopted lens model the warp is
+        possible, but the lens had absorbed part of the parallax: a held-out truck right,
+        whose key pairs adopted a division model with 73 px at the corner, read again
+        through it as a pan right with a truck left (the sign wrong). Without the lens
+        model, a pan through a lens of that strength reads as a pan with a truck and a dolly
+        (the distortion's residuals are parallax to an H): the lens stays, and such pairs
+        keep their reading (a truck or a dolly read as a pan or a zoom)."""
+        an = e.get("_analysis")
+        x1, _, ka, kb = e["_x"]
+        fr = self.tracks.frames
+        kept = self.frames is not None and fr[ka] in self.frames and fr[kb] in self.frames
+        if not kept or an is None or an.status != "ok" or (an.distortion or {}).get("adopted"):
+            return e
+        H = an.matrix_px(next(c for c in an.ranking if c.kind == "H"))
+        x2, keep = remeasure(self.frames[fr[ka]], self.frames[fr[kb]], x1, H,
+                             self.opts.tracking)  # fmt: skip
+        x1, x2 = x1[keep], x2[keep]
+        out = {"frames": e["frames"], "kind_of_pair": "key", "matches": len(x1),
+               "remeasured": {"tracks": len(keep), "kept": int(keep.sum()),
+                              "parallax_z_tracked": e.get("parallax_z")}}  # fmt: skip
+        out.update(analysed(x1, x2, self.size, self.focal, self.centre, self.cases and cases,
+                            self.seed, self.opts, DEFAULT_MIN_NOISE_PX))  # fmt: skip
+        out["_x"], out["_cases"] = (x1, x2, ka, kb), cases
+        return out
 
     def moving(self, e: dict) -> dict | None:
         """The pair that shows that the camera moved over key pair ``e``: itself where the
@@ -344,9 +380,11 @@ class Sequence:
 
     # ------------------------------------------------------------------------------ phases
 
-    def _cuts(self) -> list[tuple[int, int, bool]]:
-        """The change points of the pairs' image motion, neighbours that the consecutive pairs
-        alone name alike joined (before any key pair is analysed)."""
+    def _cuts(self) -> list[list[tuple[int, int, bool]]]:
+        """The change points of the pairs' image motion, in groups of neighbours that the
+        consecutive pairs alone name alike (read as one before any key pair is analysed:
+        a pan's rate that wavers cuts it in several, a translation's as its tracks come and
+        go)."""
         motions, n = self.motions, len(self.motions)
         half = float(np.hypot(*self.size)) / 2
         y, sd = np.zeros((n, 4)), np.ones((n, 4))
@@ -362,21 +400,23 @@ class Sequence:
                 j += 1
             runs.append((k, j, motions[k] is not None))
             k = j
-        cuts: list[tuple[int, int, bool]] = []
+        groups: list[list[tuple[int, int, bool]]] = []
         for a, b, fitted in runs:
             if not fitted:
-                cuts.append((a, b, False))
+                groups.append([(a, b, False)])
                 continue
             for p, q in change_points(y[a:b], sd[a:b]):
+                last = groups[-1] if groups else None
                 if (
-                    cuts
-                    and cuts[-1][2]
-                    and cuts[-1][1] == a + p
-                    and (self._pair_names(cuts[-1][0], a + p) == self._pair_names(a + p, a + q))
+                    last
+                    and last[-1][2]
+                    and last[-1][1] == a + p
+                    and self._pair_names(last[0][0], a + p) == self._pair_names(a + p, a + q)
                 ):
-                    p = cuts.pop()[0] - a
-                cuts.append((a + p, a + q, True))
-        return cuts
+                    last.append((a + p, a + q, True))
+                else:
+                    groups.append([(a + p, a + q, True)])
+        return groups
 
     def _consecutive(self, a: int, b: int) -> tuple[dict, float]:
         """The consecutive pairs ``a .. b`` read as a turn and zoom: {key: (total, its
@@ -409,25 +449,56 @@ class Sequence:
         self.estimate_focal([(r.a, r.b) for r in first if r.fitted and not r.moved])
         return self._read_all(self._cuts()) if self._refit() else first
 
-    def _read_all(self, cuts: list[tuple[int, int, bool]]) -> list[Reading]:
+    def _read_all(self, groups: list[list[tuple[int, int, bool]]]) -> list[Reading]:
         done: list[Reading] = []
-        for i, (a, b, fitted) in enumerate(cuts):
-            r = self.read(a, b) if fitted else self.unfitted(a, b)
-            while done and fitted and done[-1].fitted and self._alike(done[-1], r):
-                r = self.read(done.pop().a, b)
-            done.append(r)
+        for i, group in enumerate(groups):
+            for r in self._read_group(group):
+                while done and r.fitted and done[-1].fitted and self._alike(done[-1], r):
+                    r = self.read(done.pop().a, r.b)
+                done.append(r)
             if self.bar:
-                self.bar(i + 1, len(cuts))
+                self.bar(i + 1, len(groups))
         return done
+
+    def _read_group(self, group: list[tuple[int, int, bool]]) -> list[Reading]:
+        """A group of change points read as one; where it moved, its pieces read one by one
+        and merged as neighbours are (:meth:`_alike`): a pedestal's pairs read as a tilt, and
+        a pedestal then a tilt had become one phase read as both (with the translation against
+        its sign)."""
+        a, b, fitted = group[0][0], group[-1][1], group[0][2]
+        if not fitted:
+            return [self.unfitted(a, b)]
+        whole = self.read(a, b)
+        if not whole.moved or len(group) == 1:
+            return [whole]
+        out: list[Reading] = []
+        for p, q, _ in group:
+            r = self.read(p, q)
+            # pieces that both moved are the one move (a short piece's translation fit can
+            # name a turn with it that the whole does not show)
+            while out and ((out[-1].moved and r.moved) or self._alike(out[-1], r)):
+                r = self.read(out.pop().a, q)
+            out.append(r)
+        return out
 
     def _alike(self, p: Reading, q: Reading) -> bool:
         """Neighbours are one phase when they read the same, or when one moved and the other
         moves the image alike (the consecutive pairs name in it a part of what they name in
-        the mover, and not "static") but is too short to
-        have shown the move: its longest key pair is shorter than the shortest baseline at
-        which the mover's move showed. A translation's image motion changes as the tracks on
-        the near and the far surfaces come and go, which cuts one move in several; where the
-        image motion differs (a pedestal, then a tilt the other way), the cut stands."""
+        the mover, and not "static") and either
+
+        * shows parallax beyond chance on every key pair (:func:`.selection.parallax`),
+          only not enough for the criterion to prefer the F: the move went on, with fewer of
+          the near tracks that carry it (they move fastest and leave the image first: a
+          pedestal's last frames had read as a tilt); or
+        * is too short to have shown the move (its longest key pair is shorter than the
+          shortest baseline at which the mover's criterion preferred the F), unless the
+          mover's key pair of that baseline beside the cut shows more parallax than the
+          other's, beyond chance (the two z-scores differ by more than ``significance``
+          times sqrt 2): then the move stopped (a pedestal, then a tilt).
+
+        A translation's image motion changes as the tracks on the near and the far surfaces
+        come and go, which cuts one move in several; where the image motion differs (a
+        pedestal, then a tilt the other way), the cut stands."""
         if p.segment["primitives"] == q.segment["primitives"]:
             return True
         if p.moved == q.moved:
@@ -436,9 +507,17 @@ class Sequence:
         names = set(self._pair_names(other.a, other.b))
         if "static" in names or not names <= set(self._pair_names(mover.a, mover.b)):
             return False
-        shown = [b for b in (self.shown_at(e) for e in mover.keys) if b is not None]
+        sig = self.opts.significance
+        if other.keys and all((e.get("parallax_z") or 0.0) > sig for e in other.keys):
+            return True
         base = max((e["_x"][3] - e["_x"][2] for e in other.keys), default=0)
-        return bool(shown) and base < min(shown)
+        if base < 2:  # a consecutive pair: no parallax to compare
+            return any(self.shown_at(e) is not None for e in mover.keys)
+        # the mover's key pair of that baseline beside the cut, against the other's
+        ka = mover.a if mover.a >= other.b else max(mover.a, mover.b - base)
+        z_mover = self.key(ka, ka + base, cases=False).get("parallax_z") or 0.0
+        z_other = min(e.get("parallax_z") or 0.0 for e in other.keys)
+        return z_mover - z_other <= sig * np.sqrt(2)
 
     def unfitted(self, a: int, b: int) -> Reading:
         fr = self.tracks.frames
@@ -470,7 +549,7 @@ class Sequence:
                 if m is not None:
                     x1, x2, ka, kb = m["_x"]
                     an = m["_analysis"]
-                    t = translation(an, moving_f(an), x1, x2, self.centre, self.focal_at(ka))
+                    t = translation(an, m["_moving_f"], x1, x2, self.centre, self.focal_at(ka))
                     if t is not None:
                         moving.append((t, kb - ka))
             moved = bool(moving)

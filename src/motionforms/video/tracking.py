@@ -9,6 +9,14 @@ does not (it is the same both ways), so new corners whose window repeats within 
 are not tracked (:func:`distinct`). When fewer than ``redetect_share`` of the wanted corners
 survive, new corners are detected away from the living tracks. Any two frames are then matched
 by the tracks they share, which gives the long baselines for free.
+
+A track chained over many frames carries a bias, not only noise: Lucas–Kanade's window does
+not scale or turn with the image, and under a zoom or a roll each corner drifts by its own
+texture, the same way in every frame (on rendered zooms the residuals of the exact homography
+reached 0.6 px at 30 frames, correlated at 0.8 between the two halves of the baseline, and
+read as parallax). :func:`remeasure` measures a key pair again, plane and parallax (Irani and
+Anandan): the first frame warped by the pair's homography, then one Lucas–Kanade step to the
+second frame, which then differs only by the parallax and the noise (0.1 px on those zooms).
 """
 
 from __future__ import annotations
@@ -19,7 +27,7 @@ import numpy as np
 
 from ..options import TrackingOptions
 
-__all__ = ["Tracks", "Tracker", "distinct"]
+__all__ = ["Frames", "Tracks", "Tracker", "distinct", "remeasure"]
 
 
 def distinct(grey: np.ndarray, pts: np.ndarray, half: int) -> np.ndarray:
@@ -125,3 +133,64 @@ class Tracker:
         t.ids.append(ids[order])
         t.xy.append(xy[order])
         self._prev = grey
+
+
+class Frames:
+    """The kept frames, JPEG-compressed in memory (quality ``quality``: a grey level of error,
+    far below a video codec's), for :func:`remeasure`; the last few decoded are cached."""
+
+    CACHE = 4
+
+    def __init__(self, quality: int = 95):
+        import cv2
+
+        self._cv2, self.quality = cv2, int(quality)
+        self._data: dict[int, np.ndarray] = {}
+        self._cache: dict[int, np.ndarray] = {}
+
+    def add(self, frame: int, grey: np.ndarray) -> None:
+        ok, buf = self._cv2.imencode(".jpg", grey, [self._cv2.IMWRITE_JPEG_QUALITY, self.quality])
+        if ok:
+            self._data[frame] = buf
+
+    def __contains__(self, frame: int) -> bool:
+        return frame in self._data
+
+    def __getitem__(self, frame: int) -> np.ndarray:
+        if frame not in self._cache:
+            if len(self._cache) >= self.CACHE:
+                self._cache.pop(next(iter(self._cache)))
+            self._cache[frame] = self._cv2.imdecode(self._data[frame], self._cv2.IMREAD_GRAYSCALE)
+        return self._cache[frame]
+
+    @property
+    def nbytes(self) -> int:
+        return int(sum(b.nbytes for b in self._data.values()))
+
+
+def remeasure(grey1: np.ndarray, grey2: np.ndarray, x1: np.ndarray, H: np.ndarray,
+              options: TrackingOptions | None = None) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """The points ``x1`` of ``grey1`` found again in ``grey2``, measured across the pair:
+    ``grey1`` warped by the pair's homography ``H`` (pixels, x2 ~ H x1), each point started
+    at its prediction ``H x1`` and moved by Lucas–Kanade to ``grey2``, kept where tracking
+    back returns within ``fb_max_px``. Returns the positions (N, 2) and the mask of kept ones
+    (the others keep their predictions). Where the pair is a plane or a rotation the two
+    images then differ by the noise only, whatever the chained tracks' drift."""
+    import cv2
+
+    o = (options or TrackingOptions()).check()
+    h, w = grey2.shape[:2]
+    H = np.asarray(H, float)
+    warped = cv2.warpPerspective(grey1, H, (w, h), flags=cv2.INTER_LINEAR)
+    p = np.column_stack([x1, np.ones(len(x1))]) @ H.T
+    p = (p[:, :2] / p[:, 2:]).astype(np.float32)
+    stop = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 20, 0.03)
+    lk = dict(winSize=(o.window, o.window), maxLevel=o.levels, criteria=stop,
+              flags=cv2.OPTFLOW_USE_INITIAL_FLOW)  # fmt: skip
+    q, st, _ = cv2.calcOpticalFlowPyrLK(warped, grey2, p, p.copy(), **lk)
+    back, st2, _ = cv2.calcOpticalFlowPyrLK(grey2, warped, q, p.copy(), **lk)
+    q = q.reshape(-1, 2).astype(np.float64)
+    fb = np.linalg.norm(back.reshape(-1, 2) - p.reshape(-1, 2), axis=1)
+    inside = (q[:, 0] >= 0) & (q[:, 1] >= 0) & (q[:, 0] <= w - 1) & (q[:, 1] <= h - 1)
+    keep = (st.ravel() == 1) & (st2.ravel() == 1) & (fb < o.fb_max_px) & inside
+    return q, keep
