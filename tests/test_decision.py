@@ -80,3 +80,21 @@ def test_a_case_that_determines_nothing_is_no_evidence():
     assert determines_nothing({"translation_direction": fixed}) is None
     some = {**nothing, "focal_px": {"value": 1200.0, "std": 25.0}}
     assert determines_nothing(some) is None
+
+
+def test_a_focal_that_contradicts_the_given_one_is_implausible():
+    """The stereo rig's pair 08 with its focal given (534.8 px): a case with a free constant
+    focal fitted 2144 +- 169 px, absorbing the lens error, and reported a 12.5 deg rotation
+    for a rig that turns by 1. More than 3 standard errors from what the user said is not
+    this camera; within them, or without a given focal, the same case stands."""
+    size = (640, 480)
+    far = {"focal_px": {"value": 2144.0, "std": 169.0}}
+    near = {"focal_px": {"value": 600.0, "std": 169.0}}
+    why = implausible(far, size, given_focal=534.8)
+    assert why is not None and "from the given 534.8 px" in why
+    assert implausible(near, size, given_focal=534.8) is None
+    assert implausible(far, size) is None
+    # a focal the data do not determine is not judged
+    assert (
+        implausible({"focal_px": {"value": 2144.0, "std": None}}, size, given_focal=534.8) is None
+    )

@@ -1,6 +1,7 @@
 """The noise model of real matches, the radial lens distortion and repeated matches (issue 10)."""
 
 import numpy as np
+import pytest
 
 from motionforms.analysis import analyze
 from motionforms.estimation.distortion import (
@@ -122,3 +123,29 @@ def test_repeated_matches_count_once():
                                                                       cases=False)  # fmt: skip
     assert a.to_dict()["input"]["duplicate_matches"] == 100
     assert a.selected.form == b.selected.form and np.isclose(a.sigma, b.sigma)
+
+
+@pytest.mark.slow
+def test_the_lens_error_enters_the_parameters_standard_errors():
+    """A pan and roll (6.7 deg) through a barrel lens, the focal given: the division model is
+    adopted, and the rotation angle's standard error includes the lens model's own (its
+    ``std_lens``). That part is what the angle does when the matches are undistorted with
+    lambda moved by its standard error: measured here on analyses of matches we undistort
+    ourselves (no lens model in them), it agrees within a factor of two."""
+    lam = -4.0e-7
+    x1, x2, size = _rotation_scene(np.random.default_rng(5), lam)
+    a = analyze(x1, x2, image_size=size, focal=600.0, seed=0)
+    d, p = a.to_dict()["distortion"], a.parameters
+    assert d["adopted"] and p["case"] is not None
+    q = p["rotation_angle_deg"]
+    assert abs(q["value"] - 6.7) < 0.5
+    assert q["std_lens"] > 0 and q["std"] >= q["std_lens"]
+    c = np.array([(size[0] - 1) / 2, (size[1] - 1) / 2])
+    angles = []
+    for l2 in (d["lambda_per_px2"] + d["lambda_per_px2_std"],
+               d["lambda_per_px2"] - d["lambda_per_px2_std"]):  # fmt: skip
+        u1, u2 = c + undistort(x1 - c, l2), c + undistort(x2 - c, l2)
+        b = analyze(u1, u2, image_size=size, focal=600.0, seed=0, distortion=False)
+        angles.append(b.parameters["rotation_angle_deg"]["value"])
+    moved = abs(angles[0] - angles[1]) / 2
+    assert 0.5 * moved <= q["std_lens"] <= 2 * moved, (q, angles)

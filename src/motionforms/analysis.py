@@ -540,7 +540,7 @@ def analyze(
             form = bank(best.kind).forms[best.form]
             ref = final.get(best.form) or polish(best, form, a, b, res.sigma, criterion,
                                                  options=options.robust)  # fmt: skip
-            out.parameters = backtrack(out, a, b, seed, ref, options)
+            out.parameters = backtrack(out, a, b, seed, ref, options, lens=lens)
             _case_breaks_the_tie(out)
         return out
     except NoModelError as e:

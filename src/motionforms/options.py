@@ -162,13 +162,17 @@ class PlausibilityOptions:
     #: sensor; video formats' non-square pixels (DV NTSC 0.91, PAL 1.09, anamorphic 16:9 up to
     #: 1.46) and a 2x anamorphic lens stay within (0.5, 2).
     aspect: tuple[float, float] = (0.5, 2.0)
+    #: Where the user gave the focal, a case's own estimate of one constant focal more than
+    #: this many standard errors from it contradicts the user (a case with a free focal 4
+    #: times the given one had absorbed the lens error of the stereo rig's pairs 06 and 08).
+    given_focal_z: float = 3.0
 
     def check(self) -> PlausibilityOptions:
         _range(
             self, "fov_deg", lambda lo, hi: 0 < lo < hi < 180, "of degrees, 0 < low < high < 180"
         )
         _range(self, "aspect", lambda lo, hi: 0 < lo <= 1 <= hi, "with 0 < low <= 1 <= high")
-        _positive(self, "centre", "skew")
+        _positive(self, "centre", "skew", "given_focal_z")
         return self
 
 

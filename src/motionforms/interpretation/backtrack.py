@@ -11,6 +11,7 @@ well as their form are ranked by the criterion, the implausible ones refused
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 
 import numpy as np
 
@@ -18,6 +19,7 @@ from .. import catalog
 from ..cases.describe import describe
 from ..cases.labels import parse_case
 from ..estimation.coordinates import printable
+from ..estimation.distortion import distort, undistort
 from ..estimation.linear import bank
 from ..estimation.pipeline import Candidate, polish
 from ..options import DEFAULT, AnalyzeOptions
@@ -31,7 +33,8 @@ from .choice import (
     reported_case,
     undetermined,
 )
-from .fitting import fit_case
+from .fitting import fit_case, geometric_fit
+from .model import case_model
 from .physical import physical_parameters, raw_parameters
 from .search import interpret
 
@@ -46,13 +49,21 @@ def _case_matrix_px(an, M: np.ndarray) -> list:
 
 
 def backtrack(
-    an, a: np.ndarray, b: np.ndarray, seed: int, ref: Candidate, options: AnalyzeOptions = DEFAULT
+    an,
+    a: np.ndarray,
+    b: np.ndarray,
+    seed: int,
+    ref: Candidate,
+    options: AnalyzeOptions = DEFAULT,
+    lens=None,
 ) -> dict:
     """Backtrack the selected form of the analysis ``an`` (its final estimate ``ref``) to its
     cases, and the best case's parameters with standard errors: ``Analysis.parameters``.
-    ``a``, ``b``: the matches in internal coordinates. Without a case, ``reason`` says why
-    and ``reason_code`` is ``"none_explains"`` (no case tried explains the matches as well as
-    the form) or ``"implausible"`` (those that do are not a real camera's)."""
+    ``a``, ``b``: the matches in internal coordinates (undistorted by ``lens``, the adopted
+    :class:`.distortion.Distortion`, whose own error then enters the parameters':
+    :func:`lens_error`). Without a case, ``reason`` says why and ``reason_code`` is
+    ``"none_explains"`` (no case tried explains the matches as well as the form) or
+    ``"implausible"`` (those that do are not a real camera's)."""
     opts = options.backtrack
 
     c = ref  # the selected form's polished estimate: its cases are fitted as it is
@@ -93,7 +104,7 @@ def backtrack(
         perspective = f.semantics.intrinsics.p == 3
         return (no_evidence(f, h_dof) or determines_nothing(phys(f))
                 or implausible(phys(f), *sizes, perspective=perspective,
-                               options=options.plausibility)
+                               options=options.plausibility, given_focal=an.input["focal"])
                 or (at_a_limit(raw(f), sizes[0], options.plausibility)
                     if perspective else None))  # fmt: skip
 
@@ -171,6 +182,9 @@ def backtrack(
     if not an.coordinates.focal_given:
         best = _estimated_focal(an, best, of_form, forms, a, b, good_of[id(best)], phys, accept,
                                 seed, opts)  # fmt: skip
+    quantities = phys(best)
+    if lens is not None:
+        quantities = lens_error(an, best, quantities, a[inliers], b[inliers], lens)
     out = {
         "case": best.label,
         "case_form": of_form[id(best)],
@@ -179,11 +193,47 @@ def backtrack(
         "forms_backtracked": [cand.form for cand, _ in forms],
         "raw": raw(best),
         "matrix_px": _case_matrix_px(an, best.M),
-        **phys(best),
+        **quantities,
     }
     assumed = _assumed(an, best)
     if assumed:
         out["assumed"] = assumed
+    return out
+
+
+def lens_error(an, fit, quantities: dict, a: np.ndarray, b: np.ndarray, lens) -> dict:
+    """``quantities`` (:func:`.physical_parameters` of ``fit``) with the adopted lens model's
+    error in their standard errors: the case refitted to the inliers ``a``, ``b`` undistorted
+    with the division model's lambda moved by its standard error, both ways; half the change
+    of each quantity is added in quadrature. The matches fix the lens to 15-30 % on a single
+    pair, and a rotation fitted through a lens model half as strong as the true one is bent
+    by it: the rig's pair 06 reported 10.2 +- 0.64 deg for a rig that turns by 1 deg."""
+    if not (np.isfinite(lens.std) and lens.std > 0):
+        return quantities
+    model, kind = case_model(fit.semantics), an.selected.kind
+    raw_a, raw_b = distort(a, lens.lam), distort(b, lens.lam)
+    moved = []
+    for lam in (lens.lam + lens.std, lens.lam - lens.std):
+        a2, b2 = undistort(raw_a, lam), undistort(raw_b, lam)
+        if not (np.isfinite(a2).all() and np.isfinite(b2).all()):
+            return quantities
+        th, M = geometric_fit(model, kind, a2, b2, an.sigma, fit.values)
+        moved.append(physical_parameters(replace(fit, values=th, M=M), an.coordinates, (a2, b2)))
+    out = dict(quantities)
+    for name, q in quantities.items():
+        if not (isinstance(q, dict) and "value" in q and "std" in q):
+            continue
+        try:
+            hi, lo = (np.asarray(m[name]["value"], float) for m in moved)
+            std = np.asarray(q["std"], float)
+        except (KeyError, TypeError, ValueError):
+            continue
+        if hi.shape != std.shape or not np.isfinite(np.concatenate([hi, lo, std], None)).all():
+            continue  # an undetermined quantity stays so
+        total = np.hypot(std, np.abs(hi - lo) / 2)
+        out[name] = {**q, "std": total.tolist() if total.ndim else float(total),
+                     "std_lens": (np.abs(hi - lo) / 2).tolist() if total.ndim
+                     else float(abs(hi - lo) / 2)}  # fmt: skip
     return out
 
 

@@ -19,12 +19,14 @@ __all__ = [
 
 
 def implausible(p: dict, size, size2=None, perspective: bool = True,
-                options: PlausibilityOptions = DEFAULT.plausibility) -> str | None:  # fmt: skip
+                options: PlausibilityOptions = DEFAULT.plausibility,
+                given_focal: float | None = None) -> str | None:  # fmt: skip
     """Why a case's physical parameters are not a real camera's, or None: a determined
     principal point far outside the image (the cases of a general F include some that fit with
-    one thousands of pixels away), a determined focal length out of any lens's range, or a
-    determined skew of a sizeable share of the focal (a plane's H fits a rotation with a skew of
-    0.6 focal lengths).
+    one thousands of pixels away), a determined focal length out of any lens's range, or, where
+    the user gave the focal (``given_focal``), a constant focal estimated more than
+    ``options.given_focal_z`` standard errors from it, or a determined skew of a sizeable share
+    of the focal (a plane's H fits a rotation with a skew of 0.6 focal lengths).
     Undetermined values (the common scale of a zoom's focal lengths, principal points of which
     only a combination enters the matrix) are not judged: they are arbitrary, and reported as
     not determined. Only perspective cases are judged."""
@@ -49,6 +51,12 @@ def implausible(p: dict, size, size2=None, perspective: bool = True,
                 return (f"focal length {f:.4g} px, a horizontal field of view of {fov:.3g} "
                         f"degrees for a {w:g} x {h:g} image (a pinhole lens has "
                         f"{options.fov_deg[0]:g}-{options.fov_deg[1]:g})")  # fmt: skip
+    q = p.get("focal_px")
+    if given_focal and q is not None and not undetermined(q["std"]):
+        z = abs(q["value"] - given_focal) / max(q["std"], 1e-12)
+        if z > options.given_focal_z:
+            return (f"focal length {q['value']:.4g} +- {q['std']:.2g} px, {z:.3g} standard errors "
+                    f"from the given {given_focal:g} px")  # fmt: skip
     for key in ("skew_px", "skew_1_px", "skew_2_px"):
         if key in p and not undetermined(p[key]["std"]):
             g = p[key]["value"]
