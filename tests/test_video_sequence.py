@@ -130,3 +130,20 @@ def test_bad_remeasure_options_are_refused(bad, tmp_path):
 
     with pytest.raises(InvalidInputError, match="VideoOptions"):
         analyze_video(tmp_path / "none.mp4", options=VideoOptions(**bad), progress=False)
+
+
+def test_kept_frames_stop_at_their_memory_budget():
+    """Frames are kept JPEG-compressed up to the budget, then no more (their key pairs are
+    not measured again); a kept frame decodes to within a few grey levels of itself."""
+    from motionforms.video.tracking import Frames
+
+    a, b, _ = _zoomed_pair()
+    one = Frames()
+    one.add(0, a)
+    size = one.nbytes
+    frames = Frames(max_bytes=int(2.5 * size))
+    for k, img in enumerate((a, a, a, b)):
+        frames.add(k, img)
+    assert 0 in frames and 1 in frames and 2 not in frames and 3 not in frames
+    assert frames.nbytes <= 2.5 * size
+    assert np.abs(frames[0].astype(int) - a).mean() < 2

@@ -403,9 +403,11 @@ class VideoOptions:
     #: Measure again a key pair whose parallax is beyond chance but whose criterion keeps
     #: the H (:func:`motionforms.video.tracking.remeasure`: the chained tracks' drift under
     #: a zoom or a roll reads as parallax); the frames are kept, JPEG-compressed at
-    #: ``frame_quality`` (about 100 kB a 640 x 448 frame), for it.
+    #: ``frame_quality`` (about 100 kB a 640 x 448 frame), for it, up to ``frame_memory_mb``
+    #: (some 10 000 such frames, 6 minutes at 25 fps; later key pairs are not measured again).
     remeasure: bool = True
     frame_quality: int = 95
+    frame_memory_mb: float = 1024.0
 
     def check(self) -> VideoOptions:
         if not isinstance(self.tracking, TrackingOptions):
@@ -414,7 +416,7 @@ class VideoOptions:
             raise InvalidInputError("VideoOptions.analysis must be an AnalyzeOptions")
         self.tracking.check()
         self.analysis.check()
-        _positive(self, "significance", "key_shared", "focal_rel_std")
+        _positive(self, "significance", "key_shared", "focal_rel_std", "frame_memory_mb")
         _positive(self, "min_tracks", "samples", "max_unreadable", integer=True)
         if not isinstance(self.remeasure, bool):
             raise InvalidInputError(

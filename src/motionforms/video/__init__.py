@@ -119,7 +119,8 @@ class _TrackingThread(threading.Thread):
         waiting = max(2, min(16, self.QUEUE_BYTES // max(1, frame_pixels)))
         self.queue: queue.Queue = queue.Queue(maxsize=waiting)
         self.tracker: Tracker | None = None
-        self.frames = Frames(opts.frame_quality) if opts.remeasure else None
+        self.frames = (Frames(opts.frame_quality, int(opts.frame_memory_mb * (1 << 20)))
+                       if opts.remeasure else None)  # fmt: skip
         self.seconds = 0.0
 
     def run(self) -> None:

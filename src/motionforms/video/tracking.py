@@ -137,21 +137,27 @@ class Tracker:
 
 class Frames:
     """The kept frames, JPEG-compressed in memory (quality ``quality``: a grey level of error,
-    far below a video codec's), for :func:`remeasure`; the last few decoded are cached."""
+    far below a video codec's), for :func:`remeasure`, up to ``max_bytes`` (the frames after
+    that are not kept: their key pairs are not measured again); the last few decoded are
+    cached."""
 
     CACHE = 4
 
-    def __init__(self, quality: int = 95):
+    def __init__(self, quality: int = 95, max_bytes: int = 1 << 30):
         import cv2
 
-        self._cv2, self.quality = cv2, int(quality)
+        self._cv2, self.quality, self.max_bytes = cv2, int(quality), int(max_bytes)
         self._data: dict[int, np.ndarray] = {}
         self._cache: dict[int, np.ndarray] = {}
+        self.nbytes = 0
 
     def add(self, frame: int, grey: np.ndarray) -> None:
+        if self.nbytes >= self.max_bytes:
+            return
         ok, buf = self._cv2.imencode(".jpg", grey, [self._cv2.IMWRITE_JPEG_QUALITY, self.quality])
-        if ok:
+        if ok and self.nbytes + buf.nbytes <= self.max_bytes:
             self._data[frame] = buf
+            self.nbytes += int(buf.nbytes)
 
     def __contains__(self, frame: int) -> bool:
         return frame in self._data
@@ -162,10 +168,6 @@ class Frames:
                 self._cache.pop(next(iter(self._cache)))
             self._cache[frame] = self._cv2.imdecode(self._data[frame], self._cv2.IMREAD_GRAYSCALE)
         return self._cache[frame]
-
-    @property
-    def nbytes(self) -> int:
-        return int(sum(b.nbytes for b in self._data.values()))
 
 
 def remeasure(grey1: np.ndarray, grey2: np.ndarray, x1: np.ndarray, H: np.ndarray,
