@@ -229,6 +229,8 @@ class Sequence:
         H = an.matrix_px(next(c for c in an.ranking if c.kind == "H"))
         x2, keep = remeasure(self.frames[fr[ka]], self.frames[fr[kb]], x1, H,
                              self.opts.tracking)  # fmt: skip
+        if keep.sum() < max(MIN_MATCHES, self.opts.min_tracks):
+            return e  # too few measured again: the tracks' reading stands
         x1, x2 = x1[keep], x2[keep]
         out = {"frames": e["frames"], "kind_of_pair": "key", "matches": len(x1),
                "remeasured": {"tracks": len(keep), "kept": int(keep.sum()),

@@ -176,16 +176,25 @@ def remeasure(grey1: np.ndarray, grey2: np.ndarray, x1: np.ndarray, H: np.ndarra
     ``grey1`` warped by the pair's homography ``H`` (pixels, x2 ~ H x1), each point started
     at its prediction ``H x1`` and moved by Lucas–Kanade to ``grey2``, kept where tracking
     back returns within ``fb_max_px``. Returns the positions (N, 2) and the mask of kept ones
-    (the others keep their predictions). Where the pair is a plane or a rotation the two
+    (the others are not measured: a prediction outside the reach of the image, a track lost).
+    Where the pair is a plane or a rotation the two
     images then differ by the noise only, whatever the chained tracks' drift."""
     import cv2
 
     o = (options or TrackingOptions()).check()
     h, w = grey2.shape[:2]
     H = np.asarray(H, float)
+    keep = np.zeros(len(x1), bool)
+    if len(x1) == 0 or not np.isfinite(H).all():
+        return np.asarray(x1, float).copy(), keep
     warped = cv2.warpPerspective(grey1, H, (w, h), flags=cv2.INTER_LINEAR)
-    p = np.column_stack([x1, np.ones(len(x1))]) @ H.T
-    p = (p[:, :2] / p[:, 2:]).astype(np.float32)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p = np.column_stack([x1, np.ones(len(x1))]) @ H.T
+        p = p[:, :2] / p[:, 2:]
+    seen = np.isfinite(p).all(axis=1) & (np.abs(p) < 4 * max(w, h)).all(axis=1)
+    if not seen.any():
+        return np.asarray(x1, float).copy(), keep
+    x1, p = x1[seen], p[seen].astype(np.float32)
     stop = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 20, 0.03)
     lk = dict(winSize=(o.window, o.window), maxLevel=o.levels, criteria=stop,
               flags=cv2.OPTFLOW_USE_INITIAL_FLOW)  # fmt: skip
@@ -194,5 +203,7 @@ def remeasure(grey1: np.ndarray, grey2: np.ndarray, x1: np.ndarray, H: np.ndarra
     q = q.reshape(-1, 2).astype(np.float64)
     fb = np.linalg.norm(back.reshape(-1, 2) - p.reshape(-1, 2), axis=1)
     inside = (q[:, 0] >= 0) & (q[:, 1] >= 0) & (q[:, 0] <= w - 1) & (q[:, 1] <= h - 1)
-    keep = (st.ravel() == 1) & (st2.ravel() == 1) & (fb < o.fb_max_px) & inside
-    return q, keep
+    keep[seen] = (st.ravel() == 1) & (st2.ravel() == 1) & (fb < o.fb_max_px) & inside
+    out = np.zeros((len(seen), 2))
+    out[seen] = q
+    return out, keep
