@@ -492,11 +492,12 @@ class Sequence:
           only not enough for the criterion to prefer the F: the move went on, with fewer of
           the near tracks that carry it (they move fastest and leave the image first: a
           pedestal's last frames had read as a tilt); or
-        * is too short to have shown the move (its longest key pair is shorter than the
-          shortest baseline at which the mover's criterion preferred the F), unless the
-          mover's key pair of that baseline beside the cut shows more parallax than the
-          other's, beyond chance (the two z-scores differ by more than ``significance``
-          times sqrt 2): then the move stopped (a pedestal, then a tilt).
+        * shows no less parallax than the mover's key pair of the same baseline beside the
+          cut, within chance (their z-scores differ by at most ``significance`` times
+          sqrt 2): nothing says the move stopped, as when the other is too short for either
+          to show it. Where the mover shows more, beyond chance, the move stopped (a
+          pedestal, then a tilt). A consecutive pair (no baseline) joins a mover whose move
+          showed.
 
         A translation's image motion changes as the tracks on the near and the far surfaces
         come and go, which cuts one move in several; where the image motion differs (a
@@ -513,10 +514,11 @@ class Sequence:
         if other.keys and all((e.get("parallax_z") or 0.0) > sig for e in other.keys):
             return True
         base = max((e["_x"][3] - e["_x"][2] for e in other.keys), default=0)
+        base = min(base, mover.b - mover.a)
         if base < 2:  # a consecutive pair: no parallax to compare
             return any(self.shown_at(e) is not None for e in mover.keys)
         # the mover's key pair of that baseline beside the cut, against the other's
-        ka = mover.a if mover.a >= other.b else max(mover.a, mover.b - base)
+        ka = mover.a if mover.a >= other.b else mover.b - base
         z_mover = self.key(ka, ka + base, cases=False).get("parallax_z") or 0.0
         z_other = min(e.get("parallax_z") or 0.0 for e in other.keys)
         return z_mover - z_other <= sig * np.sqrt(2)
