@@ -230,11 +230,14 @@ def lens_error(an, fit, quantities: dict, a: np.ndarray, b: np.ndarray, lens) ->
             continue
         if hi.shape != std.shape or not np.isfinite(np.concatenate([hi, lo, std], None)).all():
             continue  # an undetermined quantity stays so
-        total = np.hypot(std, np.abs(hi - lo) / 2)
-        out[name] = {**q, "std": total.tolist() if total.ndim else float(total),
-                     "std_lens": (np.abs(hi - lo) / 2).tolist() if total.ndim
-                     else float(abs(hi - lo) / 2)}  # fmt: skip
+        part = np.abs(hi - lo) / 2
+        out[name] = {**q, "std": _plain(np.hypot(std, part)), "std_lens": _plain(part)}
     return out
+
+
+def _plain(v: np.ndarray):
+    """A number or a list of them, as the JSON holds them."""
+    return v.tolist() if v.ndim else float(v)
 
 
 def _assumed(an, fit) -> dict:

@@ -195,13 +195,7 @@ class Sequence:
         if (ka, kb) in self._keys and cases and not self._keys[ka, kb]["_cases"]:
             del self._keys[ka, kb]  # analysed for the move only: now with its cases
         if (ka, kb) not in self._keys:
-            fr = self.tracks.frames
-            x1, x2 = self.tracks.matches(ka, kb)
-            e = {"frames": [fr[ka], fr[kb]], "kind_of_pair": "key", "matches": len(x1)}
-            e.update(analysed(x1, x2, self.size, self.focal, self.centre,
-                              self.cases and cases, self.seed, self.opts,
-                              DEFAULT_MIN_NOISE_PX))  # fmt: skip
-            e["_x"], e["_cases"] = (x1, x2, ka, kb), cases
+            e = self._entry(*self.tracks.matches(ka, kb), ka, kb, cases)
             moved = moving_f(e.get("_analysis"))
             if moved is None and (e.get("parallax_z") or 0.0) > self.opts.significance:
                 e = self.remeasured(e, cases)
@@ -231,14 +225,19 @@ class Sequence:
                              self.opts.tracking)  # fmt: skip
         if keep.sum() < max(MIN_MATCHES, self.opts.min_tracks):
             return e  # too few measured again: the tracks' reading stands
-        x1, x2 = x1[keep], x2[keep]
-        out = {"frames": e["frames"], "kind_of_pair": "key", "matches": len(x1),
-               "remeasured": {"tracks": len(keep), "kept": int(keep.sum()),
-                              "parallax_z_tracked": e.get("parallax_z")}}  # fmt: skip
-        out.update(analysed(x1, x2, self.size, self.focal, self.centre, self.cases and cases,
-                            self.seed, self.opts, DEFAULT_MIN_NOISE_PX))  # fmt: skip
-        out["_x"], out["_cases"] = (x1, x2, ka, kb), cases
-        return out
+        again = {"tracks": len(keep), "kept": int(keep.sum()),
+                 "parallax_z_tracked": e.get("parallax_z")}  # fmt: skip
+        return self._entry(x1[keep], x2[keep], ka, kb, cases, remeasured=again)
+
+    def _entry(self, x1, x2, ka: int, kb: int, cases: bool, **extra) -> dict:
+        """The JSON entry of key pair ``ka``, ``kb`` on matches ``x1``, ``x2`` (``extra``
+        after its ``matches``), with the papers' analysis and what the reading needs."""
+        fr = self.tracks.frames
+        e = {"frames": [fr[ka], fr[kb]], "kind_of_pair": "key", "matches": len(x1), **extra}
+        e.update(analysed(x1, x2, self.size, self.focal, self.centre, self.cases and cases,
+                          self.seed, self.opts, DEFAULT_MIN_NOISE_PX))  # fmt: skip
+        e["_x"], e["_cases"] = (x1, x2, ka, kb), cases
+        return e
 
     def moving(self, e: dict) -> dict | None:
         """The pair that shows that the camera moved over key pair ``e``: itself where the

@@ -75,6 +75,33 @@ class Tracks:
         return int(np.intersect1d(self.ids[a], self.ids[b], assume_unique=True).size)
 
 
+def _lucas_kanade(o: TrackingOptions) -> dict:
+    """The pyramidal Lucas–Kanade arguments of ``cv2.calcOpticalFlowPyrLK``."""
+    import cv2
+
+    stop = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 20, 0.03)
+    return dict(winSize=(o.window, o.window), maxLevel=o.levels, criteria=stop)
+
+
+def _forward_backward(grey1, grey2, p0, lk: dict, fb_max_px: float, start: bool = False):
+    """Points ``p0`` (N, 2) of ``grey1`` tracked to ``grey2`` (pixels, float64), and the mask
+    of those kept: found both ways, back within ``fb_max_px`` of where they started, inside
+    ``grey2``. With ``start`` each point starts from its own position in both directions
+    (``OPTFLOW_USE_INITIAL_FLOW``) instead of the pyramid's guess."""
+    import cv2
+
+    p0 = np.asarray(p0, np.float32).reshape(-1, 1, 2)
+    if start:
+        lk = {**lk, "flags": cv2.OPTFLOW_USE_INITIAL_FLOW}
+    p1, st, _ = cv2.calcOpticalFlowPyrLK(grey1, grey2, p0, p0.copy() if start else None, **lk)
+    back, st2, _ = cv2.calcOpticalFlowPyrLK(grey2, grey1, p1, p0.copy() if start else None, **lk)
+    h, w = grey2.shape[:2]
+    p1 = p1.reshape(-1, 2).astype(np.float64)
+    fb = np.linalg.norm(back.reshape(-1, 2) - p0.reshape(-1, 2), axis=1)
+    inside = (p1[:, 0] >= 0) & (p1[:, 1] >= 0) & (p1[:, 0] <= w - 1) & (p1[:, 1] <= h - 1)
+    return p1, (st.ravel() == 1) & (st2.ravel() == 1) & (fb < fb_max_px) & inside
+
+
 class Tracker:
     """Feed grey frames in order with :meth:`add`; the tracks grow in :attr:`tracks`."""
 
@@ -86,8 +113,7 @@ class Tracker:
         o = self.options
         w, h = size
         self.min_distance = max(3.0, o.min_distance * max(w, h))
-        stop = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 20, 0.03)
-        self.lk = dict(winSize=(o.window, o.window), maxLevel=o.levels, criteria=stop)
+        self.lk = _lucas_kanade(o)
         self.tracks = Tracks()
         self._prev: np.ndarray | None = None
         self._next_id = 0
@@ -112,19 +138,12 @@ class Tracker:
         return np.concatenate([ids, new_ids]), np.concatenate([xy, new])
 
     def add(self, frame: int, grey: np.ndarray) -> None:
-        cv2, o = self._cv2, self.options
+        o = self.options
         t = self.tracks
         if self._prev is None or not t.ids or len(t.ids[-1]) == 0:
             ids, xy = self._detect(grey, np.zeros(0, np.int64), np.zeros((0, 2)))
         else:
-            p0 = t.xy[-1].astype(np.float32).reshape(-1, 1, 2)
-            p1, st, _ = cv2.calcOpticalFlowPyrLK(self._prev, grey, p0, None, **self.lk)
-            back, st2, _ = cv2.calcOpticalFlowPyrLK(grey, self._prev, p1, None, **self.lk)
-            h, w = grey.shape
-            p1 = p1.reshape(-1, 2).astype(np.float64)
-            fb = np.linalg.norm(back.reshape(-1, 2) - p0.reshape(-1, 2), axis=1)
-            inside = (p1[:, 0] >= 0) & (p1[:, 1] >= 0) & (p1[:, 0] <= w - 1) & (p1[:, 1] <= h - 1)
-            keep = (st.ravel() == 1) & (st2.ravel() == 1) & (fb < o.fb_max_px) & inside
+            p1, keep = _forward_backward(self._prev, grey, t.xy[-1], self.lk, o.fb_max_px)
             ids, xy = t.ids[-1][keep], p1[keep]
             if len(ids) < o.redetect_share * o.corners:
                 ids, xy = self._detect(grey, ids, xy)
@@ -194,16 +213,8 @@ def remeasure(grey1: np.ndarray, grey2: np.ndarray, x1: np.ndarray, H: np.ndarra
     seen = np.isfinite(p).all(axis=1) & (np.abs(p) < 4 * max(w, h)).all(axis=1)
     if not seen.any():
         return np.asarray(x1, float).copy(), keep
-    x1, p = x1[seen], p[seen].astype(np.float32)
-    stop = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 20, 0.03)
-    lk = dict(winSize=(o.window, o.window), maxLevel=o.levels, criteria=stop,
-              flags=cv2.OPTFLOW_USE_INITIAL_FLOW)  # fmt: skip
-    q, st, _ = cv2.calcOpticalFlowPyrLK(warped, grey2, p, p.copy(), **lk)
-    back, st2, _ = cv2.calcOpticalFlowPyrLK(grey2, warped, q, p.copy(), **lk)
-    q = q.reshape(-1, 2).astype(np.float64)
-    fb = np.linalg.norm(back.reshape(-1, 2) - p.reshape(-1, 2), axis=1)
-    inside = (q[:, 0] >= 0) & (q[:, 1] >= 0) & (q[:, 0] <= w - 1) & (q[:, 1] <= h - 1)
-    keep[seen] = (st.ravel() == 1) & (st2.ravel() == 1) & (fb < o.fb_max_px) & inside
+    q, keep[seen] = _forward_backward(warped, grey2, p[seen], _lucas_kanade(o), o.fb_max_px,
+                                      start=True)  # fmt: skip
     out = np.zeros((len(seen), 2))
     out[seen] = q
     return out, keep
