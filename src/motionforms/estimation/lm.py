@@ -23,6 +23,7 @@ from numba import njit
 
 from ..kind import KINDS
 from .kernels import _epipolar, _spd_solve
+from .kernels.linalg import _cholesky, _cholesky_solve
 from .kernels.residuals import _det3, _homography_terms
 
 __all__ = ["evaluate", "fit_linear", "fit_sampson", "sampson_jacobian", "screen_fit"]
@@ -78,8 +79,9 @@ def evaluate(E: np.ndarray, C: np.ndarray, th: np.ndarray) -> tuple[np.ndarray, 
 
 
 @njit(error_model="numpy", cache=True)
-def _linear_residuals(E, C, th, A, c, ref, r, Jr, M, J, jac):
-    """r = A u - c and its Jacobian, u = s M / |M| with the sign s of M . ref. False where M
+def _linear_residuals(E, C, th, A, identity, c, ref, r, Jr, M, J, u, Ju):
+    """r = A u - c and its Jacobian Jr, u = s M / |M| with the sign s of M . ref (A the
+    identity where ``identity``: not multiplied). M, J, u, Ju are work arrays. False where M
     is zero or not finite."""
     _evaluate(E, C, th, M, J)
     k = th.shape[0]
@@ -95,28 +97,30 @@ def _linear_residuals(E, C, th, A, c, ref, r, Jr, M, J, jac):
         dot += M[q] * ref[q]
     nrm = big * np.sqrt(nrm)
     s = 1.0 if dot >= 0 else -1.0
-    u = np.empty(9)
     for q in range(9):
         u[q] = s * M[q] / nrm
+    for i in range(k):
+        uj = 0.0
+        for q in range(9):
+            uj += u[q] * J[q, i]
+        for q in range(9):
+            Ju[q, i] = s * (J[q, i] - u[q] * uj) / nrm
+    if identity:
+        for q in range(9):
+            r[q] = u[q] - c[q]
+            for i in range(k):
+                Jr[q, i] = Ju[q, i]
+        return True
     for p in range(A.shape[0]):
         acc = -c[p]
         for q in range(9):
             acc += A[p, q] * u[q]
         r[p] = acc
-    if jac:
-        Ju = np.empty((9, k))
         for i in range(k):
-            uj = 0.0
+            acc = 0.0
             for q in range(9):
-                uj += u[q] * J[q, i]
-            for q in range(9):
-                Ju[q, i] = s * (J[q, i] - u[q] * uj) / nrm
-        for p in range(A.shape[0]):
-            for i in range(k):
-                acc = 0.0
-                for q in range(9):
-                    acc += A[p, q] * Ju[q, i]
-                Jr[p, i] = acc
+                acc += A[p, q] * Ju[q, i]
+            Jr[p, i] = acc
     return True
 
 
@@ -134,49 +138,62 @@ def _damped_step(A, g, lam, step):
 
 
 @njit(error_model="numpy", cache=True)
-def _solve_damped(Jr, r, lam, step):
-    """The Marquardt step (J'J + lam (diag J'J + 1e-12)) step = -J'r."""
-    m, k = Jr.shape
-    A = np.empty((k, k))
-    g = np.empty(k)
-    for a in range(k):
-        acc = 0.0
-        for i in range(m):
-            acc += Jr[i, a] * r[i]
-        g[a] = acc
-        for b in range(a + 1):
-            acc = 0.0
-            for i in range(m):
-                acc += Jr[i, a] * Jr[i, b]
-            A[a, b] = acc
-            A[b, a] = acc
-    _damped_step(A, g, lam, step)
+def _linear_workspace(k, m):
+    """The work arrays of :func:`_fit_linear` for k parameters and m residuals."""
+    return (np.empty(k), np.empty(k), np.empty(m), np.empty(m), np.empty((m, k)),
+            np.empty((m, k)), np.empty(9), np.empty((9, k)), np.empty(9), np.empty((9, k)),
+            np.empty((k, k)), np.empty(k), np.empty(k))  # fmt: skip
 
 
 @njit(error_model="numpy", cache=True)
-def _fit_linear(E, C, th, A, c, ref, iters, rtol):
-    k = th.shape[0]
-    m = A.shape[0]
-    r, r2 = np.empty(m), np.empty(m)
-    Jr, Jr2 = np.empty((m, k)), np.empty((m, k))
-    M, J = np.empty(9), np.empty((9, k))
-    th = th.copy()
-    if not _linear_residuals(E, C, th, A, c, ref, r, Jr, M, J, True):
-        return th, np.inf
-    cost = (r**2).sum()
+def _fit_linear(E, C, th0, A, identity, c, ref, iters, rtol, work):
+    """Levenberg-Marquardt on |A u(th) - c|^2 from th0 (see :func:`fit_linear`), in the work
+    arrays of :func:`_linear_workspace` (no allocation per step): the parameters are left in
+    ``work[0]``; returns the cost."""
+    th, trial, r, r2, Jr, Jr2, M, J, u, Ju, N, g, step = work
+    k = th0.shape[0]
+    m = r.shape[0]
+    for i in range(k):
+        th[i] = th0[i]
+    if not _linear_residuals(E, C, th, A, identity, c, ref, r, Jr, M, J, u, Ju):
+        return np.inf
+    cost = 0.0
+    for p in range(m):
+        cost += r[p] ** 2
     if not np.isfinite(cost):
-        return th, np.inf
+        return np.inf
     lam = 1e-3
-    step = np.empty(k)
     for _ in range(iters):
-        _solve_damped(Jr, r, lam, step)
-        trial = th + step
-        ok = _linear_residuals(E, C, trial, A, c, ref, r2, Jr2, M, J, True)
-        c2 = (r2**2).sum() if ok else np.inf
+        # the damped normal equations (J'J + lam (diag J'J + 1e-12)) step = -J'r
+        for a in range(k):
+            acc = 0.0
+            for p in range(m):
+                acc += Jr[p, a] * r[p]
+            g[a] = -acc
+            for b in range(a + 1):
+                acc = 0.0
+                for p in range(m):
+                    acc += Jr[p, a] * Jr[p, b]
+                N[a, b] = acc
+                N[b, a] = acc
+        for a in range(k):
+            N[a, a] += lam * (N[a, a] + 1e-12)
+        _cholesky(N, N, True)
+        _cholesky_solve(N, g, step)
+        for i in range(k):
+            trial[i] = th[i] + step[i]
+        c2 = np.inf
+        if _linear_residuals(E, C, trial, A, identity, c, ref, r2, Jr2, M, J, u, Ju):
+            c2 = 0.0
+            for p in range(m):
+                c2 += r2[p] ** 2
         if np.isfinite(c2) and c2 < cost:
-            th = trial
-            r, r2 = r2, r
-            Jr, Jr2 = Jr2, Jr
+            for i in range(k):
+                th[i] = trial[i]
+            for p in range(m):
+                r[p] = r2[p]
+                for i in range(k):
+                    Jr[p, i] = Jr2[p, i]
             done = cost - c2 <= rtol * cost
             cost = c2
             lam = max(lam / 3, 1e-12)
@@ -186,7 +203,7 @@ def _fit_linear(E, C, th, A, c, ref, iters, rtol):
             lam *= 4
             if lam > 1e8:
                 break
-    return th, cost
+    return cost
 
 
 def fit_linear(E, C, th, A, c, ref, iters: int, rtol: float = 1e-5) -> tuple[np.ndarray, float]:
@@ -195,33 +212,36 @@ def fit_linear(E, C, th, A, c, ref, iters: int, rtol: float = 1e-5) -> tuple[np.
     cost, after ``iters`` steps, or when the damping exceeds 1e8."""
     th = np.ascontiguousarray(th, dtype=np.float64)
     A = np.ascontiguousarray(A, dtype=np.float64)
-    th, cost = _fit_linear(E, C, th, A, np.ascontiguousarray(c, dtype=np.float64),
-                           np.ascontiguousarray(ref, dtype=np.float64), iters, rtol)  # fmt: skip
-    return th, float(cost)
+    work = _linear_workspace(len(th), A.shape[0])
+    cost = _fit_linear(E, C, th, A, False, np.ascontiguousarray(c, dtype=np.float64),
+                       np.ascontiguousarray(ref, dtype=np.float64), iters, rtol, work)  # fmt: skip
+    return work[0].copy(), float(cost)
 
 
 @njit(error_model="numpy", cache=True)
 def _screen_fit(E, C, starts, target, L, tol, agreeing, iters_target, iters_data):
     k = starts.shape[1]
-    eye = np.eye(9)
+    eye = np.empty((0, 0))
     zero = np.zeros(9)
+    work = _linear_workspace(k, 9)
     best_th = np.zeros(k)
     best = np.inf
     reached = 0  # starts that ended at the lowest cost so far (within 1e-6 of it)
     for i in range(starts.shape[0]):
-        th, cost = _fit_linear(E, C, starts[i], eye, target, target, iters_target, 1e-5)
+        cost = _fit_linear(E, C, starts[i], eye, True, target, target, iters_target, 1e-5, work)
         if cost < best * (1 - 1e-6):
             reached = 1
         elif cost <= best * (1 + 1e-6):
             reached += 1
         if cost < best:
-            best_th, best = th, cost
+            best = cost
+            best_th[:] = work[0]
         if best < tol or reached >= agreeing:
             break
     if not np.isfinite(best):
         return best_th, np.inf, False
-    th, cost = _fit_linear(E, C, best_th, L, zero, target, iters_data, 1e-5)
-    return th, cost, True
+    cost = _fit_linear(E, C, best_th, L, False, zero, target, iters_data, 1e-5, work)
+    return work[0].copy(), cost, True
 
 
 def screen_fit(E, C, starts, target, L, tol: float, agreeing: int, iters_target: int,
