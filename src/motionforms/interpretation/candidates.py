@@ -23,7 +23,9 @@ __all__ = [
     "form_of_kind",
     "forms_of",
     "ordered",
+    "ordered_head",
     "parameter_count",
+    "reading_and_count",
 ]
 
 Group = tuple[Semantics, list[Case]]
@@ -126,6 +128,25 @@ def ordered(form_id: str, max_cases: int = 2000) -> list[Group]:
         )
 
     return store.cached(f"ordered:{form_id}:{max_cases}", compute)
+
+
+@catalog.register_cache
+@lru_cache(maxsize=64)
+def reading_and_count(form_id: str, max_cases: int = 2000) -> tuple[str, int]:
+    """The first two of :func:`candidates` (the reading, how many cases the form has) without
+    reading its list of cases; cached in memory and on disk."""
+    return tuple(
+        store.cached(f"count:{form_id}:{max_cases}", lambda: candidates(form_id, max_cases)[:2])
+    )
+
+
+@catalog.register_cache
+@lru_cache(maxsize=256)
+def ordered_head(form_id: str, max_cases: int, n: int) -> list[Group]:
+    """The first n groups of :func:`ordered`, stored apart: a search mostly ends within them,
+    and the whole list of a general F (1726 groups) takes 15 ms to read."""
+    key = f"ordered:{form_id}:{max_cases}:{n}"
+    return store.cached(key, lambda: ordered(form_id, max_cases)[:n])
 
 
 def common_key(case: Case) -> tuple[int, int] | None:

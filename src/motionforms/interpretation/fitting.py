@@ -14,7 +14,7 @@ from ..estimation import lm
 from ..estimation.geometry import packed, sampson
 from ..options import DEFAULT, BacktrackOptions
 from ..selection.criteria import CHI2_99, criterion_penalty, criterion_value
-from .candidates import candidates, form_of_kind, forms_of
+from .candidates import form_of_kind, forms_of, reading_and_count
 from .model import CaseModel, case_model
 from .screening import linearised, screen, unit
 
@@ -194,7 +194,7 @@ def fit_case(
         if own is None:
             return None
         form = catalog.form(own)
-    reading = candidates(form.id, options.max_candidate_cases)[0]
+    reading = reading_and_count(form.id, options.max_candidate_cases)[0]
     case = parse_case(info.label)
     sem = semantics(complete(case), form.kind, reading)
     a, b = x1[inliers], x2[inliers]

@@ -10,7 +10,7 @@ from .. import catalog
 from ..derivation.semantics import Semantics
 from ..options import DEFAULT, BacktrackOptions
 from ..selection.criteria import parameter_penalty, prefer_simpler, stable
-from .candidates import candidates, common_candidates, ordered, parameter_count
+from .candidates import common_candidates, ordered, ordered_head, parameter_count, reading_and_count
 from .fitting import CaseFit, fit_group
 from .model import case_model
 from .screening import linearised, screen
@@ -24,6 +24,11 @@ class Backtracking:
 
     fits: list[CaseFit]
     screened: int
+
+
+def _after(form_id: str, max_cases: int, start: int):
+    """The form's groups in order from ``start`` on; the whole list is read at the first."""
+    yield from ordered(form_id, max_cases)[start:]
 
 
 def interpret(
@@ -54,18 +59,19 @@ def interpret(
     """
     if int(np.count_nonzero(inliers)) < max(form.dof, 1):
         return Backtracking([], 0)  # a runner-up without inliers at the noise level: no case
-    _, n_cases, _ = candidates(form.id, options.max_candidate_cases)
-    order = ordered(form.id, options.max_candidate_cases)
+    _, n_cases = reading_and_count(form.id, options.max_candidate_cases)
     a, b = x1[inliers], x2[inliers]
     rng = np.random.default_rng(seed)
     lin = linearised(form.kind, M_hat, a, b, sigma, options.gross)
     margin = options.screen_margin * parameter_penalty(criterion, len(x1))
-    simplest = order[: options.simplest]
+    simplest = ordered_head(form.id, options.max_candidate_cases, options.simplest)
     if good_enough is None:
         phases = [simplest]
     else:
         further = (  # lazy: read only if the first phases find nothing
-            kv for kv in order[options.simplest :] if parameter_count(kv[1][0]) <= form.dof + 1
+            kv
+            for kv in _after(form.id, options.max_candidate_cases, options.simplest)
+            if parameter_count(kv[1][0]) <= form.dof + 1
         )
         common = common_candidates(form, M_hat, options.max_common)
         # a form of very many cases (the general F): its simplest cases are quarter turns and
