@@ -224,3 +224,17 @@ def test_corners_on_a_repeated_texture_are_not_tracked():
     assert distinct(blobs, inner, 10).all()
     assert distinct(weave, np.array([[5.0, 5.0]]), 10).all()
     assert distinct(weave, inner, 1).all()  # a 3-px window reaches no shift of 2 px
+
+
+@pytest.mark.slow
+def test_a_focal_no_turn_determines_is_said_to_be_assumed(phases_video, capsys):
+    """A roll about the optical axis and a zoom fix no focal (Hartley's needs a pan or a
+    tilt): the JSON's source is the plain word the docs name, the text says what it means."""
+    import json
+
+    assert main(["video", str(phases_video), "--json"]) == 0
+    focal = json.loads(capsys.readouterr().out)["focal"]
+    assert focal["source"] == "assumed" and focal["std_px"] is None
+    assert main(["video", str(phases_video)]) == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert "(assumed: the image diagonal; angles uncertain)" in first

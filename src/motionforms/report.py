@@ -531,7 +531,10 @@ def _overview(d: dict, segments) -> str:
     facts.append(f"{len(d.get('pairs') or [])} pairs")
     if f.get("value_px") is not None:
         std = f" ± {f['std_px']:g}" if f.get("std_px") else ""
-        facts.append(f"focal {f['value_px']:g}{std} px ({f.get('source', '')}, "
+        source = f.get("source", "")
+        if source == "assumed":
+            source = "assumed: the image diagonal, so the angles are uncertain"
+        facts.append(f"focal {f['value_px']:g}{std} px ({source}, "
                      f"at frame {f.get('at_frame', 0)})")  # fmt: skip
     if t.get("wall_s") is not None:
         speed = f" ({t['frames_per_s']:g} frames/s)" if t.get("frames_per_s") else ""

@@ -263,8 +263,11 @@ def _cmd_video(args) -> int:
     t = v.timing
     f = v.focal
     std = f" +- {f['std_px']}" if f.get("std_px") is not None else ""
+    source = f["source"]
+    if source == "assumed":  # no turn to estimate it from: pan and tilt angles scale with it
+        source = "assumed: the image diagonal; angles uncertain"
     print(f"{v.path}: {v.frames_read} frames read, {t['frames_per_s']} frames/s; focal "
-          f"{f['value_px']}{std} px ({f['source']})")  # fmt: skip
+          f"{f['value_px']}{std} px ({source})")  # fmt: skip
     if v.bad_frames:
         print(f"  frames that did not decode: {v.bad_frames[:10]}")
     print(v.summary())

@@ -334,7 +334,7 @@ class Sequence:
             tot, se, _ = combine(v, s)
             self.f_ref, rel, source = tot / len(v), se / len(v), "estimated"
         else:
-            rel, source = None, "assumed (the image diagonal): angles uncertain"
+            rel, source = None, "assumed"
         self.rel = rel or 0.0
         self.focal_known = rel is not None
         f = float(np.exp(self.f_ref))
