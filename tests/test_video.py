@@ -238,3 +238,27 @@ def test_a_focal_no_turn_determines_is_said_to_be_assumed(phases_video, capsys):
     assert main(["video", str(phases_video)]) == 0
     first = capsys.readouterr().out.splitlines()[0]
     assert "(assumed: the image diagonal; angles uncertain)" in first
+
+
+@pytest.mark.slow
+def test_a_lens_that_hurts_the_f_is_not_adopted(tmp_path):
+    """Held-out clip 6 of ``bench/camera_moves.py``: a truck right over the Aloe scene
+    (depth-image-based rendering, no lens). Its key pair's H with a division parameter of
+    73 px at the corner beat the F by 180 and the truck read as a pan; undistorted that way,
+    the best F fits 33 worse than on the matches as they are, which a true lens cannot do:
+    the lens is refused and the truck named."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).parents[1] / "bench"))
+    pytest.importorskip("cv2")
+    if not (DATA / "opencv_samples" / "aloe_rectified_stereo").exists():
+        pytest.skip("shared/realdata is not beside the repo")
+    import render_moves as rm
+
+    spec = rm.variant_specs(6)["truck-right"]
+    path = tmp_path / "truck-right.mp4"
+    rm.write_video(path, rm.render_clip(spec))
+    v = analyze_video(path, progress=False, cases=False)
+    assert [s["primitives"] for s in v.segments] == [["truck-right"]]
+    d = np.array(v.segments[0]["rates"]["translation_direction"]["value"])
+    assert d[0] > 0.95

@@ -498,8 +498,14 @@ def analyze(
             else:
                 lens = None
         elif lens is not None:  # every form fitted again to the undistorted matches
-            a, b = _frozen(undistort(a, lens.lam)), _frozen(undistort(b, lens.lam))
-            res = fit_forms(a, b, np.random.default_rng(seed), **opts)
+            au, bu = _frozen(undistort(a, lens.lam)), _frozen(undistort(b, lens.lam))
+            res_u = fit_forms(au, bu, np.random.default_rng(seed), **opts)
+            worse = _f_bent(res, res_u, criterion, opts["min_sigma"], sel)
+            if worse is None:
+                a, b, res = au, bu, res_u
+            else:
+                lens_evidence.update(adopted=False, f_criterion_undistorted=worse)
+                lens = None
         if lens is None and principal_point is None:
             res, coords, a, b = _centre_convention(res, x1, x2, a, b, coords, sizes, opts, sel)
         ranking, final, h_vs_f = _decide(res, a, b, criterion, opts, sel)
@@ -647,6 +653,32 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float, lens: LensOptions,
         lam, std = _lens_on_all(g, a, b, H, lam, std, lens)
         return Distortion(lam, std * s_p, scale), evidence, True
     return None, evidence, False
+
+
+def _f_bent(res: FitResult, res_u: FitResult, criterion: str, min_sigma: float,
+            sel: SelectionOptions) -> list | None:  # fmt: skip
+    """Whether a lens model that the general H adopted makes the F fit worse: the best F
+    form's criterion on the matches as given (``res``) and as undistorted (``res_u``), both
+    at the first fit's noise level; (before, after) where the second is more than a tie
+    above the first, else None. A lens bends every view alike, so undistorting with a true
+    one cannot hurt the scene's F; a division parameter that helps the H but hurts the F is
+    absorbing the parallax of a 3-D scene, which the F explains as it is (a held-out truck
+    right had read as a pan through a lens of 73 px at the corner, the F 33 worse through
+    it). Only where the undistorted matches still show parallax (:func:`.kinds.parallax`):
+    on a plane or a rotation the F forms are families of degenerate matrices, and their best
+    fit moves with the samples (by 7 on CMP WhiteBoard)."""
+    g = res_u.general
+    if "H" not in g or "F" not in g or not parallax(g["H"], g["F"], min_sigma, sel).significant:
+        return None
+
+    def best_f(r: FitResult) -> float:
+        return min((float(criterion_value(criterion, c.residuals, res.sigma, "F", c.dof))
+                    for c in r.candidates if c.kind == "F"), default=np.inf)  # fmt: skip
+
+    before, after = best_f(res), best_f(res_u)
+    if not (np.isfinite(before) and after > before + sel.tie):
+        return None
+    return [round(before, 4), round(after, 4)]
 
 
 def _lens_f(res: FitResult, a, b, criterion: str, scale: float, lens: LensOptions,
