@@ -39,12 +39,14 @@ def _direction(C, std) -> dict:
     return {"value": [round(float(v), 5) for v in C], "std": [round(float(v), 5) for v in std]}
 
 
-def analysed(x1, x2, size, focal, principal_point, cases, seed, opts, floor) -> dict:
+def analysed(x1, x2, size, focal, principal_point, cases, seed, opts, floor,
+             distortion: bool = True) -> dict:  # fmt: skip
     """The papers' analysis of one pair, as the JSON's pair fields (and ``_analysis``)."""
     if len(x1) < max(MIN_MATCHES, opts.min_tracks):
         return {"status": "degenerate", "reason": f"only {len(x1)} matches", "selected": None}
     a = analyze(x1, x2, image_size=size, focal=focal, principal_point=principal_point,
-                seed=seed, cases=cases, min_noise_px=floor, options=opts.analysis)  # fmt: skip
+                seed=seed, cases=cases, min_noise_px=floor, distortion=distortion,
+                options=opts.analysis)  # fmt: skip
     d = a.to_dict()
     out = {k: d[k] for k in ("status", "reason", "selected", "parameters", "noise_px")}
     par = (a.h_vs_f or {}).get("parallax")
@@ -213,7 +215,10 @@ class Sequence:
         through it as a pan right with a truck left (the sign wrong). Without the lens
         model, a pan through a lens of that strength reads as a pan with a truck and a dolly
         (the distortion's residuals are parallax to an H): the lens stays, and such pairs
-        keep their reading (a truck or a dolly read as a pan or a zoom)."""
+        keep their reading (a truck or a dolly read as a pan or a zoom). Measured again, the
+        pair is analysed without a lens model: the frames and their lens are the same, and
+        the tracks' analysis adopted none (across a default dolly's 4-frame key pair, the
+        tracks measured again had adopted one that took all of its parallax, z 5.2 -> -2.9)."""
         an = e.get("_analysis")
         x1, _, ka, kb = e["_x"]
         fr = self.tracks.frames
@@ -227,15 +232,17 @@ class Sequence:
             return e  # too few measured again: the tracks' reading stands
         again = {"tracks": len(keep), "kept": int(keep.sum()),
                  "parallax_z_tracked": e.get("parallax_z")}  # fmt: skip
-        return self._entry(x1[keep], x2[keep], ka, kb, cases, remeasured=again)
+        return self._entry(x1[keep], x2[keep], ka, kb, cases, lens=False, remeasured=again)
 
-    def _entry(self, x1, x2, ka: int, kb: int, cases: bool, **extra) -> dict:
+    def _entry(self, x1, x2, ka: int, kb: int, cases: bool, lens: bool = True,
+               **extra) -> dict:  # fmt: skip
         """The JSON entry of key pair ``ka``, ``kb`` on matches ``x1``, ``x2`` (``extra``
-        after its ``matches``), with the papers' analysis and what the reading needs."""
+        after its ``matches``), with the papers' analysis (``lens``: whether it may adopt a
+        lens model) and what the reading needs."""
         fr = self.tracks.frames
         e = {"frames": [fr[ka], fr[kb]], "kind_of_pair": "key", "matches": len(x1), **extra}
         e.update(analysed(x1, x2, self.size, self.focal, self.centre, self.cases and cases,
-                          self.seed, self.opts, DEFAULT_MIN_NOISE_PX))  # fmt: skip
+                          self.seed, self.opts, DEFAULT_MIN_NOISE_PX, lens))  # fmt: skip
         e["_x"], e["_cases"] = (x1, x2, ka, kb), cases
         return e
 
