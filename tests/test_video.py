@@ -247,18 +247,38 @@ def test_a_lens_that_hurts_the_f_is_not_adopted(tmp_path):
     73 px at the corner beat the F by 180 and the truck read as a pan; undistorted that way,
     the best F fits 33 worse than on the matches as they are, which a true lens cannot do:
     the lens is refused and the truck named."""
-    import sys
-
-    sys.path.insert(0, str(Path(__file__).parents[1] / "bench"))
-    pytest.importorskip("cv2")
-    if not (DATA / "opencv_samples" / "aloe_rectified_stereo").exists():
-        pytest.skip("shared/realdata is not beside the repo")
-    import render_moves as rm
-
-    spec = rm.variant_specs(6)["truck-right"]
-    path = tmp_path / "truck-right.mp4"
-    rm.write_video(path, rm.render_clip(spec))
-    v = analyze_video(path, progress=False, cases=False)
+    spec = _render_moves().variant_specs(6)["truck-right"]
+    v = analyze_video(_rendered(spec, tmp_path / "truck-right.mp4"), progress=False, cases=False)
     assert [s["primitives"] for s in v.segments] == [["truck-right"]]
     d = np.array(v.segments[0]["rates"]["translation_direction"]["value"])
     assert d[0] > 0.95
+
+
+def _render_moves():
+    """``bench/render_moves.py`` (the benchmark's clips), where the Aloe scene is at hand."""
+    import sys
+
+    pytest.importorskip("cv2")
+    if not (DATA / "opencv_samples" / "aloe_rectified_stereo").exists():
+        pytest.skip("shared/realdata is not beside the repo")
+    sys.path.insert(0, str(Path(__file__).parents[1] / "bench"))
+    import render_moves
+
+    return render_moves
+
+
+def _rendered(spec: dict, path: Path) -> Path:
+    rm = _render_moves()
+    rm.write_video(path, rm.render_clip(spec))
+    return path
+
+
+@pytest.mark.slow
+def test_a_key_pair_measured_again_adopts_no_lens(tmp_path):
+    """The benchmark's dolly out (Aloe, 1 cm a frame): measured again across its 4-frame key
+    pair 11-15, the tracks had adopted a division model of 25 px at the corner that took all
+    their parallax (z 5.25 -> -2.88), and the clip read as a dolly, a zoom out, a dolly. The
+    frames and their lens are those of the tracks' analysis, which adopted none."""
+    spec = _render_moves().clip_specs()["dolly-out"]
+    v = analyze_video(_rendered(spec, tmp_path / "dolly-out.mp4"), progress=False, cases=False)
+    assert [s["primitives"] for s in v.segments] == [["dolly-out"]]
