@@ -241,17 +241,38 @@ def test_a_focal_no_turn_determines_is_said_to_be_assumed(phases_video, capsys):
 
 
 @pytest.mark.slow
-def test_a_lens_that_hurts_the_f_is_not_adopted(tmp_path):
+def test_a_lens_that_hurts_the_f_is_not_adopted(tmp_path, capsys):
     """Held-out clip 6 of ``bench/camera_moves.py``: a truck right over the Aloe scene
     (depth-image-based rendering, no lens). Its key pair's H with a division parameter of
     73 px at the corner beat the F by 180 and the truck read as a pan; undistorted that way,
     the best F fits 33 worse than on the matches as they are, which a true lens cannot do:
     the lens is refused and the truck named."""
     spec = _render_moves().variant_specs(6)["truck-right"]
-    v = analyze_video(_rendered(spec, tmp_path / "truck-right.mp4"), progress=False, cases=False)
+    path = _rendered(spec, tmp_path / "truck-right.mp4")
+    v = analyze_video(path, progress=False, cases=False)
     assert [s["primitives"] for s in v.segments] == [["truck-right"]]
     d = np.array(v.segments[0]["rates"]["translation_direction"]["value"])
     assert d[0] > 0.95
+    # the key pair's tracks, analysed as a user would: the refused lens is said
+    import cv2
+
+    from motionforms.video.tracking import Tracker
+
+    cap, tracker, k = cv2.VideoCapture(str(path)), None, 0
+    while (r := cap.read())[0]:
+        grey = cv2.cvtColor(r[1], cv2.COLOR_BGR2GRAY)
+        tracker = tracker or Tracker(grey.shape[::-1])
+        tracker.add(k, grey)
+        k += 1
+    x1, x2 = tracker.tracks.matches(0, k - 1)
+    csv = tmp_path / "key.csv"
+    np.savetxt(csv, np.c_[x1, x2], delimiter=",", header="x1,y1,x2,y2", comments="")
+    rm = _render_moves()
+    capsys.readouterr()
+    assert main(["analyze", "--matches", str(csv), "--image-size", str(rm.W), str(rm.H)]) == 0
+    out = capsys.readouterr().out
+    assert "no lens model: the H's division model makes the F fit worse" in out
+    assert out.splitlines()[1].startswith("selected F")
 
 
 def _render_moves():

@@ -225,6 +225,12 @@ def _cmd_analyze(args) -> int:
             f"lens distortion (division model): lambda {lens['lambda_per_px2']:.4g} / px^2, "
             f"{lens['corner_shift_px']:g} px at the corner; matrices map undistorted pixels"
         )
+    elif lens and lens.get("f_criterion_undistorted"):
+        before, after = lens["f_criterion_undistorted"]
+        print(
+            f"no lens model: the H's division model makes the F fit worse (criterion {before} "
+            f"-> {after}), so it fitted the scene's depth, not a lens"
+        )
     if d["input"].get("duplicate_matches"):
         print(f"{d['input']['duplicate_matches']} repeated matches counted once")
     shared = d["input"].get("shared_points")

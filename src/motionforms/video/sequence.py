@@ -210,9 +210,10 @@ class Sequence:
         """Key pair ``e`` analysed again on its tracks measured across the pair
         (:func:`.tracking.remeasure`, by the best H), where the frames are kept and no lens
         was adopted; ``e`` as it was otherwise. Through an adopted lens model the warp is
-        possible, but the lens had absorbed part of the parallax: a held-out truck right,
-        whose key pairs adopted a division model with 73 px at the corner, read again
-        through it as a pan right with a truck left (the sign wrong). Without the lens
+        possible, but a lens model that absorbed part of the parallax would stay: a held-out
+        truck right, whose key pairs had adopted a division model with 73 px at the corner
+        (the analysis now refuses it: it makes the F fit worse), read again through it as a
+        pan right with a truck left (the sign wrong). Without the lens
         model, a pan through a lens of that strength reads as a pan with a truck and a dolly
         (the distortion's residuals are parallax to an H): the lens stays, and such pairs
         keep their reading (a truck or a dolly read as a pan or a zoom). Measured again, the
