@@ -659,14 +659,16 @@ def _f_bent(res: FitResult, res_u: FitResult, criterion: str, min_sigma: float,
             sel: SelectionOptions) -> list | None:  # fmt: skip
     """Whether a lens model that the general H adopted makes the F fit worse: the best F
     form's criterion on the matches as given (``res``) and as undistorted (``res_u``), both
-    at the first fit's noise level; (before, after) where the second is more than a tie
-    above the first, else None. A lens bends every view alike, so undistorting with a true
-    one cannot hurt the scene's F; a division parameter that helps the H but hurts the F is
-    absorbing the parallax of a 3-D scene, which the F explains as it is (a held-out truck
-    right had read as a pan through a lens of 73 px at the corner, the F 33 worse through
-    it). Only where the undistorted matches still show parallax (:func:`.kinds.parallax`):
-    on a plane or a rotation the F forms are families of degenerate matrices, and their best
-    fit moves with the samples (by 7 on CMP WhiteBoard)."""
+    at the first fit's noise level; (before, after) where the second is above the first by
+    more than the lens model's own price (one parameter's penalty, ln 4n for GRIC), else
+    None. A lens bends every view alike, so undistorting with a true one does not hurt the
+    scene's F; a division parameter that helps the H but costs the F more than it is worth
+    is absorbing the parallax of a 3-D scene, which the F explains as it is (a held-out
+    truck right had read as a pan through a lens of 73 px at the corner, the F 33 worse
+    through it). The two F are separate robust fits, whose criteria differ by their samples
+    alone by up to 8 on CMP's planes (WhiteBoard, Brussels: a plane's F is a family of
+    degenerate matrices, and repeated façades give it "parallax"). Only where the
+    undistorted matches still show parallax (:func:`.kinds.parallax`)."""
     g = res_u.general
     if "H" not in g or "F" not in g or not parallax(g["H"], g["F"], min_sigma, sel).significant:
         return None
@@ -676,7 +678,8 @@ def _f_bent(res: FitResult, res_u: FitResult, criterion: str, min_sigma: float,
                     for c in r.candidates if c.kind == "F"), default=np.inf)  # fmt: skip
 
     before, after = best_f(res), best_f(res_u)
-    if not (np.isfinite(before) and after > before + sel.tie):
+    price = parameter_penalty(criterion, len(g["F"].residuals))
+    if not (np.isfinite(before) and after > before + price):
         return None
     return [round(before, 4), round(after, 4)]
 
