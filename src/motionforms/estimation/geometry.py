@@ -121,27 +121,38 @@ def sampson_weights(kind: str, M: np.ndarray, x1: np.ndarray, x2: np.ndarray) ->
     return 1.0 / np.maximum(den, 1e-12 * max(float(np.max(den)), 1e-300))
 
 
-_PACKED: dict = {}
-
-
-def packed(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
-    """The matches as the kernels take them: (4, N), rows x1, y1, x2, y2. Read-only arrays
-    (an analysis freezes its matches) are packed once: the same pair is scored hundreds of
-    times per analysis."""
+def per_frozen_pair(cache: dict, x1, x2, compute):
+    """``compute(x1, x2)``, kept in ``cache`` (its 8 latest pairs) where both arrays are
+    read-only: an analysis freezes its matches, and the same pair is used hundreds of times
+    per analysis. Keyed by identity, checked by weak references (an id can be reused)."""
     frozen = (isinstance(x1, np.ndarray) and isinstance(x2, np.ndarray)
               and not x1.flags.writeable and not x2.flags.writeable)  # fmt: skip
     if frozen:
-        hit = _PACKED.get((id(x1), id(x2)))
+        hit = cache.get((id(x1), id(x2)))
         if hit is not None and hit[0]() is x1 and hit[1]() is x2:
             return hit[2]
+    value = compute(x1, x2)
+    if frozen:
+        if len(cache) >= 8:
+            cache.pop(next(iter(cache)))
+        cache[(id(x1), id(x2))] = (weakref.ref(x1), weakref.ref(x2), value)
+    return value
+
+
+_PACKED: dict = {}
+
+
+def _pack(x1, x2) -> np.ndarray:
     P = np.empty((4, len(x1)))
     P[:2] = np.asarray(x1, dtype=np.float64).T
     P[2:] = np.asarray(x2, dtype=np.float64).T
-    if frozen:
-        if len(_PACKED) >= 8:
-            _PACKED.pop(next(iter(_PACKED)))
-        _PACKED[(id(x1), id(x2))] = (weakref.ref(x1), weakref.ref(x2), P)
     return P
+
+
+def packed(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """The matches as the kernels take them: (4, N), rows x1, y1, x2, y2; packed once for
+    read-only arrays (:func:`per_frozen_pair`)."""
+    return per_frozen_pair(_PACKED, x1, x2, _pack)
 
 
 def _flat(M: np.ndarray) -> np.ndarray:

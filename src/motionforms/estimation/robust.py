@@ -7,7 +7,6 @@ then fitted and scored (see :mod:`motionforms.estimation.pipeline`).
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,7 +14,7 @@ import numpy as np
 from ..kind import KINDS
 from ..options import RobustOptions
 from . import kernels
-from .geometry import capped_sums, packed, sampson, weighted_gram
+from .geometry import capped_sums, packed, per_frozen_pair, sampson, weighted_gram
 from .noise import mixture_scale, outlier_density
 
 __all__ = [
@@ -71,27 +70,21 @@ def one_per_point(x1: np.ndarray, x2: np.ndarray) -> np.ndarray | None:
     points. Of a group at most one match is right: the pre-emptive scoring takes one of each,
     or a model through the shared point (a homography onto it, an F with its epipole there)
     would score every match of the group as an inlier. Kept for read-only arrays (an
-    analysis's frozen matches, fitted several times), as :func:`.geometry.packed` is."""
-    frozen = not x1.flags.writeable and not x2.flags.writeable
-    if frozen:
-        hit = _GROUPS.get((id(x1), id(x2)))
-        if hit is not None and hit[0]() is x1 and hit[1]() is x2:
-            return hit[2]
+    analysis's frozen matches, fitted several times: :func:`.geometry.per_frozen_pair`)."""
+    return per_frozen_pair(_GROUPS, x1, x2, _groups)
+
+
+def _groups(x1: np.ndarray, x2: np.ndarray) -> np.ndarray | None:
     n = len(x1)
     (i1, c1), (i2, c2) = point_ids(x1), point_ids(x2)
-    label = None
-    if len(c1) < n or len(c2) < n:
-        from scipy.sparse import coo_matrix
-        from scipy.sparse.csgraph import connected_components
+    if len(c1) == n and len(c2) == n:
+        return None
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
 
-        n1, n2 = len(c1), len(c2)
-        graph = coo_matrix((np.ones(n), (i1, n1 + i2)), shape=(n1 + n2, n1 + n2))
-        label = connected_components(graph, directed=False)[1][i1]
-    if frozen:
-        if len(_GROUPS) >= 8:
-            _GROUPS.pop(next(iter(_GROUPS)))
-        _GROUPS[(id(x1), id(x2))] = (weakref.ref(x1), weakref.ref(x2), label)
-    return label
+    n1, n2 = len(c1), len(c2)
+    graph = coo_matrix((np.ones(n), (i1, n1 + i2)), shape=(n1 + n2, n1 + n2))
+    return connected_components(graph, directed=False)[1][i1]
 
 
 def best_of_each(r: np.ndarray, groups: np.ndarray | None) -> np.ndarray:
