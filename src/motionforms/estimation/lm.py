@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit
 
 from ..kind import KINDS
-from .kernels import _epipolar, _spd_solve
+from .kernels import _epipolar
 from .kernels.linalg import _cholesky, _cholesky_solve
 from .kernels.residuals import _det3, _homography_terms
 
@@ -125,16 +125,24 @@ def _linear_residuals(E, C, th, A, identity, c, ref, r, Jr, M, J, u, Ju):
 
 
 @njit(error_model="numpy", cache=True)
-def _damped_step(A, g, lam, step):
+def _damped_solve(A, g, lam, D, step):
     """The Marquardt step from the normal equations A = J'J, g = J'r:
-    (A + lam (diag A + 1e-12)) step = -g (A is left as it is)."""
+    (A + lam (diag A + 1e-12)) step = -g, in the work matrix D (A is left as it is)."""
     k = g.shape[0]
-    D = np.empty((k, k))
     for a in range(k):
         for b in range(k):
             D[a, b] = A[a, b]
         D[a, a] += lam * (A[a, a] + 1e-12)
-    step[:] = _spd_solve(D, -g)
+    _cholesky(D, D, True)
+    _cholesky_solve(D, g, step)
+    for a in range(k):
+        step[a] = -step[a]  # the solve of -g, exactly: negation commutes with rounding
+
+
+@njit(error_model="numpy", cache=True)
+def _damped_step(A, g, lam, step):
+    """:func:`_damped_solve` with its work matrix allocated."""
+    _damped_solve(A, g, lam, np.empty_like(A), step)
 
 
 @njit(error_model="numpy", cache=True)
@@ -142,7 +150,7 @@ def _linear_workspace(k, m):
     """The work arrays of :func:`_fit_linear` for k parameters and m residuals."""
     return (np.empty(k), np.empty(k), np.empty(m), np.empty(m), np.empty((m, k)),
             np.empty((m, k)), np.empty(9), np.empty((9, k)), np.empty(9), np.empty((9, k)),
-            np.empty((k, k)), np.empty(k), np.empty(k))  # fmt: skip
+            np.empty((k, k)), np.empty((k, k)), np.empty(k), np.empty(k))  # fmt: skip
 
 
 @njit(error_model="numpy", cache=True)
@@ -150,7 +158,7 @@ def _fit_linear(E, C, th0, A, identity, c, ref, iters, rtol, work):
     """Levenberg-Marquardt on |A u(th) - c|^2 from th0 (see :func:`fit_linear`), in the work
     arrays of :func:`_linear_workspace` (no allocation per step): the parameters are left in
     ``work[0]``; returns the cost."""
-    th, trial, r, r2, Jr, Jr2, M, J, u, Ju, N, g, step = work
+    th, trial, r, r2, Jr, Jr2, M, J, u, Ju, N, D, g, step = work
     k = th0.shape[0]
     m = r.shape[0]
     for i in range(k):
@@ -164,22 +172,18 @@ def _fit_linear(E, C, th0, A, identity, c, ref, iters, rtol, work):
         return np.inf
     lam = 1e-3
     for _ in range(iters):
-        # the damped normal equations (J'J + lam (diag J'J + 1e-12)) step = -J'r
-        for a in range(k):
+        for a in range(k):  # the normal equations N = J'J, g = J'r
             acc = 0.0
             for p in range(m):
                 acc += Jr[p, a] * r[p]
-            g[a] = -acc
+            g[a] = acc
             for b in range(a + 1):
                 acc = 0.0
                 for p in range(m):
                     acc += Jr[p, a] * Jr[p, b]
                 N[a, b] = acc
                 N[b, a] = acc
-        for a in range(k):
-            N[a, a] += lam * (N[a, a] + 1e-12)
-        _cholesky(N, N, True)
-        _cholesky_solve(N, g, step)
+        _damped_solve(N, g, lam, D, step)
         for i in range(k):
             trial[i] = th[i] + step[i]
         c2 = np.inf

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 from . import cache  # noqa: F401 (first: drops caches a source change left stale)
 from .common import FAST, KIND
-from .linalg import _spd_solve
 from .minimal import _minimal, _real_cubic_roots, fundamental_7pt, homography_4pt
 from .residuals import (
     SINGULAR_H,
@@ -49,7 +48,6 @@ __all__ = [
     "_median",
     "_minimal",
     "_real_cubic_roots",
-    "_spd_solve",
 ]
 
 

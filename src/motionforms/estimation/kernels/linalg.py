@@ -44,12 +44,3 @@ def _cholesky_solve(L, b, x):
         for k in range(i + 1, p):
             acc -= L[k, i] * x[k]
         x[i] = acc / L[i, i]
-
-
-@njit(error_model="numpy", cache=True)
-def _spd_solve(A, b):
-    """Solve A x = b for a symmetric positive definite A (Cholesky; A is overwritten)."""
-    _cholesky(A, A, True)
-    x = np.empty_like(b)
-    _cholesky_solve(A, b, x)
-    return x
