@@ -320,6 +320,54 @@ def test_implausible_camera_parameters():
     assert implausible({"translation_direction": q([1, 0, 0], [0, 0, 0])}, size) is None
 
 
+def test_a_first_order_rotation_beyond_its_approximation_is_implausible():
+    """R = I + [r]x describes a small rotation only: on the image column through the centre
+    (x = 0, y = +-0.4 focal lengths) a pan by theta about y moves a point at infinity to
+    f (tan theta, y / cos theta), the expansion to f (theta, y): closed form. At 0.2 rad and a
+    500 px focal the dropped terms are 4.27 px (4.08 of it vertical, across the horizontal
+    epipolar lines of a translation along x): beyond the 99 % gate of a 1 px noise for an H
+    (3.03 px) and of a 1.5 px noise for an F (3.86), within that of 2 and 1.7 px."""
+    from motionforms.interpretation.choice import beyond_its_order
+    from motionforms.selection.criteria import CHI2_99
+
+    size, f, theta, y = (640, 480), 500.0, 0.2, 0.4
+    c = np.array([(size[0] - 1) / 2, (size[1] - 1) / 2])
+    pts = c + f * np.array([[0.0, y], [0.0, -y]])
+    total = f * np.hypot(np.tan(theta) - theta, y * (1 / np.cos(theta) - 1))
+    across = f * y * (1 / np.cos(theta) - 1)
+    assert np.sqrt(CHI2_99["H"]) * 1.0 < total < np.sqrt(CHI2_99["H"]) * 2.0
+    assert np.sqrt(CHI2_99["F"]) * 1.5 < across < np.sqrt(CHI2_99["F"]) * 1.7
+
+    def q(value, std):
+        return {"value": value, "std": std}
+
+    p = {"rotation_angle_deg": q(np.degrees(theta), 0.0), "rotation_axis": q([0, 1, 0], [0] * 3),
+         "focal_px": q(f, 2.0)}  # fmt: skip
+    why = beyond_its_order(p, 2, "H", pts, 1.0, size)
+    assert why and "first-order rotation" in why and f"{total:.2g} px" in why
+    assert beyond_its_order(p, 2, "H", pts, 2.0, size) is None
+    pf = {**p, "translation_direction": q([1, 0, 0], [0.01] * 3)}
+    assert f"{across:.2g} px" in beyond_its_order(pf, 2, "F", pts, 1.5, size)
+    assert beyond_its_order(pf, 2, "F", pts, 1.7, size) is None
+    # an angle three standard errors from 0, a second-order expansion (theta^3 / 6 dropped),
+    # an exact rotation: nothing to judge
+    vague = {**p, "rotation_angle_deg": q(11.5, 4.0)}
+    assert beyond_its_order(vague, 2, "H", pts, 1.0, size) is None
+    assert beyond_its_order(p, 3, "H", pts, 1.0, size) is None
+    assert beyond_its_order(p, 4, "H", pts, 0.01, size) is None
+    # the axis's sign left open (None) is either sign
+    open_sign = {**p, "rotation_axis": q([0, None, 0], [0, None, 0])}
+    assert beyond_its_order(open_sign, 2, "H", pts, 1.0, size) == why
+    # the focal neither determined nor given: the least effect over the field-of-view range.
+    # At the image centre the dropped terms are f (tan theta - theta): 0.50 px for the widest
+    # lens (185 px), 5.4 px at a given 2000 px
+    wide, centre = {**p, "focal_px": q(None, None)}, c[None]
+    assert beyond_its_order(wide, 2, "H", centre, 1.0, size) is None
+    assert "5.4 px" in beyond_its_order(wide, 2, "H", centre, 1.0, size, given_focal=2000.0)
+    # off the centre's row the vertical term y (1 / cos theta - 1) does not depend on f: 4.1 px
+    assert "4.1 px" in beyond_its_order(wide, 2, "H", pts, 1.0, size)
+
+
 def test_intrinsic_symbols_at_a_limit():
     """A case's pixel aspect ratio: a determined one must be a camera's (0.5-2); an
     undetermined one is arbitrary within the span of the focal lengths of the field-of-view

@@ -229,6 +229,21 @@ def test_a_rotation_the_data_do_not_determine_is_not_reported_as_half_a_turn():
 
 
 @pytest.mark.slow
+def test_a_first_order_rotation_is_not_reported_beyond_its_approximation():
+    """OpenCV's stereo rig, pair 08, its focal and principal point given, seed 0
+    (bench/stereo_rig.py --mode focal): a first-order pan (R = I + [r]x) of 12.1 +- 1.2 degrees
+    had been reported for a rig that turns by about 1. Had the cameras turned by that much, the
+    terms the expansion drops would move the matches by pixels, several times the noise: the
+    angle is not the rotation's, and is not reported."""
+    rig = OCV / "stereo_rig_chessboard"
+    an = analyze_images(rig / "left08.jpg", rig / "right08.jpg", seed=0, focal=534.8,
+                        principal_point=(335.7, 240.7))  # fmt: skip
+    angle = (an.parameters.get("rotation_angle_deg") or {}).get("value")
+    assert an.selected.kind == "F"
+    assert angle is None or angle < 5
+
+
+@pytest.mark.slow
 def test_a_corridors_forward_motion_is_an_f_although_most_matches_are_on_a_plane():
     """CMP kusvod2 corr (a camera moving down a corridor; the dataset's model is an F), SIFT
     matches, seed 0: 89 % of the F's inliers are within the best H's gate, and COLMAP's planar

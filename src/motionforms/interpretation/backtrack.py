@@ -27,6 +27,7 @@ from ..selection.criteria import criterion_penalty, parameter_penalty, prefer_si
 from .candidates import form_of_kind
 from .choice import (
     at_a_limit,
+    beyond_its_order,
     determines_nothing,
     implausible,
     no_evidence,
@@ -99,6 +100,8 @@ def backtrack(
     sizes = an.input["image_size"], an.input.get("image_size_2")
 
     h_dof = bank("H").general.dof
+    x1_px = an.coordinates.to_pixels(a[inliers])
+    sigma_px = an.sigma * an.coordinates.scale
 
     def why(f) -> str | None:
         perspective = f.semantics.intrinsics.p == 3
@@ -106,6 +109,10 @@ def backtrack(
                 or implausible(phys(f), *sizes, perspective=perspective,
                                options=options.plausibility, given_focal=an.input["focal"])
                 or (at_a_limit(raw(f), sizes[0], options.plausibility)
+                    if perspective else None)
+                or (beyond_its_order(phys(f), f.semantics.displacement.R, f.semantics.kind,
+                                     x1_px, sigma_px, *sizes, given_focal=an.input["focal"],
+                                     options=options.plausibility)
                     if perspective else None))  # fmt: skip
 
     def accept(f) -> bool:

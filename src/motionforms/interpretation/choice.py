@@ -6,10 +6,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..options import DEFAULT, PlausibilityOptions
-from ..selection.criteria import TIE
+from ..rotations import cross_matrix, rotation_vector
+from ..selection.criteria import CHI2_99, TIE
 
 __all__ = [
     "at_a_limit",
+    "beyond_its_order",
     "determines_nothing",
     "implausible",
     "no_evidence",
@@ -63,6 +65,122 @@ def implausible(p: dict, size, size2=None, perspective: bool = True,
             if abs(g) > options.skew * focal:
                 return f"skew {g:.4g} px for a focal length of {focal:.4g} px"
     return None
+
+
+def beyond_its_order(
+    p: dict,
+    order: int,
+    kind: str,
+    x1_px: np.ndarray,
+    sigma_px: float,
+    size,
+    size2=None,
+    given_focal: float | None = None,
+    options: PlausibilityOptions = DEFAULT.plausibility,
+) -> str | None:
+    """Why a first- or second-order rotation's angle contradicts the expansion it comes from,
+    or None. A first-order case takes R = I + [r]x and a second-order one adds [r]x^2 / 2, an
+    approximation of a small rotation: had the camera turned by the angle reported (less three
+    standard errors), the terms they drop would move the matches (the inliers' first-view
+    points ``x1_px``; nine in ten of them) by more than the noise's 99 % gate, across their
+    epipolar lines for an F with a determined translation: the matches would not fit the
+    expansion, so the angle is not the rotation's (the stereo rig's pair 08, with its focal
+    given: a first-order pan of 12 degrees whose dropped terms are 4 px and more at any focal,
+    for a noise of 0.75 px). Judged with the camera the case recovers: its focal lengths and
+    principal points where they are determined, else the given focal, else the focal within
+    the field-of-view range that makes the effect least; the image centre otherwise."""
+    if order not in (2, 3) or len(x1_px) == 0 or not sigma_px > 0:
+        return None
+    ang, ax = p.get("rotation_angle_deg"), p.get("rotation_axis")
+    if not ang or not ax or ang["value"] is None or undetermined(ang["std"]):
+        return None
+    axes = _unit_axes(ax["value"])
+    if not axes:
+        return None
+    theta = np.radians(abs(ang["value"]) - 3 * ang["std"])
+    if not theta > 0:
+        return None
+    sizes = (size, size2 if size2 is not None else size)
+
+    def determined(*keys):
+        for key in keys:
+            q = p.get(key)
+            if q is not None and q["value"] is not None and not undetermined(q["std"]):
+                return q["value"]
+        return None
+
+    centres = [
+        determined(pre, "principal_point_px") or ((w - 1) / 2, (h - 1) / 2)
+        for pre, (w, h) in zip(("principal_point_1_px", "principal_point_2_px"), sizes)
+    ]
+    own = [determined("focal_1_px", "focal_px"), determined("focal_2_px", "focal_px")]
+    if own[0] is None and own[1] is not None:
+        own[0] = own[1]
+    if own[1] is None and own[0] is not None:
+        own[1] = own[0]
+    if own[0] is not None:
+        focals = [tuple(abs(f) for f in own)]
+    elif given_focal:
+        focals = [(given_focal, given_focal)]
+    else:
+        focals = [(f, f) for f in np.geomspace(*_focal_range(size[0], options), 9)]
+    t = p.get("translation_direction")
+    t = (np.asarray(t["value"], dtype=float)
+         if kind == "F" and t and None not in t["value"] and not undetermined(t["std"])
+         else None)  # fmt: skip
+    x = np.c_[np.asarray(x1_px, dtype=float), np.ones(len(x1_px))]
+    effects = []
+    for (f1, f2), axis in ((f, u) for f in focals for u in axes):
+        K = cross_matrix(theta * axis)
+        dropped = np.eye(3) + K + (K @ K / 2 if order == 3 else 0.0)  # the expansion
+        exact = rotation_vector(theta * axis)
+        K1, K2 = (np.array([[f, 0, c[0]], [0, f, c[1]], [0, 0, 1.0]])
+                  for f, c in ((f1, centres[0]), (f2, centres[1])))  # fmt: skip
+        rays = np.linalg.solve(K1, x.T)
+        ye, ya = ((K2 @ Rm @ rays).T for Rm in (exact, dropped))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            if t is not None and np.linalg.norm(t) > 0:  # across the expansion's epipolar line
+                lines = np.cross(K2 @ t, ya)
+                d = np.abs(np.sum(lines * ye, axis=1)) / (
+                    np.linalg.norm(lines[:, :2], axis=1) * np.abs(ye[:, 2])
+                )
+            else:
+                d = np.linalg.norm(ye[:, :2] / ye[:, 2:] - ya[:, :2] / ya[:, 2:], axis=1)
+        d = d[np.isfinite(d)]
+        effects.append(float(np.percentile(d, 90)) if len(d) else 0.0)
+    effect, gate = min(effects), float(np.sqrt(CHI2_99[kind])) * sigma_px
+    if effect <= gate:
+        return None
+    return (f"a {'first' if order == 2 else 'second'}-order rotation of {abs(ang['value']):.3g} "
+            f"+- {ang['std']:.2g} degrees, whose dropped terms would move the matches by "
+            f"{effect:.2g} px (the noise's 99 % gate {gate:.2g} px): the expansion does not hold "
+            "at that angle")  # fmt: skip
+
+
+def _unit_axes(value) -> list[np.ndarray]:
+    """The unit axes a reported axis can be: itself where determined; where one component is
+    not (the sign a case leaves open, as about the y-axis with an undetermined focal), that
+    component of either sign, with the length the others leave it."""
+    if value is None or len(value) != 3:
+        return []
+    open_ = [i for i, v in enumerate(value) if v is None]
+    if len(open_) > 1:
+        return []
+    u = np.array([0.0 if v is None else v for v in value], dtype=float)
+    if not np.isfinite(u).all():
+        return []
+    if not open_:
+        n = np.linalg.norm(u)
+        return [u / n] if n > 0 else []
+    rest = 1.0 - float(u @ u)
+    if rest <= 0:
+        return []
+    out = []
+    for sign in (1.0, -1.0):
+        v = u.copy()
+        v[open_[0]] = sign * np.sqrt(rest)
+        out.append(v)
+    return out
 
 
 def _focal_range(w: float, options: PlausibilityOptions) -> tuple[float, float]:
