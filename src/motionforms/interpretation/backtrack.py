@@ -103,7 +103,14 @@ def backtrack(
     x1_px = an.coordinates.to_pixels(a[inliers])
     sigma_px = an.sigma * an.coordinates.scale
 
+    why_of: dict[int, str | None] = {}
+
     def why(f) -> str | None:
+        if id(f) not in why_of:
+            why_of[id(f)] = _why(f)
+        return why_of[id(f)]
+
+    def _why(f) -> str | None:
         perspective = f.semantics.intrinsics.p == 3
         return (no_evidence(f, h_dof) or determines_nothing(phys(f))
                 or implausible(phys(f), *sizes, perspective=perspective,

@@ -67,6 +67,10 @@ def implausible(p: dict, size, size2=None, perspective: bool = True,
     return None
 
 
+#: The inliers judged by :func:`beyond_its_order`, at most (evenly spread over them).
+JUDGED_POINTS = 100
+
+
 def beyond_its_order(
     p: dict,
     order: int,
@@ -128,27 +132,34 @@ def beyond_its_order(
     t = (np.asarray(t["value"], dtype=float)
          if kind == "F" and t and None not in t["value"] and not undetermined(t["std"])
          else None)  # fmt: skip
-    x = np.c_[np.asarray(x1_px, dtype=float), np.ones(len(x1_px))]
-    effects = []
-    for (f1, f2), axis in ((f, u) for f in focals for u in axes):
-        K = cross_matrix(theta * axis)
-        dropped = np.eye(3) + K + (K @ K / 2 if order == 3 else 0.0)  # the expansion
-        exact = rotation_vector(theta * axis)
-        K1, K2 = (np.array([[f, 0, c[0]], [0, f, c[1]], [0, 0, 1.0]])
-                  for f, c in ((f1, centres[0]), (f2, centres[1])))  # fmt: skip
-        rays = np.linalg.solve(K1, x.T)
-        ye, ya = ((K2 @ Rm @ rays).T for Rm in (exact, dropped))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            if t is not None and np.linalg.norm(t) > 0:  # across the expansion's epipolar line
-                lines = np.cross(K2 @ t, ya)
-                d = np.abs(np.sum(lines * ye, axis=1)) / (
-                    np.linalg.norm(lines[:, :2], axis=1) * np.abs(ye[:, 2])
-                )
-            else:
-                d = np.linalg.norm(ye[:, :2] / ye[:, 2:] - ya[:, :2] / ya[:, 2:], axis=1)
-        d = d[np.isfinite(d)]
-        effects.append(float(np.percentile(d, 90)) if len(d) else 0.0)
-    effect, gate = min(effects), float(np.sqrt(CHI2_99[kind])) * sigma_px
+    x1_px = np.asarray(x1_px, dtype=float)
+    x = np.c_[x1_px, np.ones(len(x1_px))][:: max(1, len(x1_px) // JUDGED_POINTS)].T
+    Ks = [cross_matrix(theta * u) for u in axes]
+    exact = np.array([rotation_vector(theta * u) for u in axes])
+    dropped = np.array([np.eye(3) + K + (K @ K / 2 if order == 3 else 0.0) for K in Ks])
+    f1, f2 = np.array(focals, dtype=float).T
+    K1i = np.zeros((len(focals), 3, 3))  # K1^-1 and K2 of each focal
+    K1i[:, 0, 0] = K1i[:, 1, 1] = 1 / f1
+    K1i[:, :2, 2] = -np.array(centres[0]) / f1[:, None]
+    K1i[:, 2, 2] = 1.0
+    K2 = np.zeros((len(focals), 3, 3))
+    K2[:, 0, 0] = K2[:, 1, 1] = f2
+    K2[:, :2, 2] = centres[1]
+    K2[:, 2, 2] = 1.0
+    # (focals, axes, 3, points): the points at infinity by the rotation and by its expansion
+    ye, ya = ((K2[:, None] @ R[None] @ K1i[:, None]) @ x for R in (exact, dropped))
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        if t is not None and np.linalg.norm(t) > 0:  # across the expansion's epipolar line
+            e = np.broadcast_to((K2 @ t)[:, None, :, None], ya.shape)  # the epipoles
+            lines = np.cross(e, ya, axis=2)
+            d = np.abs(np.sum(lines * ye, axis=2)) / (
+                np.hypot(lines[:, :, 0], lines[:, :, 1]) * np.abs(ye[:, :, 2])
+            )
+        else:
+            d = np.hypot(*(ye[:, :, i] / ye[:, :, 2] - ya[:, :, i] / ya[:, :, 2] for i in (0, 1)))
+    d = np.where(np.isfinite(d), d, 0.0).reshape(-1, d.shape[-1])
+    effects = np.sort(d, axis=1)[:, int(0.9 * (d.shape[1] - 1))]  # nine in ten within
+    effect, gate = float(effects.min()), float(np.sqrt(CHI2_99[kind])) * sigma_px
     if effect <= gate:
         return None
     return (f"a {'first' if order == 2 else 'second'}-order rotation of {abs(ang['value']):.3g} "
