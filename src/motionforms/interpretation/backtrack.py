@@ -42,6 +42,20 @@ from .search import interpret
 __all__ = ["backtrack"]
 
 
+def _per_fit(fn):
+    """``fn(f)`` computed once per fit object: the object is kept beside its value, so that no
+    other object can take its id while the cache lives."""
+    seen: dict[int, tuple] = {}
+
+    def cached(f):
+        hit = seen.get(id(f))
+        if hit is None or hit[0] is not f:
+            hit = seen[id(f)] = (f, fn(f))
+        return hit[1]
+
+    return cached
+
+
 def _case_matrix_px(an, M: np.ndarray) -> list:
     """The best case's own matrix (its few physical parameters), in pixels."""
     c = an.coordinates
@@ -83,19 +97,8 @@ def backtrack(
                                                   cand.dof) + one  # fmt: skip
 
     good = explained_below(c)
-    physical: dict[int, dict] = {}
-
-    def phys(f) -> dict:
-        if id(f) not in physical:
-            physical[id(f)] = physical_parameters(f, an.coordinates, (a[inliers], b[inliers]))
-        return physical[id(f)]
-
-    raw_of: dict[int, dict] = {}
-
-    def raw(f) -> dict:
-        if id(f) not in raw_of:
-            raw_of[id(f)] = raw_parameters(f)
-        return raw_of[id(f)]
+    phys = _per_fit(lambda f: physical_parameters(f, an.coordinates, (a[inliers], b[inliers])))
+    raw = _per_fit(raw_parameters)
 
     sizes = an.input["image_size"], an.input.get("image_size_2")
 
@@ -103,14 +106,8 @@ def backtrack(
     x1_px = an.coordinates.to_pixels(a[inliers])
     sigma_px = an.sigma * an.coordinates.scale
 
-    why_of: dict[int, str | None] = {}
-
+    @_per_fit
     def why(f) -> str | None:
-        if id(f) not in why_of:
-            why_of[id(f)] = _why(f)
-        return why_of[id(f)]
-
-    def _why(f) -> str | None:
         perspective = f.semantics.intrinsics.p == 3
         return (no_evidence(f, h_dof) or determines_nothing(phys(f))
                 or implausible(phys(f), *sizes, perspective=perspective,
