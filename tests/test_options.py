@@ -34,6 +34,12 @@ from motionforms.synthetic import scene
         AnalyzeOptions(robust=RobustOptions(min_hypotheses=(64, 4096), max_hypotheses=(32, 128))),
         AnalyzeOptions(robust=RobustOptions(max_hypotheses=(10,))),
         AnalyzeOptions(lens=LensOptions(points=-1)),
+        AnalyzeOptions(lens=LensOptions(search="yes")),
+        AnalyzeOptions(lens=LensOptions(search=True)),
+        AnalyzeOptions(lens=LensOptions(search_corners=(-0.1, 0.1))),
+        AnalyzeOptions(lens=LensOptions(search_corners=(-0.1, 0.0, 0.1))),
+        AnalyzeOptions(lens=LensOptions(search_corners=(-1.5, -0.1, 0.1))),
+        AnalyzeOptions(lens=LensOptions(search_steps=0)),
         AnalyzeOptions(selection=BacktrackOptions()),
     ],
 )

@@ -11,7 +11,9 @@ from motionforms.estimation.distortion import (
     undistort,
 )
 from motionforms.estimation.geometry import sampson_f
+from motionforms.options import AnalyzeOptions, LensOptions
 from motionforms.rotations import cross_matrix, rotation
+from motionforms.synthetic import scene
 
 W, H, FOCAL = 800, 600, 600.0
 CENTRE = np.array([(W - 1) / 2, (H - 1) / 2])
@@ -111,3 +113,27 @@ def test_undistorted_3d_scene_keeps_no_lens(seed):
     an = analyze(x1, x2, image_size=(W, H), seed=0, cases=False)
     d = an.to_dict()["distortion"]
     assert d["f_criterion"] is not None and not d["adopted"] and an.selected.kind == "F"
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_a_lens_the_general_f_absorbs_is_found_through_the_forms(seed):
+    """Rectified stereo (a translation along x, no rotation) through a barrel lens of -8e-7
+    per px^2: the general F bends its epipolar lines to the lens, and its own radial test
+    takes too little of it (-5.9 to -7.6e-7 on seeds 0-3, the form then F8 or F27). Searched
+    through the forms (``LensOptions.search``), the lens is the one that lets the 0-parameter
+    form of rectified stereo, F1, explain the matches: lambda within 5 % of the truth, F1 and
+    its case. Without the lens the search adopts none."""
+    lam = -8e-7
+    sc = scene("g1f2s1c1t1R1u24Z3a2", np.random.default_rng(seed), n=300, noise=0.5,
+               outliers=0.2)  # fmt: skip
+    w, h = sc.image_size
+    c = np.array([(w - 1) / 2, (h - 1) / 2])
+    searched = AnalyzeOptions(lens=LensOptions(search="always"))
+    x1, x2 = c + distort(sc.x1 - c, lam), c + distort(sc.x2 - c, lam)
+    an = analyze(x1, x2, image_size=(w, h), seed=seed, options=searched)
+    d = an.distortion
+    assert d["adopted"] and abs(d["lambda_per_px2"] - lam) < 0.05 * abs(lam)
+    assert "search" in d and an.selected.form == "F1"
+    assert an.parameters["case"] == "p3g1f1s1b1B1c1R1r1a2u1W3T2t1D3Z3"
+    clean = analyze(sc.x1, sc.x2, image_size=(w, h), seed=seed, options=searched)
+    assert not clean.distortion["adopted"] and clean.selected.form == "F1"

@@ -65,10 +65,27 @@ def test_planar_graffiti_selects_a_general_homography():
     assert a.status == "ok" and a.form.kind == "H" and a.form.dof == 8
 
 
-def test_general_motion_selects_a_general_f():
-    a = analyze_images(OCV / "leuven_calibrated_pair" / "leuvenA.jpg",
-                       OCV / "leuven_calibrated_pair" / "leuvenB.jpg", cases=False)  # fmt: skip
-    assert a.status == "ok" and a.form.kind == "F" and a.form.dof >= 6
+def test_general_motion_selects_an_f_whose_motion_the_essential_matrix_confirms():
+    """Leuven (a street seen from a camera that turns by 24 degrees about about y and moves
+    forward, K known): an F of at least 5 parameters (the essential matrix's). With its lens
+    searched through the forms (a 19 px pincushion at the corner) the form is the one of a
+    translation orthogonal to the rotation axis with the focal and principal point known (the
+    internal scale, 657 px, is the focal, 652); OpenCV's essential matrix from the known K on
+    the same matches says the same: its translation is 89.5 degrees from its axis."""
+    import cv2
+
+    d = OCV / "leuven_calibrated_pair"
+    a = analyze_images(d / "leuvenA.jpg", d / "leuvenB.jpg", cases=False)
+    assert a.status == "ok" and a.form.kind == "F" and a.form.dof >= 5
+    if "translation orthogonal to the rotation axis" in a.form.description:
+        K = np.loadtxt(d / "essential_mat_data.txt", skiprows=2)
+        x1, x2, _ = match_images(d / "leuvenA.jpg", d / "leuvenB.jpg")
+        cv2.setRNGSeed(0)
+        E, mask = cv2.findEssentialMat(x1, x2, K, cv2.USAC_MAGSAC, 0.999, 1.0)
+        _, R, t, _ = cv2.recoverPose(E, x1, x2, K, mask=mask)
+        axis = cv2.Rodrigues(R)[0].ravel()
+        cos = abs(axis @ t.ravel()) / np.linalg.norm(axis) / np.linalg.norm(t)
+        assert np.degrees(np.arccos(cos)) > 88
 
 
 def test_rotation_about_the_optical_axis(photo):
@@ -241,6 +258,23 @@ def test_a_first_order_rotation_is_not_reported_beyond_its_approximation():
     angle = (an.parameters.get("rotation_angle_deg") or {}).get("value")
     assert an.selected.kind == "F"
     assert angle is None or angle < 5
+
+
+@pytest.mark.slow
+def test_the_rigs_lens_is_found_through_the_forms():
+    """OpenCV's stereo rig, pair 09, seed 0, images through the front end: its own calibration
+    gives k1 of about -0.27 (a division lambda of about -9.4e-7 per px^2). The general F
+    absorbs it (its radial test: no gain) and had reported a two-focal case turning by
+    7.1 +- 0.27 degrees for a rig that turns by about 1. Searched through the forms, the lens
+    adopted is within 25 % of the calibration's, and no rotation of 3 degrees or more is
+    reported."""
+    rig = OCV / "stereo_rig_chessboard"
+    an = analyze_images(rig / "left09.jpg", rig / "right09.jpg", seed=0)
+    d = an.distortion
+    assert d["adopted"] and abs(d["lambda_per_px2"] + 9.4e-7) < 0.25 * 9.4e-7
+    assert an.selected.kind == "F"
+    angle = (an.parameters.get("rotation_angle_deg") or {}).get("value")
+    assert angle is None or angle < 3
 
 
 @pytest.mark.slow

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
 import numpy as np
@@ -23,6 +23,7 @@ from .estimation.linear import bank
 from .estimation.pipeline import (
     Candidate,
     FitResult,
+    _refine,
     fit_forms,
     linear_best_moved,
     moved_general,
@@ -480,6 +481,7 @@ def analyze(
         opts = dict(criterion=criterion, scorer=scorer, threshold=threshold_px / coords.scale,
                     min_sigma=min_noise_px / coords.scale, options=options.robust)  # fmt: skip
         res = fit_forms(a, b, np.random.default_rng(seed), **opts)
+        unbent = (res, a, b)  # the fit before any lens, where the lens search starts
         lens, lens_evidence, candidate = (
             _lens(res, a, b, criterion, coords.scale, options.lens, sel) if distortion
             else (None, None, False))  # fmt: skip
@@ -519,6 +521,18 @@ def analyze(
                 a, b = _frozen(undistort(a, lens.lam)), _frozen(undistort(b, lens.lam))
                 res = fit_forms(a, b, np.random.default_rng(seed), **opts)
                 ranking, final, h_vs_f = _decide(res, a, b, criterion, opts, sel)
+        if distortion and options.lens.search == "always" and ranking[0].kind == "F":
+            # a 3-D scene: the lens that its forms need, which the general F can absorb (a
+            # general H cannot: its own test sees a plane's lens); the lens the general models
+            # adopted, if any, stays unless one searched beats it
+            found, searched = _lens_search(unbent, (lens, a, b, res), ranking[0].kind,
+                                           criterion, coords, size, seed, opts, options.lens,
+                                           sel.tie)  # fmt: skip
+            lens_evidence = {**(lens_evidence or {}), "search": searched}
+            if found is not None and found[0] is not lens:
+                lens, a, b, res = found
+                ranking, final, h_vs_f = _decide(res, a, b, criterion, opts, sel)
+            lens_evidence["adopted"] = lens is not None
         if h_vs_f and h_vs_f["why"] == "no parallax":
             # a plane or a rotation: its noise level is the H's own (an F that absorbs error
             # along its epipolar lines had set it, and at that level the best H explains less
@@ -714,6 +728,102 @@ def _lens_f(res: FitResult, a, b, criterion: str, scale: float, lens: LensOption
     return Distortion(lam, std * sigma, scale), evidence
 
 
+def _lens_search(unbent: tuple, current: tuple, kind: str, criterion: str, coords: Coordinates,
+                 size, seed: int, opts: dict, lens: LensOptions, tie: float):  # fmt: skip
+    """A lens found through the forms: the general H or F absorbs a lens that a form of few
+    parameters cannot, so the general models' tests (:func:`_lens`, :func:`_lens_f`) miss it
+    or take too little of it (the stereo rig's pair 09: the radial F's lambda -0.07 +- 0.04
+    in internal units, the calibration's -0.29; the matches undistorted by the calibration's
+    lens make a 2-parameter F beat the general one by 53: ``bench/lens_through_forms.py``).
+
+    First every form is fitted to the matches (``unbent``: the fit without a lens, and its
+    matches) undistorted by each lambda of ``lens.search_corners`` (lambda r^2 at the image
+    corner), each lambda scored by its best form of ``kind``, all at the noise level of the
+    fit without a lens. Then that best form alone is refined over the interval between the
+    neighbours of the best lambda (golden section: one form's criterion is smooth in lambda,
+    the best of all forms is not, as forms trade places), which gives lambda, and a parabola
+    through its last three its standard error (the criterion being -2 log L up to constants,
+    var = 2 / curvature). The lens is adopted where its criterion, with its parameter's
+    penalty, beats the fit without a lens by more than a tie, and beats the lens the general
+    models adopted (``current``: (Distortion or None, a, b, res)), scored alike; every form is
+    then fitted anew to the matches it undistorts. The same seed for every fit: the
+    differences are the lens's, not the samples'. Returns (the adopted (Distortion, a, b, res)
+    or None, the evidence)."""
+    res, a, b = unbent
+    sigma, n = res.sigma, len(a)
+    r2 = (float(np.hypot(*size)) / 2 / coords.scale) ** 2  # the corner's squared radius
+
+    def best_of(r: FitResult | None) -> Candidate | None:
+        cands = [c for c in (r.candidates if r is not None else []) if c.kind == kind]
+        return min(cands, key=lambda c: _score(c), default=None)
+
+    def _score(c: Candidate | None) -> float:
+        if c is None:
+            return np.inf
+        return float(criterion_value(criterion, c.residuals, sigma, c.kind, c.dof))
+
+    fits: dict[float, tuple] = {0.0: (res, best_of(res))}
+
+    def grid_at(lam: float) -> float:
+        if lam not in fits:
+            au, bu = _frozen(undistort(a, lam)), _frozen(undistort(b, lam))
+            try:
+                r = fit_forms(au, bu, np.random.default_rng(seed), **opts)
+            except NoModelError:
+                r = None
+            fits[lam] = (r, best_of(r))
+        return _score(fits[lam][1])
+
+    grid = sorted({0.0, *(float(d) / r2 for d in lens.search_corners)})
+    values = [grid_at(lam) for lam in grid]
+    penalty = parameter_penalty(criterion, n)
+    without = values[grid.index(0.0)]
+    searched = {
+        "lambda_per_px2": [lam / coords.scale**2 for lam in grid],
+        "criterion": [round(v, 4) if np.isfinite(v) else None for v in values],
+        "penalty": round(penalty, 4),
+    }
+    i = int(np.argmin(values))
+    if grid[i] == 0.0 or not 0 < i < len(grid) - 1:
+        return None, searched  # no lens better, or the best at the edge: not determined
+    form_cand = fits[grid[i]][1]
+    form = bank(kind).forms[form_cand.form]
+    one: dict[float, float] = {}
+
+    def form_at(lam: float) -> float:  # the best lambda's form alone, refined at lam
+        if lam not in one:
+            au, bu = undistort(a, lam), undistort(b, lam)
+            c = _refine(form_cand, form, au, bu, sigma, criterion,
+                        refine_points=opts["options"].refine_points)  # fmt: skip
+            one[lam] = _score(c)
+        return one[lam]
+
+    lo, hi = grid[i - 1], grid[i + 1]
+    g = (np.sqrt(5) - 1) / 2
+    x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
+    for _ in range(lens.search_steps):
+        if form_at(x1) < form_at(x2):
+            hi, x2 = x2, x1
+            x1 = hi - g * (hi - lo)
+        else:
+            lo, x1 = x1, x2
+            x2 = lo + g * (hi - lo)
+    pts = sorted(one, key=lambda lam: one[lam])[:3]
+    best = pts[0]
+    (l0, l1, l2), (v0, v1, v2) = sorted(pts), [one[lam] for lam in sorted(pts)]
+    curvature = 2 * ((v2 - v1) / (l2 - l1) - (v1 - v0) / (l1 - l0)) / (l2 - l0)
+    searched.update(lambda_per_px2_best=float(best / coords.scale**2),
+                    criterion_best=round(float(one[best]), 4))  # fmt: skip
+    if not (curvature > 0 and one[best] + penalty < without - tie):
+        return None, searched
+    adopted = current[0]
+    if adopted is not None and grid_at(adopted.lam) <= one[best] + tie:
+        return current, searched
+    au, bu = _frozen(undistort(a, best)), _frozen(undistort(b, best))
+    r = fit_forms(au, bu, np.random.default_rng(seed), **opts)
+    return (Distortion(best, float(np.sqrt(2 / curvature)), coords.scale), au, bu, r), searched
+
+
 def _final_estimates(
     cands: list[Candidate],
     a,
@@ -818,6 +928,8 @@ def analyze_images(
     options = kw.get("options") or DEFAULT
     if not isinstance(options, AnalyzeOptions):
         raise InvalidInputError(f"options must be an AnalyzeOptions, got {type(options).__name__}")
+    if options.lens.search == "images":  # a real lens's pair: searched (LensOptions.search)
+        kw["options"] = replace(options, lens=replace(options.lens, search="always"))
     limits = options.limits.check()
     x1, x2, sizes = match_images(image1, image2, method=features, both_sizes=True, limits=limits)
     if len(x1) < MIN_MATCHES:

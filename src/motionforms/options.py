@@ -265,6 +265,10 @@ class RobustOptions:
         return self
 
 
+#: Where the lens is searched through the forms (:attr:`LensOptions.search`).
+LENS_SEARCH = ("images", "always", "never")
+
+
 @dataclass(frozen=True)
 class LensOptions:
     """The radial distortion test (division model with the general H, and with the general F
@@ -284,10 +288,35 @@ class LensOptions:
     #: about 0.7): a corner moved by a quarter of its radius, more than any lens the pinhole
     #: model can describe at all. It bounds the search; the criterion decides.
     max_lambda: float = 0.5
+    #: The lens searched through the forms (``analysis._lens_search``), where the decision is
+    #: an F: a general F bends its epipolar lines to a lens that a form of few parameters
+    #: cannot follow (the stereo rig: its radial test takes a quarter of the lens). Every form
+    #: is fitted to the matches undistorted by each lambda of ``search_corners`` (lambda r^2
+    #: at the image corner: -0.08 takes the corner out by 1 / 0.92), the best lambda's best
+    #: form refined over the interval between its neighbours in ``search_steps`` golden-section
+    #: steps; adopted where it pays its parameter beyond a tie. ``"images"``: for image pairs
+    #: (``analyze_images``, whose feature detection costs far more than the 9 fits) and not
+    #: for matches (a video's tracks); ``"always"``; ``"never"``.
+    search: str = "images"
+    search_corners: tuple[float, ...] = (-0.24, -0.2, -0.16, -0.12, -0.08, -0.04, 0.04, 0.08)
+    #: Golden-section steps of the best form's lambda (each a refinement of one form).
+    search_steps: int = 8
 
     def check(self) -> LensOptions:
-        _positive(self, "points", "min_f_inliers", "f_points", integer=True)
+        _positive(self, "points", "min_f_inliers", "f_points", "search_steps", integer=True)
         _positive(self, "max_lambda")
+        if not isinstance(self.search, str) or self.search not in LENS_SEARCH:
+            raise InvalidInputError(
+                f"LensOptions.search must be one of {', '.join(LENS_SEARCH)}, got {self.search!r}"
+            )
+        c = self.search_corners
+        if (not isinstance(c, tuple) or len(c) < 3
+                or any(real_number(x) is None or not -1 < x < 1 or x == 0 for x in c)
+                or len(set(c)) < len(c)):  # fmt: skip
+            raise InvalidInputError(
+                "LensOptions.search_corners must be a tuple of at least 3 distinct non-zero "
+                f"numbers in (-1, 1), got {c!r}"
+            )
         return self
 
 
