@@ -314,8 +314,12 @@ def test_implausible_camera_parameters():
     # a zoom: the focal lengths are not determined, their ratio is
     zoom = {"focal_1_px": q(1e7, np.inf), "focal_2_px": q(1.2e7, None), "focal_ratio": q(1.2, 1e-4)}
     assert implausible(zoom, size) is None
-    # undetermined principal points are arbitrary values, not judged
+    # undetermined principal points are arbitrary values, not judged; a determined coordinate
+    # is, whatever the other (the rig's pair 09: y at -988 px for an image 480 high)
     assert implausible({"principal_point_px": q([-9000, 200], [None, None])}, size) is None
+    assert implausible({"principal_point_px": q([-9000, 290], [None, 3.0])}, size) is None
+    why = implausible({"principal_point_px": q([None, -988.0], [None, 3.0])}, (640, 480))
+    assert why == "principal point at (not determined, -988) px, the image being 640 x 480"
     # a case with no free parameter (pure x-translation) is fully determined
     assert implausible({"translation_direction": q([1, 0, 0], [0, 0, 0])}, size) is None
 

@@ -532,6 +532,7 @@ def analyze(
             if found is not None and found[0] is not lens:
                 lens, a, b, res = found
                 ranking, final, h_vs_f = _decide(res, a, b, criterion, opts, sel)
+                lens_evidence["found_by"] = "forms"
             lens_evidence["adopted"] = lens is not None
         if h_vs_f and h_vs_f["why"] == "no parallax":
             # a plane or a rotation: its noise level is the H's own (an F that absorbs error

@@ -221,8 +221,9 @@ def _cmd_analyze(args) -> int:
         )
     lens = d.get("distortion")
     if lens and lens.get("adopted"):
+        how = ", found through the forms" if lens.get("found_by") == "forms" else ""
         print(
-            f"lens distortion (division model): lambda {lens['lambda_per_px2']:.4g} / px^2, "
+            f"lens distortion (division model{how}): lambda {lens['lambda_per_px2']:.4g} / px^2, "
             f"{lens['corner_shift_px']:g} px at the corner; matrices map undistorted pixels"
         )
     elif lens and lens.get("f_criterion_undistorted"):

@@ -36,12 +36,19 @@ def implausible(p: dict, size, size2=None, perspective: bool = True,
         return None
     for key in ("principal_point_px", "principal_point_1_px", "principal_point_2_px"):
         w, h = size2 if key == "principal_point_2_px" and size2 is not None else size
-        if key in p and not undetermined(p[key]["std"]):
-            x, y = p[key]["value"]
-            if abs(x - (w - 1) / 2) > options.centre * w or abs(y - (h - 1) / 2) > (
-                options.centre * h
+        if key not in p:
+            continue
+        # each coordinate the data determine is judged (one determined 990 px above an image
+        # 480 high is no camera's, whatever the other)
+        for v, s, extent in zip(p[key]["value"], p[key]["std"], (w, h)):
+            if (
+                v is not None
+                and not undetermined(s)
+                and abs(v - (extent - 1) / 2) > (options.centre * extent)
             ):
-                return f"principal point at ({x:.0f}, {y:.0f}) px, the image being {w:g} x {h:g}"
+                shown = ", ".join("not determined" if u is None or undetermined(t) else f"{u:.0f}"
+                                  for u, t in zip(p[key]["value"], p[key]["std"]))  # fmt: skip
+                return f"principal point at ({shown}) px, the image being {w:g} x {h:g}"
     w, h = size
     focal = (w + h) / 2
     lo, hi = _focal_range(w, options)
