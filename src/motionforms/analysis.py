@@ -23,11 +23,11 @@ from .estimation.linear import bank
 from .estimation.pipeline import (
     Candidate,
     FitResult,
-    _refine,
     fit_forms,
     linear_best_moved,
     moved_general,
     polish,
+    refine,
 )
 from .interpretation.backtrack import backtrack
 from .options import (
@@ -510,6 +510,7 @@ def analyze(
                 lens = None
         if lens is None and principal_point is None:
             res, coords, a, b = _centre_convention(res, x1, x2, a, b, coords, sizes, opts, sel)
+            unbent = (res, a, b)  # in the coordinates it chose
         ranking, final, h_vs_f = _decide(res, a, b, criterion, opts, sel)
         if lens is None and distortion and ranking[0].kind == "F":
             # no lens with the plane's H, and a 3-D scene: its F may still be bent by one
@@ -731,9 +732,9 @@ def _lens_f(res: FitResult, a, b, criterion: str, scale: float, lens: LensOption
 
 def _lens_search(unbent: tuple, current: tuple, kind: str, criterion: str, coords: Coordinates,
                  size, seed: int, opts: dict, lens: LensOptions, tie: float):  # fmt: skip
-    """A lens found through the forms: the general H or F absorbs a lens that a form of few
-    parameters cannot, so the general models' tests (:func:`_lens`, :func:`_lens_f`) miss it
-    or take too little of it (the stereo rig's pair 09: the radial F's lambda -0.07 +- 0.04
+    """A lens found through the forms of a 3-D scene: the general F absorbs a lens that a
+    form of few parameters cannot, so the general models' tests (:func:`_lens`, :func:`_lens_f`)
+    miss it or take too little of it (the stereo rig's pair 09: the radial F's lambda -0.07 +- 0.04
     in internal units, the calibration's -0.29; the matches undistorted by the calibration's
     lens make a 2-parameter F beat the general one by 53: ``bench/lens_through_forms.py``).
 
@@ -794,7 +795,7 @@ def _lens_search(unbent: tuple, current: tuple, kind: str, criterion: str, coord
     def form_at(lam: float) -> float:  # the best lambda's form alone, refined at lam
         if lam not in one:
             au, bu = undistort(a, lam), undistort(b, lam)
-            c = _refine(form_cand, form, au, bu, sigma, criterion,
+            c = refine(form_cand, form, au, bu, sigma, criterion,
                         refine_points=opts["options"].refine_points)  # fmt: skip
             one[lam] = _score(c)
         return one[lam]
@@ -817,8 +818,8 @@ def _lens_search(unbent: tuple, current: tuple, kind: str, criterion: str, coord
                     criterion_best=round(float(one[best]), 4))  # fmt: skip
     if not (curvature > 0 and one[best] + penalty < without - tie):
         return None, searched
-    adopted = current[0]
-    if adopted is not None and grid_at(adopted.lam) <= one[best] + tie:
+    adopted, _, _, r_adopted = current
+    if adopted is not None and _score(best_of(r_adopted)) <= one[best] + tie:
         return current, searched
     au, bu = _frozen(undistort(a, best)), _frozen(undistort(b, best))
     r = fit_forms(au, bu, np.random.default_rng(seed), **opts)

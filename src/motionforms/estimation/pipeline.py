@@ -28,7 +28,7 @@ from .linear import bank
 from .noise import mixture_scale, outlier_density
 from .robust import RobustFit, plane_and_parallax, robust_general
 
-__all__ = ["Candidate", "FitResult", "fit_forms", "moved_general", "linear_best_moved"]
+__all__ = ["Candidate", "FitResult", "fit_forms", "moved_general", "linear_best_moved", "refine"]
 
 #: Weights (times sqrt(n)) of the det F penalty in successive Levenberg-Marquardt rounds:
 #: one round at 1e8 alone gets stuck (identification 94 %), four rounds from 10 cost 1 ms more
@@ -139,7 +139,7 @@ def _refit_in_form(
     return bank(kind).fit_one(form.id, G, M)
 
 
-def _refine(
+def refine(
     cand: Candidate,
     form,
     x1,
@@ -204,7 +204,7 @@ def polish(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: i
         if converged:
             break
     tmp = Candidate(cand.form, kind, cand.dof, M, sampson(kind, M, x1, x2), cand.criterion)
-    return _refine(tmp, form, x1, x2, sigma, criterion, points=None, gate=gate, linear=False,
+    return refine(tmp, form, x1, x2, sigma, criterion, points=None, gate=gate, linear=False,
                    refine_points=options.refine_points)  # fmt: skip
 
 
@@ -280,7 +280,7 @@ def fit_forms(
             "(points repeated or aligned, or a noise level that allows no inlier)"
         )
     refined = [
-        _refine(
+        refine(
             c,
             bank(c.kind).forms[c.form],
             x1,
