@@ -271,7 +271,8 @@ def test_the_rigs_lens_is_found_through_the_forms():
     rig = OCV / "stereo_rig_chessboard"
     an = analyze_images(rig / "left09.jpg", rig / "right09.jpg", seed=0)
     d = an.distortion
-    assert d["adopted"] and abs(d["lambda_per_px2"] + 9.4e-7) < 0.25 * 9.4e-7
+    assert d["adopted"] and d["found_by"] == "forms"
+    assert abs(d["lambda_per_px2"] + 9.4e-7) < 0.25 * 9.4e-7
     assert an.selected.kind == "F"
     angle = (an.parameters.get("rotation_angle_deg") or {}).get("value")
     assert angle is None or angle < 3
