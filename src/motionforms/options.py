@@ -271,8 +271,8 @@ LENS_SEARCH = ("images", "always", "never")
 
 @dataclass(frozen=True)
 class LensOptions:
-    """The radial distortion test (division model with the general H, and with the general F
-    where the decision is an F)."""
+    """The radial distortion tests: a division model with the general H, with the general F
+    where the decision is an F, and searched through the forms (``search``)."""
 
     #: The lens is tested on at most this many of the general H's (or F's) inliers (spread over
     #: them); a lens that is kept is fitted again on all of them.
