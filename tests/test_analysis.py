@@ -311,6 +311,16 @@ def test_implausible_camera_parameters():
     # a skew of a sizeable share of the focal is not a camera's
     assert "skew" in implausible({"focal_px": q(2800, 17), "skew_px": q(-1751, 11)}, size)
     assert implausible({"focal_px": q(2800, 17), "skew_px": q(3.0, 2.0)}, size) is None
+    # where the focal is given, a first view's own focal (two per case) far from it contradicts
+    # the user, unless the options say the first view may have zoomed (a video's key pairs)
+    from motionforms.options import PlausibilityOptions
+
+    two = {"focal_1_px": q(3446.0, 558.0), "focal_2_px": q(3085.0, 387.0)}
+    why = implausible(two, size, given_focal=534.8)
+    assert why and "focal length (first view) 3446" in why and "5.22 standard errors" in why
+    zoomed = PlausibilityOptions(given_focal_first_view=False)
+    assert implausible(two, size, given_focal=534.8, options=zoomed) is None
+    assert implausible({"focal_1_px": q(577.0, 88.0)}, size, given_focal=534.8) is None
     # a zoom: the focal lengths are not determined, their ratio is
     zoom = {"focal_1_px": q(1e7, np.inf), "focal_2_px": q(1.2e7, None), "focal_ratio": q(1.2, 1e-4)}
     assert implausible(zoom, size) is None

@@ -166,6 +166,11 @@ class PlausibilityOptions:
     #: this many standard errors from it contradicts the user (a case with a free focal 4
     #: times the given one had absorbed the lens error of the stereo rig's pairs 06 and 08).
     given_focal_z: float = 3.0
+    #: The same for the first view's own focal where a case has one per view (a zoom's): the
+    #: user's focal is the first image's at least (the rig's pair 08 with its focal given, a
+    #: two-focal case of 3446 +- 558 px and 13 degrees for 534.8 and 1). A video's key pairs
+    #: carry the frame-0 focal to first views that may have zoomed, and do not judge it.
+    given_focal_first_view: bool = True
 
     def check(self) -> PlausibilityOptions:
         _range(
@@ -173,6 +178,11 @@ class PlausibilityOptions:
         )
         _range(self, "aspect", lambda lo, hi: 0 < lo <= 1 <= hi, "with 0 < low <= 1 <= high")
         _positive(self, "centre", "skew", "given_focal_z")
+        if not isinstance(self.given_focal_first_view, bool):
+            raise InvalidInputError(
+                "PlausibilityOptions.given_focal_first_view must be True or False, got "
+                f"{self.given_focal_first_view!r}"
+            )
         return self
 
 

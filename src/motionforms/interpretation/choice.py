@@ -60,12 +60,15 @@ def implausible(p: dict, size, size2=None, perspective: bool = True,
                 return (f"focal length {f:.4g} px, a horizontal field of view of {fov:.3g} "
                         f"degrees for a {w:g} x {h:g} image (a pinhole lens has "
                         f"{options.fov_deg[0]:g}-{options.fov_deg[1]:g})")  # fmt: skip
-    q = p.get("focal_px")
-    if given_focal and q is not None and not undetermined(q["std"]):
-        z = abs(q["value"] - given_focal) / max(q["std"], 1e-12)
-        if z > options.given_focal_z:
-            return (f"focal length {q['value']:.4g} +- {q['std']:.2g} px, {z:.3g} standard errors "
-                    f"from the given {given_focal:g} px")  # fmt: skip
+    judged = ("focal_px", "focal_1_px") if options.given_focal_first_view else ("focal_px",)
+    for key in judged:
+        q = p.get(key)
+        if given_focal and q is not None and q["value"] is not None and not undetermined(q["std"]):
+            z = abs(q["value"] - given_focal) / max(q["std"], 1e-12)
+            if z > options.given_focal_z:
+                which = "" if key == "focal_px" else " (first view)"
+                return (f"focal length{which} {q['value']:.4g} +- {q['std']:.2g} px, {z:.3g} "
+                        f"standard errors from the given {given_focal:g} px")  # fmt: skip
     for key in ("skew_px", "skew_1_px", "skew_2_px"):
         if key in p and not undetermined(p[key]["std"]):
             g = p[key]["value"]

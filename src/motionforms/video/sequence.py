@@ -44,9 +44,14 @@ def analysed(x1, x2, size, focal, principal_point, cases, seed, opts, floor,
     """The papers' analysis of one pair, as the JSON's pair fields (and ``_analysis``)."""
     if len(x1) < max(MIN_MATCHES, opts.min_tracks):
         return {"status": "degenerate", "reason": f"only {len(x1)} matches", "selected": None}
+    # the frame-0 focal, given to first views that may have zoomed since: not judged there
+    options = replace(
+        opts.analysis,
+        plausibility=replace(opts.analysis.plausibility, given_focal_first_view=False),
+    )
     a = analyze(x1, x2, image_size=size, focal=focal, principal_point=principal_point,
                 seed=seed, cases=cases, min_noise_px=floor, distortion=distortion,
-                options=opts.analysis)  # fmt: skip
+                options=options)  # fmt: skip
     d = a.to_dict()
     out = {k: d[k] for k in ("status", "reason", "selected", "parameters", "noise_px")}
     par = (a.h_vs_f or {}).get("parallax")
