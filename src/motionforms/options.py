@@ -166,6 +166,12 @@ class PlausibilityOptions:
     #: this many standard errors from it contradicts the user (a case with a free focal 4
     #: times the given one had absorbed the lens error of the stereo rig's pairs 06 and 08).
     given_focal_z: float = 3.0
+    #: The given focal's own standard error, a share of it, combined with the estimate's in
+    #: that test: a focal a user knows is known to a per cent or two (the rig's calibrations
+    #: give 534.8 to 542.3 px for one lens), and a lens model's error, not in the estimate's
+    #: standard error when the case is judged, moves a focal by as much (a synthetic pan
+    #: through a lens: 614.7 +- 1.1 px for a true 600).
+    given_focal_std: float = 0.02
     #: The same for the first view's own focal where a case has one per view (a zoom's): the
     #: user's focal is the first image's at least (the rig's pair 08 with its focal given, a
     #: two-focal case of 3446 +- 558 px and 13 degrees for 534.8 and 1). A video's key pairs
@@ -178,6 +184,7 @@ class PlausibilityOptions:
         )
         _range(self, "aspect", lambda lo, hi: 0 < lo <= 1 <= hi, "with 0 < low <= 1 <= high")
         _positive(self, "centre", "skew", "given_focal_z")
+        _positive(self, "given_focal_std", zero=True)
         if not isinstance(self.given_focal_first_view, bool):
             raise InvalidInputError(
                 "PlausibilityOptions.given_focal_first_view must be True or False, got "

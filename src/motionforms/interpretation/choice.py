@@ -26,8 +26,9 @@ def implausible(p: dict, size, size2=None, perspective: bool = True,
     """Why a case's physical parameters are not a real camera's, or None: a determined
     principal point far outside the image (the cases of a general F include some that fit with
     one thousands of pixels away), a determined focal length out of any lens's range, or, where
-    the user gave the focal (``given_focal``), a constant focal estimated more than
-    ``options.given_focal_z`` standard errors from it, or a determined skew of a sizeable share
+    the user gave the focal (``given_focal``), a constant focal (or a first view's) estimated
+    more than ``options.given_focal_z`` standard errors from it (its own combined with the
+    given one's, ``options.given_focal_std``), or a determined skew of a sizeable share
     of the focal (a plane's H fits a rotation with a skew of 0.6 focal lengths).
     Undetermined values (the common scale of a zoom's focal lengths, principal points of which
     only a combination enters the matrix) are not judged: they are arbitrary, and reported as
@@ -64,7 +65,8 @@ def implausible(p: dict, size, size2=None, perspective: bool = True,
     for key in judged:
         q = p.get(key)
         if given_focal and q is not None and q["value"] is not None and not undetermined(q["std"]):
-            z = abs(q["value"] - given_focal) / max(q["std"], 1e-12)
+            both = np.hypot(q["std"], options.given_focal_std * given_focal)
+            z = abs(q["value"] - given_focal) / max(both, 1e-12)
             if z > options.given_focal_z:
                 which = "" if key == "focal_px" else " (first view)"
                 return (f"focal length{which} {q['value']:.4g} +- {q['std']:.2g} px, {z:.3g} "
