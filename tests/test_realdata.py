@@ -66,7 +66,7 @@ def test_planar_graffiti_selects_a_general_homography():
 
 
 def test_general_motion_selects_an_f_whose_motion_the_essential_matrix_confirms():
-    """Leuven (a street seen from a camera that turns by 24 degrees about about y and moves
+    """Leuven (a street seen from a camera that turns by 24 degrees about y and moves
     forward, K known): an F of at least 5 parameters (the essential matrix's). With its lens
     searched through the forms (a 19 px pincushion at the corner) the form is the one of a
     translation orthogonal to the rotation axis with the focal and principal point known (the
@@ -77,7 +77,9 @@ def test_general_motion_selects_an_f_whose_motion_the_essential_matrix_confirms(
     d = OCV / "leuven_calibrated_pair"
     a = analyze_images(d / "leuvenA.jpg", d / "leuvenB.jpg", cases=False)
     assert a.status == "ok" and a.form.kind == "F" and a.form.dof >= 5
-    if "translation orthogonal to the rotation axis" in a.form.description:
+    # a form of fewer parameters than the general F claims a motion: the essential matrix's
+    assert a.form.dof == 7 or "translation orthogonal to the rotation axis" in a.form.description
+    if a.form.dof < 7:
         K = np.loadtxt(d / "essential_mat_data.txt", skiprows=2)
         x1, x2, _ = match_images(d / "leuvenA.jpg", d / "leuvenB.jpg")
         cv2.setRNGSeed(0)
