@@ -25,20 +25,17 @@ import argparse
 import json
 import os
 import platform
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 from common import code_version, jsonable
+from stereo_rig import DATA, pair_names, pose_of, read_intrinsics, reference, rot_error
 
 from motionforms.analysis import FEATURE_MIN_NOISE_PX, analyze
 from motionforms.estimation.distortion import undistort
 from motionforms.io import match_images
 from motionforms.selection.criteria import parameter_penalty
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from stereo_rig import DATA, pair_names, pose_of, read_intrinsics, reference, rot_error  # noqa: E402
 
 GRID = (0.0, -3e-7, -6e-7, -9e-7, -1.2e-6)
 

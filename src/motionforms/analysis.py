@@ -369,6 +369,11 @@ def _frozen(x: np.ndarray) -> np.ndarray:
     return x
 
 
+def _undistorted(a: np.ndarray, b: np.ndarray, lam: float) -> tuple[np.ndarray, np.ndarray]:
+    """Both views' matches undistorted by the division model ``lam``, read-only."""
+    return _frozen(undistort(a, lam)), _frozen(undistort(b, lam))
+
+
 def _degeneracy(x1: np.ndarray, x2: np.ndarray, scale: float) -> tuple[Reason, str] | None:
     """Data that no form can be selected from: (the code, the reason in words), or None."""
     n = len(x1)
@@ -488,7 +493,7 @@ def analyze(
         if lens is not None and candidate:
             # a lens that explains the plane's residuals is adopted where it removes the F's
             # parallax: the F had been absorbing the distortion, not a 3-D scene's depth
-            au, bu = _frozen(undistort(a, lens.lam)), _frozen(undistort(b, lens.lam))
+            au, bu = _undistorted(a, b, lens.lam)
             res_u = fit_forms(au, bu, np.random.default_rng(seed), **opts)
             g0, g1 = res.general, res_u.general
             before = parallax(g0["H"], g0["F"], opts["min_sigma"], sel)
@@ -500,7 +505,7 @@ def analyze(
             else:
                 lens = None
         elif lens is not None:  # every form fitted again to the undistorted matches
-            au, bu = _frozen(undistort(a, lens.lam)), _frozen(undistort(b, lens.lam))
+            au, bu = _undistorted(a, b, lens.lam)
             res_u = fit_forms(au, bu, np.random.default_rng(seed), **opts)
             worse = _f_bent(res, res_u, criterion, opts["min_sigma"], sel)
             if worse is None:
@@ -519,7 +524,7 @@ def analyze(
             if f_evidence is not None:
                 lens_evidence = {**(lens_evidence or {}), **f_evidence, "adopted": bool(lens)}
             if lens is not None:
-                a, b = _frozen(undistort(a, lens.lam)), _frozen(undistort(b, lens.lam))
+                a, b = _undistorted(a, b, lens.lam)
                 res = fit_forms(a, b, np.random.default_rng(seed), **opts)
                 ranking, final, h_vs_f = _decide(res, a, b, criterion, opts, sel)
         if distortion and options.lens.search == "always" and ranking[0].kind == "F":
@@ -671,6 +676,20 @@ def _lens(res: FitResult, a, b, criterion: str, scale: float, lens: LensOptions,
     return None, evidence, False
 
 
+def _best_of_kind(r: FitResult | None, kind: str, criterion: str,
+                  sigma: float) -> tuple[Candidate | None, float]:  # fmt: skip
+    """The candidate of ``kind`` of the lowest criterion at the noise level ``sigma`` (one
+    level for fits that are compared), and that criterion; (None, inf) where there is none.
+    Of equal criteria, the first in the ranking."""
+    best, value = None, np.inf
+    for c in r.candidates if r is not None else []:
+        if c.kind == kind:
+            v = float(criterion_value(criterion, c.residuals, sigma, kind, c.dof))
+            if v < value:
+                best, value = c, v
+    return best, value
+
+
 def _f_bent(res: FitResult, res_u: FitResult, criterion: str, min_sigma: float,
             sel: SelectionOptions) -> list | None:  # fmt: skip
     """Whether a lens model that the general H adopted makes the F fit worse: the best F
@@ -689,11 +708,7 @@ def _f_bent(res: FitResult, res_u: FitResult, criterion: str, min_sigma: float,
     if "H" not in g or "F" not in g or not parallax(g["H"], g["F"], min_sigma, sel).significant:
         return None
 
-    def best_f(r: FitResult) -> float:
-        return min((float(criterion_value(criterion, c.residuals, res.sigma, "F", c.dof))
-                    for c in r.candidates if c.kind == "F"), default=np.inf)  # fmt: skip
-
-    before, after = best_f(res), best_f(res_u)
+    before, after = (_best_of_kind(r, "F", criterion, res.sigma)[1] for r in (res, res_u))
     price = parameter_penalty(criterion, len(g["F"].residuals))
     if not (np.isfinite(before) and after > before + price):
         return None
@@ -755,26 +770,20 @@ def _lens_search(unbent: tuple, current: tuple, kind: str, criterion: str, coord
     sigma, n = res.sigma, len(a)
     r2 = (float(np.hypot(*size)) / 2 / coords.scale) ** 2  # the corner's squared radius
 
-    def best_of(r: FitResult | None) -> Candidate | None:
-        cands = [c for c in (r.candidates if r is not None else []) if c.kind == kind]
-        return min(cands, key=lambda c: _score(c), default=None)
+    def best_of(r: FitResult | None) -> tuple[Candidate | None, float]:
+        return _best_of_kind(r, kind, criterion, sigma)
 
-    def _score(c: Candidate | None) -> float:
-        if c is None:
-            return np.inf
-        return float(criterion_value(criterion, c.residuals, sigma, c.kind, c.dof))
-
-    fits: dict[float, tuple] = {0.0: (res, best_of(res))}
+    fits: dict[float, tuple] = {0.0: best_of(res)}  # lambda -> its best form, its criterion
 
     def grid_at(lam: float) -> float:
         if lam not in fits:
-            au, bu = _frozen(undistort(a, lam)), _frozen(undistort(b, lam))
+            au, bu = _undistorted(a, b, lam)
             try:
                 r = fit_forms(au, bu, np.random.default_rng(seed), **opts)
             except NoModelError:
                 r = None
-            fits[lam] = (r, best_of(r))
-        return _score(fits[lam][1])
+            fits[lam] = best_of(r)
+        return fits[lam][1]
 
     grid = sorted({0.0, *(float(d) / r2 for d in lens.search_corners)})
     values = [grid_at(lam) for lam in grid]
@@ -788,7 +797,7 @@ def _lens_search(unbent: tuple, current: tuple, kind: str, criterion: str, coord
     i = int(np.argmin(values))
     if grid[i] == 0.0 or not 0 < i < len(grid) - 1:
         return None, searched  # no lens better, or the best at the edge: not determined
-    form_cand = fits[grid[i]][1]
+    form_cand = fits[grid[i]][0]
     form = bank(kind).forms[form_cand.form]
     one: dict[float, float] = {}
 
@@ -796,8 +805,8 @@ def _lens_search(unbent: tuple, current: tuple, kind: str, criterion: str, coord
         if lam not in one:
             au, bu = undistort(a, lam), undistort(b, lam)
             c = refine(form_cand, form, au, bu, sigma, criterion,
-                        refine_points=opts["options"].refine_points)  # fmt: skip
-            one[lam] = _score(c)
+                       refine_points=opts["options"].refine_points)  # fmt: skip
+            one[lam] = float(criterion_value(criterion, c.residuals, sigma, kind, c.dof))
         return one[lam]
 
     lo, hi = grid[i - 1], grid[i + 1]
@@ -819,9 +828,9 @@ def _lens_search(unbent: tuple, current: tuple, kind: str, criterion: str, coord
     if not (curvature > 0 and one[best] + penalty < without - tie):
         return None, searched
     adopted, _, _, r_adopted = current
-    if adopted is not None and _score(best_of(r_adopted)) <= one[best] + tie:
+    if adopted is not None and best_of(r_adopted)[1] <= one[best] + tie:
         return current, searched
-    au, bu = _frozen(undistort(a, best)), _frozen(undistort(b, best))
+    au, bu = _undistorted(a, b, best)
     r = fit_forms(au, bu, np.random.default_rng(seed), **opts)
     return (Distortion(best, float(np.sqrt(2 / curvature)), coords.scale), au, bu, r), searched
 

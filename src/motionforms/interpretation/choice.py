@@ -129,13 +129,10 @@ def beyond_its_order(
         determined(pre, "principal_point_px") or ((w - 1) / 2, (h - 1) / 2)
         for pre, (w, h) in zip(("principal_point_1_px", "principal_point_2_px"), sizes)
     ]
-    own = [determined("focal_1_px", "focal_px"), determined("focal_2_px", "focal_px")]
-    if own[0] is None and own[1] is not None:
-        own[0] = own[1]
-    if own[1] is None and own[0] is not None:
-        own[1] = own[0]
-    if own[0] is not None:
-        focals = [tuple(abs(f) for f in own)]
+    f1, f2 = determined("focal_1_px", "focal_px"), determined("focal_2_px", "focal_px")
+    f1, f2 = (f2 if f1 is None else f1), (f1 if f2 is None else f2)  # one view's for both
+    if f1 is not None:
+        focals = [(abs(f1), abs(f2))]
     elif given_focal:
         focals = [(given_focal, given_focal)]
     else:
