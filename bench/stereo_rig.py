@@ -1,7 +1,7 @@
 """A real, fixed stereo rig (issue 10): the pose of each pair against a chessboard calibration.
 
-    python bench/stereo_rig.py [--mode default|focal|both] [--undistorted] [--json FILE]
-                               [--seed 0] [--seeds 1] [--data DIR]
+    python bench/stereo_rig.py [--mode default|focal|both] [--shared-lens] [--undistorted]
+                               [--json FILE] [--seed 0] [--seeds 1] [--data DIR]
 
 ``--seeds N``: ours again with the seeds ``seed + 1 .. seed + N - 1`` (the tables and the peers
 are the first seed's), a summary line each and the totals: a pair's pose can change with the
@@ -26,6 +26,9 @@ one rig, 640 x 480, ``intrinsics.yml`` with M1 D1 M2 D2; the lenses are distorte
   matches (``motionforms.io.match_images(left, right, method="sift", both_sizes=True)``),
   undistorted with ``cv2.undistortPoints`` and the known K and distortion: what a calibrated
   pipeline gets; once with intrinsics.yml, once with the cameras' own calibration.
+* ``--shared-lens``: mode ``shared``, one lens for the rig: ``estimate_lens`` on the 13
+  pairs' SIFT matches together (the same seed), then ``analyze(x1, x2, lens=that lens)`` on
+  each pair (no focal, the feature noise floor, as ``analyze_images``).
 * ``--undistorted`` (a diagnostic): ours again on the matches undistorted with the cameras' own
   calibration (in pixels of its K1 / K2), with the focal and both principal points given, to
   separate the lens distortion from the rest.
@@ -51,7 +54,7 @@ import cv2
 import numpy as np
 from common import code_version, jsonable
 
-from motionforms.analysis import FEATURE_MIN_NOISE_PX, analyze, analyze_images
+from motionforms.analysis import FEATURE_MIN_NOISE_PX, analyze, analyze_images, estimate_lens
 from motionforms.io import match_images
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
@@ -351,6 +354,11 @@ def main() -> None:
         action="store_true",
         help="also ours on the undistorted matches, focal and principal points given",
     )
+    ap.add_argument(
+        "--shared-lens",
+        action="store_true",
+        help="also mode 'shared': one lens estimated from all pairs, each pair analysed with it",
+    )
     ap.add_argument("--json", help="write the reference, every row and the summaries here")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--seeds", type=int, default=1, help="ours with this many seeds from --seed")
@@ -380,6 +388,31 @@ def main() -> None:
         rows["undistorted"] = []
     own_K = own_intrinsics(ref)
     own_ref = ref["variants"]["own_calibration_fixed"]
+    shared = {}
+
+    def shared_rows(seed: int) -> list[dict]:
+        """Mode ``shared`` at ``seed``: one lens for the rig, then each pair with it."""
+        ms = [match_images(d / f"left{n}.jpg", d / f"right{n}.jpg", method="sift",
+                           both_sizes=True) for n in names]  # fmt: skip
+        t0 = time.perf_counter()
+        lens = estimate_lens([(m[0], m[1]) for m in ms], image_size=ms[0][2], seed=seed,
+                             min_noise_px=FEATURE_MIN_NOISE_PX)  # fmt: skip
+        shared[seed] = {**lens.to_dict(), "time_s": round(time.perf_counter() - t0, 2)}
+        print(
+            f"shared lens, seed {seed}: lambda {lens.lambda_per_px2:.3e} +- "
+            f"{lens.lambda_per_px2_std:.1e} per px^2, adopted {lens.adopted} "
+            f"({shared[seed]['time_s']} s)"
+        )
+        out = []
+        for n, (x1, x2, sizes) in zip(names, ms):
+            t0 = time.perf_counter()
+            an = analyze(x1, x2, image_size=sizes, lens=lens, min_noise_px=FEATURE_MIN_NOISE_PX,
+                         seed=seed)  # fmt: skip
+            out.append(row_of(an, "shared", n, ref, time.perf_counter() - t0))
+        return out
+
+    if args.shared_lens:
+        rows["shared"] = shared_rows(args.seed)
     peers = {"yml": [], "own": []}
     for n in names:
         left, right = d / f"left{n}.jpg", d / f"right{n}.jpg"
@@ -422,6 +455,7 @@ def main() -> None:
     titles = {
         "default": "ours, analyze_images defaults (no focal)",
         "focal": f"ours, focal {fx:.1f} px, principal point ({cx:.1f}, {cy:.1f}) (M1)",
+        "shared": "ours, one lens for the rig (estimate_lens on all pairs), no focal",
         "undistorted": "ours on matches undistorted with the own calibration, its focal "
         f"{own_K['M1'][0, 0]:.1f} px and both principal points given (diagnostic)",
     }
@@ -471,11 +505,11 @@ def main() -> None:
             f"{_f(s['t_err_own_median_deg'], 1)} (<= 10 deg: {s['t_err_own_le_10deg']})"
         )
     sums["seeds"] = across = {}
-    for m in modes:
+    for m in modes + (["shared"] if args.shared_lens else []):
         per = [sums[m]]
         for k in range(1, max(args.seeds, 1)):
             kw = {} if m == "default" else {"focal": fx, "principal_point": (cx, cy)}
-            rs = [
+            rs = shared_rows(args.seed + k) if m == "shared" else [
                 row_of(analyze_images(d / f"left{n}.jpg", d / f"right{n}.jpg",
                                       seed=args.seed + k, **kw), m, n, ref, 0.0)
                 for n in names
@@ -514,6 +548,7 @@ def main() -> None:
                         "meta": meta,
                         "reference": ref_out,
                         "rows": rows,
+                        "shared_lens": shared,
                         "peer": peers,
                         "summaries": sums,
                     }

@@ -280,6 +280,27 @@ def test_the_rigs_lens_is_found_through_the_forms():
     assert angle is None or angle < 3
 
 
+def test_the_rigs_13_pairs_give_one_lens_near_its_calibration():
+    """The stereo rig's 13 pairs, one camera pair: ``estimate_lens`` on their SIFT matches
+    together. The cameras' own calibrations give k1 -0.265 and -0.281 at focals 536 and 542
+    px (division lambda about k1 / f^2: -9.2e-7 and -9.6e-7 per px^2). A single pair's search
+    adopts -7.1 to -11.4e-7 (seed 0), or none (pairs 03, 12); the 13 together, within 5 % of
+    -9.4e-7 at seeds 0 and 1 (-9.3 to -9.8e-7 at seeds 0-3)."""
+    from motionforms.analysis import FEATURE_MIN_NOISE_PX, estimate_lens
+
+    rig = OCV / "stereo_rig_chessboard"
+    names = sorted(p.name[4:6] for p in rig.glob("left*.jpg"))
+    assert len(names) == 13
+    ms = [match_images(rig / f"left{n}.jpg", rig / f"right{n}.jpg", method="sift")[:2]
+          for n in names]  # fmt: skip
+    for seed in (0, 1):
+        lens = estimate_lens(
+            ms, image_size=(640, 480), seed=seed, min_noise_px=FEATURE_MIN_NOISE_PX
+        )
+        assert lens.adopted and abs(lens.lambda_per_px2 + 9.4e-7) < 0.05 * 9.4e-7
+        assert len(lens.evidence["pairs_used"]) == 13
+
+
 @pytest.mark.slow
 def test_a_corridors_forward_motion_is_an_f_although_most_matches_are_on_a_plane():
     """CMP kusvod2 corr (a camera moving down a corridor; the dataset's model is an F), SIFT

@@ -55,6 +55,8 @@ __all__ = [
     "Status",
     "analyze",
     "analyze_images",
+    "estimate_lens",
+    "SharedLens",
     "MIN_MATCHES",
     "DEFAULT_CRITERION",
 ]
@@ -404,6 +406,7 @@ def analyze(
     min_noise_px: float = DEFAULT_MIN_NOISE_PX,
     cases: bool = True,
     distortion: bool = True,
+    lens=None,
     options: AnalyzeOptions | None = None,
 ) -> Analysis:
     """Fit every form of the catalog to the matches ``x1 -> x2`` (pixels, shape (N, 2)) and
@@ -416,9 +419,12 @@ def analyze(
     (``Analysis.parameters``). With ``distortion=True`` a radial lens distortion (division
     model) is estimated with the general H, or with the general F where the decision is an F,
     and, where the criterion asks for it, the matches are undistorted before every form is
-    fitted (``Analysis.distortion``; matrices then map
-    undistorted pixels). ``options`` (:class:`~motionforms.options.AnalyzeOptions`): the
-    tuned numbers of every stage. The same input and seed give the same output.
+    fitted (``Analysis.distortion``; matrices then map undistorted pixels). ``lens``: a known
+    lens instead of those tests, the division model's lambda per px^2 about each view's centre
+    (the principal point where given), or a :class:`SharedLens` (:func:`estimate_lens`: one
+    lens from several pairs of one camera, whose standard error then enters the
+    parameters'). ``options`` (:class:`~motionforms.options.AnalyzeOptions`): the tuned
+    numbers of every stage. The same input and seed give the same output.
     """
     s = whole_number(seed)  # a numpy integer is neither JSON nor safe from overflow in seed + 1
     if s is None or s < 0:
@@ -458,6 +464,7 @@ def analyze(
     x1, x2 = _unique_matches(x1, x2)
     size = sizes[0]
     coords = Coordinates.for_image(size, focal, pps[0], sizes[1], pps[1])
+    given = _given_lens(lens, coords, size, options.lens)
     inp = {
         "matches": n_given,
         "image_size": list(size),
@@ -477,6 +484,8 @@ def analyze(
         inp["principal_point_2"] = list(pps[1])
     degenerate = _degeneracy(x1, x2, coords.scale)
     a, b = _frozen(coords.to_internal(x1)), _frozen(coords.to_internal2(x2))
+    if given is not None:  # a known lens: every form fitted to the matches it undistorts
+        a, b = _undistorted(a, b, given.lam)
     if degenerate:
         code, reason = degenerate
         return Analysis(Status.DEGENERATE, reason, coords, 0.0, None, [], inp, x1=x1, x2=x2,
@@ -487,9 +496,10 @@ def analyze(
                     min_sigma=min_noise_px / coords.scale, options=options.robust)  # fmt: skip
         res = fit_forms(a, b, np.random.default_rng(seed), **opts)
         unbent = (res, a, b)  # the fit before any lens, where the lens search starts
+        tested = distortion and given is None  # a known lens is not tested
         lens, lens_evidence, candidate = (
-            _lens(res, a, b, criterion, coords.scale, options.lens, sel) if distortion
-            else (None, None, False))  # fmt: skip
+            _lens(res, a, b, criterion, coords.scale, options.lens, sel) if tested
+            else (given, None if given is None else {"given": True}, False))  # fmt: skip
         if lens is not None and candidate:
             # a lens that explains the plane's residuals is adopted where it removes the F's
             # parallax: the F had been absorbing the distortion, not a 3-D scene's depth
@@ -504,7 +514,7 @@ def analyze(
                 a, b, res = au, bu, res_u
             else:
                 lens = None
-        elif lens is not None:  # every form fitted again to the undistorted matches
+        elif lens is not None and tested:  # every form fitted again to the undistorted matches
             au, bu = _undistorted(a, b, lens.lam)
             res_u = fit_forms(au, bu, np.random.default_rng(seed), **opts)
             worse = _f_bent(res, res_u, criterion, opts["min_sigma"], sel)
@@ -517,7 +527,7 @@ def analyze(
             res, coords, a, b = _centre_convention(res, x1, x2, a, b, coords, sizes, opts, sel)
             unbent = (res, a, b)  # in the coordinates it chose
         ranking, final, h_vs_f = _decide(res, a, b, criterion, opts, sel)
-        if lens is None and distortion and ranking[0].kind == "F":
+        if lens is None and tested and ranking[0].kind == "F":
             # no lens with the plane's H, and a 3-D scene: its F may still be bent by one
             lens, f_evidence = _lens_f(res, a, b, criterion, coords.scale, options.lens,
                                           sel.tie)  # fmt: skip
@@ -527,7 +537,7 @@ def analyze(
                 a, b = _undistorted(a, b, lens.lam)
                 res = fit_forms(a, b, np.random.default_rng(seed), **opts)
                 ranking, final, h_vs_f = _decide(res, a, b, criterion, opts, sel)
-        if distortion and options.lens.search == "always" and ranking[0].kind == "F":
+        if tested and options.lens.search == "always" and ranking[0].kind == "F":
             # a 3-D scene: the lens that its forms need, which the general F can absorb (a
             # general H cannot: its own test sees a plane's lens); the lens the general models
             # adopted, if any, stays unless one searched beats it
@@ -745,6 +755,25 @@ def _lens_f(res: FitResult, a, b, criterion: str, scale: float, lens: LensOption
     return Distortion(lam, std * sigma, scale), evidence
 
 
+def _golden_section(f, values: dict, lo: float, hi: float, steps: int) -> tuple[float, float]:
+    """The minimum of a smooth ``f`` on (lo, hi) by ``steps`` golden-section steps; ``values``
+    (lambda -> f(lambda)) holds what ``f`` has evaluated. Returns (the best lambda, the
+    curvature of the parabola through the three best points: 2 / curvature is the variance
+    of lambda where f is -2 log L up to constants)."""
+    g = (np.sqrt(5) - 1) / 2
+    x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
+    for _ in range(steps):
+        if f(x1) < f(x2):
+            hi, x2 = x2, x1
+            x1 = hi - g * (hi - lo)
+        else:
+            lo, x1 = x1, x2
+            x2 = lo + g * (hi - lo)
+    pts = sorted(values, key=lambda lam: values[lam])[:3]
+    (l0, l1, l2), (v0, v1, v2) = sorted(pts), [values[lam] for lam in sorted(pts)]
+    return pts[0], 2 * ((v2 - v1) / (l2 - l1) - (v1 - v0) / (l1 - l0)) / (l2 - l0)
+
+
 def _lens_search(unbent: tuple, current: tuple, kind: str, criterion: str, coords: Coordinates,
                  size, seed: int, opts: dict, lens: LensOptions, tie: float):  # fmt: skip
     """A lens found through the forms of a 3-D scene: the general F absorbs a lens that a
@@ -809,20 +838,7 @@ def _lens_search(unbent: tuple, current: tuple, kind: str, criterion: str, coord
             one[lam] = float(criterion_value(criterion, c.residuals, sigma, kind, c.dof))
         return one[lam]
 
-    lo, hi = grid[i - 1], grid[i + 1]
-    g = (np.sqrt(5) - 1) / 2
-    x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
-    for _ in range(lens.search_steps):
-        if form_at(x1) < form_at(x2):
-            hi, x2 = x2, x1
-            x1 = hi - g * (hi - lo)
-        else:
-            lo, x1 = x1, x2
-            x2 = lo + g * (hi - lo)
-    pts = sorted(one, key=lambda lam: one[lam])[:3]
-    best = pts[0]
-    (l0, l1, l2), (v0, v1, v2) = sorted(pts), [one[lam] for lam in sorted(pts)]
-    curvature = 2 * ((v2 - v1) / (l2 - l1) - (v1 - v0) / (l1 - l0)) / (l2 - l0)
+    best, curvature = _golden_section(form_at, one, grid[i - 1], grid[i + 1], lens.search_steps)
     searched.update(lambda_per_px2_best=float(best / coords.scale**2),
                     criterion_best=round(float(one[best]), 4))  # fmt: skip
     if not (curvature > 0 and one[best] + penalty < without - tie):
@@ -833,6 +849,178 @@ def _lens_search(unbent: tuple, current: tuple, kind: str, criterion: str, coord
     au, bu = _undistorted(a, b, best)
     r = fit_forms(au, bu, np.random.default_rng(seed), **opts)
     return (Distortion(best, float(np.sqrt(2 / curvature)), coords.scale), au, bu, r), searched
+
+
+@dataclass(frozen=True)
+class SharedLens:
+    """One lens for several pairs of one camera (:func:`estimate_lens`): the division model's
+    lambda per px^2 about the image centre and its standard error, whether the pairs together
+    ask for it (``adopted``; otherwise lambda is 0), and the evidence."""
+
+    lambda_per_px2: float
+    lambda_per_px2_std: float
+    adopted: bool
+    evidence: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return {
+            "model": "division",
+            "lambda_per_px2": self.lambda_per_px2,
+            "lambda_per_px2_std": self.lambda_per_px2_std,
+            "adopted": self.adopted,
+            **self.evidence,
+        }
+
+
+def _given_lens(lens, coords: Coordinates, size, opts: LensOptions) -> Distortion | None:
+    """``analyze``'s ``lens`` as a :class:`Distortion` in internal units, or None."""
+    if lens is None:
+        return None
+    if isinstance(lens, SharedLens):
+        lam, std = lens.lambda_per_px2, lens.lambda_per_px2_std
+    else:
+        lam, std = real_number(lens), 0.0
+        if lam is None:
+            raise InvalidInputError(
+                "lens must be the division model's lambda per px^2 (a number, as "
+                "Analysis.distortion['lambda_per_px2'] reports it) or a SharedLens from "
+                f"estimate_lens, got {lens!r}"
+            )
+    s2 = coords.scale**2
+    ok = np.isfinite(lam) and np.isfinite(std) and std >= 0
+    if not (ok and abs(lam) * s2 <= opts.max_lambda):
+        corner = float(np.hypot(*size)) / 2
+        raise InvalidInputError(
+            f"lens lambda {lam:g} per px^2 (std {std:g}) is not a lens this model describes: "
+            f"|lambda| at most {opts.max_lambda / s2:.3g} per px^2 for a {size[0]:g} x "
+            f"{size[1]:g} image (LensOptions.max_lambda: |lambda| r^2 at most "
+            f"{opts.max_lambda * (corner / coords.scale) ** 2:.2f} at the corner, {corner:.0f} px "
+            "out)"
+        )
+    return Distortion(float(lam) * s2, float(std) * s2, coords.scale)
+
+
+def estimate_lens(
+    pairs,
+    *,
+    image_size,
+    seed: int = 0,
+    criterion: str | None = None,
+    threshold_px: float = DEFAULT_THRESHOLD_PX,
+    min_noise_px: float = DEFAULT_MIN_NOISE_PX,
+    options: AnalyzeOptions | None = None,
+) -> SharedLens:
+    """One lens (a division model about the image centre) for several pairs of matches of one
+    camera, ``pairs`` a sequence of ``(x1, x2)`` in pixels of images of ``image_size``: a
+    lens is the camera's, not the pair's, and one pair often cannot tell it (the stereo rig's
+    pairs 03 and 12 alone find none where the calibration says -9.4e-7 per px^2).
+
+    Each pair's every form is fitted to its matches undistorted by each lambda of
+    ``LensOptions.search_corners`` (as the search of one pair in :func:`analyze`), each lambda
+    scored by the pair's best form of the kind its fit without a lens selects, at that fit's
+    noise level. The pairs' criteria are summed (independent pairs, one lambda: the joint
+    criterion, -2 log L up to constants); the best lambda's forms, one per pair, are refined
+    together by golden section, whose parabola gives the standard error. The lens is adopted
+    where it beats no lens by one parameter's penalty (of all the matches) and a tie; pass it
+    to :func:`analyze` as ``lens``. Pairs that no form fits are left out
+    (``evidence["pairs_used"]``)."""
+    options = DEFAULT if options is None else options
+    if not isinstance(options, AnalyzeOptions):
+        raise InvalidInputError(f"options must be an AnalyzeOptions, got {type(options).__name__}")
+    options.check()
+    criterion = criterion or DEFAULT_CRITERION
+    if not isinstance(criterion, str) or criterion not in CRITERIA:
+        raise InvalidInputError(f"unknown criterion {criterion!r}; choose from {sorted(CRITERIA)}")
+    s = whole_number(seed)
+    if s is None or s < 0:
+        raise InvalidInputError(f"seed must be a non-negative integer, got {seed!r}")
+    try:
+        pairs = [tuple(p) for p in pairs]
+    except TypeError:
+        raise InvalidInputError("pairs must be a sequence of (x1, x2) matches") from None
+    if len(pairs) < 1:
+        raise InvalidInputError("pairs must be a non-empty sequence of (x1, x2) matches")
+    odd = next((i for i, p in enumerate(pairs) if len(p) != 2), None)
+    if odd is not None:
+        raise InvalidInputError(
+            f"pair {odd} has {len(pairs[odd])} items: each pair must be (x1, x2), the matches "
+            "in pixels (match_images returns the image size as a third)"
+        )
+    threshold_px = _pixels("threshold_px", threshold_px, MIN_THRESHOLD_PX)
+    min_noise_px = _pixels("min_noise_px", min_noise_px, 0.0)
+    lens = options.lens
+    data = []
+    for x1, x2 in pairs:
+        x1, x2, sizes, _, _ = _validate(x1, x2, image_size, None, None)
+        x1, x2 = _unique_matches(x1, x2)
+        data.append((x1, x2))
+    size = sizes[0]
+    coords = Coordinates.for_image(size, None, None, sizes[1], None)
+    opts = dict(criterion=criterion, threshold=threshold_px / coords.scale,
+                min_sigma=min_noise_px / coords.scale, options=options.robust)  # fmt: skip
+    r2 = (float(np.hypot(*size)) / 2 / coords.scale) ** 2
+    grid = sorted({0.0, *(float(d) / r2 for d in lens.search_corners)})
+    used, table, n_total = [], [], 0
+    for j, (x1, x2) in enumerate(data):
+        if _degeneracy(x1, x2, coords.scale):
+            continue
+        a, b = coords.to_internal(x1), coords.to_internal2(x2)
+        try:
+            res = fit_forms(_frozen(a), _frozen(b), np.random.default_rng(s), **opts)
+        except NoModelError:
+            continue
+        kind, sigma = res.candidates[0].kind, res.sigma
+        fits = {0.0: _best_of_kind(res, kind, criterion, sigma)}
+        for lam in grid:
+            if lam not in fits:
+                au, bu = _undistorted(a, b, lam)
+                try:
+                    r = fit_forms(au, bu, np.random.default_rng(s), **opts)
+                except NoModelError:
+                    r = None
+                fits[lam] = _best_of_kind(r, kind, criterion, sigma)
+        used.append(j)
+        table.append((a, b, kind, sigma, fits))
+        n_total += len(a)
+    if not table:
+        raise NoModelError("no pair of matches could be fitted: no lens can be estimated")
+    totals = [sum(t[4][lam][1] for t in table) for lam in grid]
+    penalty = parameter_penalty(criterion, n_total)
+    evidence = {
+        "pairs_used": used,
+        "search": {
+            "lambda_per_px2": [lam / coords.scale**2 for lam in grid],
+            "criterion": [round(v, 4) if np.isfinite(v) else None for v in totals],
+            "penalty": round(penalty, 4),
+        },
+    }
+    none = SharedLens(0.0, 0.0, False, evidence)
+    i = int(np.argmin(totals))
+    if grid[i] == 0.0 or not 0 < i < len(grid) - 1 or not np.isfinite(totals[i]):
+        return none  # no lens better, or the best at the edge: not determined
+    one: dict[float, float] = {}
+    refine_points = options.robust.refine_points
+
+    def joint_at(lam: float) -> float:  # each pair's best form at the best lambda, refined
+        if lam not in one:
+            total = 0.0
+            for a, b, kind, sigma, fits in table:
+                cand = fits[grid[i]][0]
+                au, bu = undistort(a, lam), undistort(b, lam)
+                c = refine(cand, bank(kind).forms[cand.form], au, bu, sigma, criterion,
+                           refine_points=refine_points)  # fmt: skip
+                total += float(criterion_value(criterion, c.residuals, sigma, kind, c.dof))
+            one[lam] = total
+        return one[lam]
+
+    best, curvature = _golden_section(joint_at, one, grid[i - 1], grid[i + 1], lens.search_steps)
+    without = totals[grid.index(0.0)]
+    evidence["search"].update(lambda_per_px2_best=float(best / coords.scale**2),
+                              criterion_best=round(float(one[best]), 4))  # fmt: skip
+    if not (curvature > 0 and one[best] + penalty < without - options.selection.tie):
+        return none
+    std = float(np.sqrt(2 / curvature))
+    return SharedLens(float(best / coords.scale**2), std / coords.scale**2, True, evidence)
 
 
 def _final_estimates(

@@ -102,6 +102,12 @@ def _parser() -> argparse.ArgumentParser:
                    help="the second image's size, where it differs (a portrait frame)")  # fmt: skip
     s.add_argument("--focal", type=float, help="focal length in pixels, if known")
     s.add_argument("--principal-point", nargs=2, type=float, metavar=("CX", "CY"))
+    s.add_argument(
+        "--lens", type=float, metavar="LAMBDA",
+        help="a known lens: the division model's lambda per px^2 about the image centre (as the "
+        "JSON's distortion.lambda_per_px2; about k1 / f^2 of a calibration), instead of the "
+        "lens tests; a negative one as --lens=-9e-7",
+    )  # fmt: skip
     s.add_argument("--seed", type=int, default=0)
     s.add_argument("--criterion", choices=["gric", "g-aic"], default=None)
     s.add_argument(

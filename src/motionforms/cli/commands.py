@@ -161,7 +161,7 @@ def _cmd_analyze(args) -> int:
     limits = LimitOptions(max_matches=args.max_matches, max_pixels=args.max_pixels)
     kw = dict(
         focal=args.focal, principal_point=args.principal_point, seed=args.seed,
-        criterion=args.criterion, options=AnalyzeOptions(limits=limits),
+        criterion=args.criterion, options=AnalyzeOptions(limits=limits), lens=args.lens,
     )  # fmt: skip
     if args.images:
         if len(args.images) != 2:
@@ -220,8 +220,9 @@ def _cmd_analyze(args) -> int:
             f"{hf['f']} {hf['f_criterion']}{'; ' + why if why else ''} -> {hf['chosen']}"
         )
     lens = d.get("distortion")
-    if lens and lens.get("adopted"):
+    if lens and (lens.get("adopted") or lens.get("given")):
         how = ", found through the forms" if lens.get("found_by") == "forms" else ""
+        how = ", given" if lens.get("given") else how
         print(
             f"lens distortion (division model{how}): lambda {lens['lambda_per_px2']:.4g} / px^2, "
             f"{lens['corner_shift_px']:g} px at the corner; matrices map undistorted pixels"
