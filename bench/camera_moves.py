@@ -4,6 +4,11 @@ does).
 
     python bench/camera_moves.py [--clips DIR] [--only NAME ...] [--frames 40] [--json FILE]
     python bench/camera_moves.py --variants N | --variant SEED ... [--clips DIR] [--json FILE]
+    python bench/camera_moves.py --through-lens=-5e-7 [--lens=-5e-7] [--clips DIR] ...
+
+``--through-lens LAMBDA``: the clips rendered through a radial lens (division model about the
+principal point, ``render_moves.through_lens``); ``--lens LAMBDA``: that lens given to
+``analyze_video`` (its ``lens=``), as a user who knows the camera's would.
 
 Clips (``bench/render_moves.py`` renders them and states the conventions, the rendering and its
 choices): 25 fps, 640 x 448, f = 560 px at the first frame, principal point at the image centre,
@@ -99,6 +104,8 @@ def make_clips(specs: dict, folder: Path) -> dict:
         if spec["source"] == "photo" and key not in photos:
             photos[key] = rm.load_photo(Path(key[0]), key[1])
         frames = rm.render_clip(spec, photo=photos.get(key), scene=scene, stats=stats)
+        if THROUGH_LENS:
+            frames = rm.through_lens(frames, THROUGH_LENS)
         path = folder / f"{name}.mp4"
         back = rm.write_video(path, frames)
         checks = [check_phase_motion(back["frames"], ph) for ph in spec["phases"]]
@@ -108,6 +115,7 @@ def make_clips(specs: dict, folder: Path) -> dict:
             "principal_point": list(rm.PP), "source": spec["source"], "phases": spec["phases"],
             "codec_psnr_db_min_mean": [round(x, 2) for x in back["psnr_db"]],
             "measured_content_motion": checks, "render_s": round(time.perf_counter() - t0, 2),
+            "lens_per_px2": THROUGH_LENS,
         }  # fmt: skip
         if "disoccluded" in stats:
             gt[name]["disoccluded_max"] = round(max(stats["disoccluded"]), 4)
@@ -233,12 +241,18 @@ def score_clip(phases: list[dict], d, n: int) -> dict:
     return res
 
 
+#: ``analyze_video``'s ``lens`` (``--lens``): None or a known lambda per px^2.
+LENS = None
+#: The clips rendered through a division-model lens of this lambda per px^2 (``--through-lens``).
+THROUGH_LENS = 0.0
+
+
 def analyse(path: str) -> tuple[dict | None, str | None, float]:
     from motionforms.video import analyze_video
 
     t0 = time.perf_counter()
     try:
-        d = analyze_video(path, progress=False).to_dict()
+        d = analyze_video(path, progress=False, lens=LENS).to_dict()
         return d, None, time.perf_counter() - t0
     except Exception as e:  # the product's failure is a row of the benchmark, not a crash
         return None, f"{type(e).__name__}: {e}", time.perf_counter() - t0
@@ -406,6 +420,7 @@ def _slim(rows: list[dict]) -> None:
         d = r.pop("result")
         d = d if isinstance(d, dict) else {}
         r["segments"], r["timing"] = d.get("segments"), d.get("timing")
+        r["lens"] = d.get("lens")
 
 
 def run_variants(args, seeds: list[int], t0: float) -> None:
@@ -477,6 +492,12 @@ def main() -> None:
     ap.add_argument("--only", action="append", metavar="NAME",
                     help="clips whose name contains NAME (repeatable)")  # fmt: skip
     ap.add_argument("--frames", type=int, default=40, help="frames of each single-move clip")
+    ap.add_argument("--through-lens", type=float, default=0.0, metavar="LAMBDA",
+                    help="render the clips through a radial lens of this lambda per px^2 "
+                    "(division model; --through-lens=-5e-7: 32 px at the corner)")  # fmt: skip
+    ap.add_argument("--lens", type=float, metavar="LAMBDA",
+                    help="analyze_video's lens: the clips' known lambda per px^2 "
+                    "(--lens=-5e-7)")  # fmt: skip
     ap.add_argument("--json", help="write the summary, GT and per-clip results to this file")
     ap.add_argument("--reuse", action="store_true",
                     help="with --clips: analyse the clips already there again")  # fmt: skip
@@ -490,6 +511,8 @@ def main() -> None:
     ap.add_argument("--variants", type=int, metavar="N",
                     help="the held-out sets of seeds 0 .. N-1, and their totals")  # fmt: skip
     args = ap.parse_args()
+    global LENS, THROUGH_LENS
+    LENS, THROUGH_LENS = args.lens, args.through_lens
     if args.variant is not None or args.variants is not None:
         seeds = sorted(set(args.variant or []) | set(range(args.variants or 0)))
         if not seeds:
@@ -548,6 +571,7 @@ def main() -> None:
             d = r.pop("result")
             d = d if isinstance(d, dict) else {}
             r["segments"], r["timing"] = d.get("segments"), d.get("timing")
+        r["lens"] = d.get("lens")
         out = {"meta": meta, "rendering": rendering, "per_primitive": table, "gt": gt,
                "clips": rows}  # fmt: skip
         with open(args.json, "w") as fh:

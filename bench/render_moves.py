@@ -384,6 +384,19 @@ def render_clip(spec: dict, photo: np.ndarray | None = None, scene: DepthScene |
     return render_homography(photo, R, f, f[ref])
 
 
+def through_lens(frames: list, lam_px2: float) -> list:
+    """The frames seen through a radial lens: the division model ``x_u = x_d / (1 + lambda
+    |x_d|^2)`` about the principal point (``lam_px2`` per px^2; negative: barrel), each
+    distorted pixel sampled from the rendered (undistorted) frame, black where that falls
+    outside it (the corners of a barrel lens)."""
+    yy, xx = np.mgrid[0:H, 0:W].astype(np.float64)
+    dx, dy = xx - PP[0], yy - PP[1]
+    k = 1.0 / (1.0 + lam_px2 * (dx * dx + dy * dy))
+    mx, my = (PP[0] + dx * k).astype(np.float32), (PP[1] + dy * k).astype(np.float32)
+    return [cv2.remap(f, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)
+            for f in frames]  # fmt: skip
+
+
 def write_video(path: Path, frames: list) -> dict:
     """Write through mp4v and read it back: the frame count and PSNR of the decoded frames."""
     wr = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), FPS, (W, H))

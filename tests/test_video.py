@@ -303,3 +303,25 @@ def test_a_key_pair_measured_again_adopts_no_lens(tmp_path):
     spec = _render_moves().clip_specs()["dolly-out"]
     v = analyze_video(_rendered(spec, tmp_path / "dolly-out.mp4"), progress=False, cases=False)
     assert [s["primitives"] for s in v.segments] == [["dolly-out"]]
+
+
+def test_a_known_lens_undoes_a_clip_s_lens(tmp_path):
+    """The benchmark's pan right (0.3 deg a frame) rendered through a barrel lens of -5e-7 per
+    px^2 (32 px at the corner; ``render_moves.through_lens``): read as it is, its pairs'
+    rotations are fitted to bent tracks (the default clips through that lens: 9 of 17 named,
+    the pans' rates 26-29 % off, ``docs/benchmarks.md``). Given the camera's lens, every track
+    is undistorted first: named a pan right, its rate within 5 %; a lens beyond the model's
+    bounds is refused."""
+    rm = _render_moves()
+    spec = rm.clip_specs()["pan-right"]
+    path = tmp_path / "pan-lens.mp4"
+    rm.write_video(path, rm.through_lens(rm.render_clip(spec), -5e-7))
+    v = analyze_video(path, progress=False, cases=False, lens=-5e-7)
+    assert v.lens["source"] == "given" and v.lens["lambda_per_px2"] == -5e-7
+    assert [s["primitives"] for s in v.segments] == [["pan-right"]]
+    assert abs(v.segments[0]["rates"]["pan_deg"]["value"] / 0.3 - 1) < 0.05
+    assert v.to_dict()["lens"] == v.lens
+    with pytest.raises(VideoError, match="max_lambda"):
+        analyze_video(path, progress=False, lens=1e-3)
+    with pytest.raises(VideoError, match="lens must be"):
+        analyze_video(path, progress=False, lens="estimate")

@@ -694,7 +694,7 @@ def _best_of_kind(r: FitResult | None, kind: str, criterion: str,
     best, value = None, np.inf
     for c in r.candidates if r is not None else []:
         if c.kind == kind:
-            v = float(criterion_value(criterion, c.residuals, sigma, kind, c.dof))
+            v = float(criterion_value(criterion, c.residuals, sigma, c.kind, c.dof))
             if v < value:
                 best, value = c, v
     return best, value
@@ -904,6 +904,7 @@ def estimate_lens(
     pairs,
     *,
     image_size,
+    principal_point=None,
     seed: int = 0,
     criterion: str | None = None,
     threshold_px: float = DEFAULT_THRESHOLD_PX,
@@ -911,19 +912,23 @@ def estimate_lens(
     options: AnalyzeOptions | None = None,
 ) -> SharedLens:
     """One lens (a division model about the image centre) for several pairs of matches of one
-    camera, ``pairs`` a sequence of ``(x1, x2)`` in pixels of images of ``image_size``: a
-    lens is the camera's, not the pair's, and one pair often cannot tell it (the stereo rig's
-    pairs 03 and 12 alone find none where the calibration says -9.4e-7 per px^2).
+    camera, ``pairs`` a sequence of ``(x1, x2)`` in pixels of images of ``image_size``
+    (about ``principal_point`` where given, as :func:`analyze` takes a lens): a lens is the
+    camera's, not the pair's, and one pair often cannot tell it (the stereo rig's pairs 03
+    and 12 alone find none where the calibration says -9.4e-7 per px^2).
 
     Each pair's every form is fitted to its matches undistorted by each lambda of
-    ``LensOptions.search_corners`` (as the search of one pair in :func:`analyze`), each lambda
-    scored by the pair's best form of the kind its fit without a lens selects, at that fit's
-    noise level. The pairs' criteria are summed (independent pairs, one lambda: the joint
+    ``LensOptions.search_corners`` (as the search of one pair in :func:`analyze`), each
+    lambda scored by the pair's best form of the kind its fit without a lens selects, at
+    that fit's noise level (the best of both kinds instead trades places between them from
+    one lambda to the next: on the stereo rig it found -8.4e-7 at two seeds and no lens at
+    two). The pairs' criteria are summed (independent pairs, one lambda: the joint
     criterion, -2 log L up to constants); the best lambda's forms, one per pair, are refined
     together by golden section, whose parabola gives the standard error. The lens is adopted
-    where it beats no lens by one parameter's penalty (of all the matches) and a tie; pass it
-    to :func:`analyze` as ``lens``. Pairs that no form fits are left out
-    (``evidence["pairs_used"]``)."""
+    where it beats no lens by one parameter's penalty (of all the matches) and a tie; pass
+    it to :func:`analyze` as ``lens``. Pairs that no form fits are left out
+    (``evidence["pairs_used"]``).
+    """
     options = DEFAULT if options is None else options
     if not isinstance(options, AnalyzeOptions):
         raise InvalidInputError(f"options must be an AnalyzeOptions, got {type(options).__name__}")
@@ -951,11 +956,11 @@ def estimate_lens(
     lens = options.lens
     data = []
     for x1, x2 in pairs:
-        x1, x2, sizes, _, _ = _validate(x1, x2, image_size, None, None)
+        x1, x2, sizes, _, pps = _validate(x1, x2, image_size, None, principal_point)
         x1, x2 = _unique_matches(x1, x2)
         data.append((x1, x2))
     size = sizes[0]
-    coords = Coordinates.for_image(size, None, None, sizes[1], None)
+    coords = Coordinates.for_image(size, None, pps[0], sizes[1], pps[1])
     opts = dict(criterion=criterion, threshold=threshold_px / coords.scale,
                 min_sigma=min_noise_px / coords.scale, options=options.robust)  # fmt: skip
     r2 = (float(np.hypot(*size)) / 2 / coords.scale) ** 2
@@ -980,11 +985,11 @@ def estimate_lens(
                     r = None
                 fits[lam] = _best_of_kind(r, kind, criterion, sigma)
         used.append(j)
-        table.append((a, b, kind, sigma, fits))
+        table.append((a, b, sigma, fits))
         n_total += len(a)
     if not table:
         raise NoModelError("no pair of matches could be fitted: no lens can be estimated")
-    totals = [sum(t[4][lam][1] for t in table) for lam in grid]
+    totals = [sum(t[3][lam][1] for t in table) for lam in grid]
     penalty = parameter_penalty(criterion, n_total)
     evidence = {
         "pairs_used": used,
@@ -1004,12 +1009,12 @@ def estimate_lens(
     def joint_at(lam: float) -> float:  # each pair's best form at the best lambda, refined
         if lam not in one:
             total = 0.0
-            for a, b, kind, sigma, fits in table:
+            for a, b, sigma, fits in table:
                 cand = fits[grid[i]][0]
                 au, bu = undistort(a, lam), undistort(b, lam)
-                c = refine(cand, bank(kind).forms[cand.form], au, bu, sigma, criterion,
+                c = refine(cand, bank(cand.kind).forms[cand.form], au, bu, sigma, criterion,
                            refine_points=refine_points)  # fmt: skip
-                total += float(criterion_value(criterion, c.residuals, sigma, kind, c.dof))
+                total += float(criterion_value(criterion, c.residuals, sigma, c.kind, c.dof))
             one[lam] = total
         return one[lam]
 

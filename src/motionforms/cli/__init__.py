@@ -128,6 +128,9 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--features", choices=["sift", "orb"], default="sift")
     s.add_argument("--seed", type=int, default=0)
     s.add_argument("--no-cases", action="store_true", help="skip the backtracking to cases")
+    s.add_argument("--lens", type=float, metavar="LAMBDA",
+                   help="the camera's known lens: lambda per px^2 of the division model about the "
+                   "principal point (--lens=-5e-7); every track is undistorted first")  # fmt: skip
     s.add_argument("--report", metavar="DIR", help="write an HTML report")
     _limit_flags(s, matches=False)
     s.add_argument("--json", action="store_true")

@@ -258,7 +258,7 @@ def _cmd_video(args) -> int:
     v = analyze_video(
         args.file, pairs=args.pairs, step=args.step, max_frames=args.max_frames,
         focal=args.focal, principal_point=args.principal_point, features=args.features,
-        seed=args.seed, cases=not args.no_cases,
+        seed=args.seed, cases=not args.no_cases, lens=args.lens,
         options=VideoOptions(analysis=AnalyzeOptions(limits=limits)),
     )  # fmt: skip
     if args.report:
@@ -278,6 +278,9 @@ def _cmd_video(args) -> int:
           f"{f['value_px']}{std} px ({source})")  # fmt: skip
     if v.bad_frames:
         print(f"  frames that did not decode: {v.bad_frames[:10]}")
+    if v.lens:
+        print(f"  lens (division model, given): lambda {v.lens['lambda_per_px2']:.4g} / px^2; "
+              "every track undistorted")  # fmt: skip
     print(v.summary())
     for s in v.segments:
         form = f"{s['form']} ({s['description']})" if s["form"] else "no form"

@@ -30,15 +30,17 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis import FEATURE_MIN_NOISE_PX, far_outside
-from ..errors import LimitExceededError, TooFewFramesError, VideoError
+from ..analysis import FEATURE_MIN_NOISE_PX, SharedLens, _given_lens, far_outside
+from ..errors import InvalidInputError, LimitExceededError, TooFewFramesError, VideoError
+from ..estimation.coordinates import Coordinates
+from ..estimation.distortion import undistort
 from ..io.files import existing_file, shown
 from ..options import VideoOptions, real_number, whole_number
 from ..progress import progress_bar
 from .motion import RotationMotion, fit_rotation
 from .primitives import PRIMITIVES
 from .sequence import Sequence, analysed, reading
-from .tracking import Frames, Tracker
+from .tracking import Frames, Tracker, Tracks
 
 __all__ = ["PRIMITIVES", "VideoError", "TooFewFramesError", "VideoAnalysis", "analyze_video"]
 
@@ -55,6 +57,8 @@ class VideoAnalysis:
     pairs: list[dict] = field(default_factory=list)
     segments: list[dict] = field(default_factory=list)
     focal: dict = field(default_factory=dict)
+    #: the camera's lens where given (``lens=``); None: each key pair tests for its own
+    lens: dict | None = None
     timing: dict = field(default_factory=dict)
     #: frame -> (grey thumbnail, its scale, tracked points there and in the next frame, px)
     thumbnails: dict = field(default_factory=dict, repr=False)
@@ -69,6 +73,7 @@ class VideoAnalysis:
             "video": {"path": self.path, "fps": self.fps, "size": list(self.size),
                       "frames_read": self.frames_read, "bad_frames": self.bad_frames},
             "focal": self.focal,
+            "lens": self.lens,
             "pairs": self.pairs,
             "segments": self.segments,
             "timing": self.timing,
@@ -190,6 +195,38 @@ def _check_arguments(pairs, step, max_frames, focal, principal_point, features, 
         raise VideoError(f"seed must be a non-negative integer, got {seed!r}")
 
 
+def _clip_lens(lens, size, centre, opts: VideoOptions) -> tuple[SharedLens, dict]:
+    """The clip's known lens (a number or a SharedLens) and its JSON, in analyze's bounds."""
+    if not isinstance(lens, SharedLens):
+        lens = SharedLens(float(real_number(lens)), 0.0, True)
+    try:
+        _given_lens(lens, Coordinates.for_image(size, None, tuple(centre)), size,
+                    opts.analysis.lens)  # fmt: skip
+    except InvalidInputError as e:
+        raise VideoError(str(e)) from None
+    return lens, {**lens.to_dict(), "source": "given"}
+
+
+def _undistorted_tracks(tracks: Tracks, centre, lam_px2: float) -> Tracks:
+    """The tracks with every position undistorted by the division model about ``centre``."""
+    c = np.asarray(centre, float)
+    xy = [c + undistort(x - c, lam_px2) for x in tracks.xy]
+    return Tracks(list(tracks.frames), list(tracks.ids), xy)
+
+
+def _rotations(tracks: Tracks, centre, f0: float, seed: int, opts: VideoOptions) -> list:
+    """Each consecutive pair's rotation fit (as the streaming loop makes them) on ``tracks``."""
+    motions: list[RotationMotion | None] = []
+    for k in range(len(tracks.frames) - 1):
+        x1, x2 = tracks.matches(k, k + 1)
+        m = None
+        if len(x1) >= opts.min_tracks:
+            m = fit_rotation(x1, x2, centre, f0, samples=opts.samples, seed=seed,
+                             prior=motions[-1] if motions else None)  # fmt: skip
+        motions.append(m)
+    return motions
+
+
 def _too_few(path, read: int, kept: int, step: int) -> TooFewFramesError:
     if read >= 2 and step > 1:
         return TooFewFramesError(f"{path}: step {step} keeps only {kept} of the {read} frames "
@@ -215,6 +252,7 @@ def analyze_video(
     cases: bool = True,
     seed: int = 0,
     progress: bool = True,
+    lens=None,
     options: VideoOptions | None = None,
 ) -> VideoAnalysis:
     """Name and measure the camera's moves in a video (see the module docstring).
@@ -224,6 +262,14 @@ def analyze_video(
     ``principal_point`` are the camera's if known; by default the principal point is the image
     centre and the focal is estimated where the video shows it (a pan or tilt over a few
     degrees), else assumed (the image diagonal) and said so in :attr:`VideoAnalysis.focal`.
+
+    ``lens``: None (default), each key pair tests for a lens of its own; or the camera's
+    known lens (a division model's lambda per px^2 about the principal point, or a
+    :class:`~motionforms.analysis.SharedLens`), which undistorts every track before anything
+    is fitted (the pairs' rotations, the key pairs, the focal); the key pairs then test for
+    none and are not measured again on the (distorted) frames. :attr:`VideoAnalysis.lens`
+    holds it. The clip's own tracks do not estimate it: a translation's radial parallax and
+    a radial lens trade for each other (a dolly read as a zoom through a lens it "found").
     """
     import cv2
 
@@ -236,6 +282,10 @@ def analyze_video(
     if options is not None and not isinstance(options, VideoOptions):
         raise VideoError(f"options must be a VideoOptions, got {type(options).__name__}")
     opts = (options or VideoOptions()).check()
+    if lens is not None and not isinstance(lens, SharedLens) and real_number(lens) is None:
+        raise VideoError(
+            f"lens must be None, a division model's lambda per px^2 or a SharedLens, got {lens!r}"
+        )
     path = existing_file(path, "video", VideoError)
     cap = cv2.VideoCapture(str(path))
     if not cap.isOpened():
@@ -302,11 +352,22 @@ def analyze_video(
     if len(frames) < 2:
         raise _too_few(path, read, len(frames), step)
     result = VideoAnalysis(str(path), fps, size, read, bad)
-    tracks = tracker.tracks
+    tracks = raw_tracks = tracker.tracks
+    kept_frames = track.frames
+    t_lens = 0.0
+    clip_lens = None
+    if lens is not None:
+        t2 = time.perf_counter()
+        clip_lens, result.lens = _clip_lens(lens, size, centre, opts)
+        if clip_lens.lambda_per_px2 != 0:
+            tracks = _undistorted_tracks(tracks, centre, clip_lens.lambda_per_px2)
+            motions = _rotations(tracks, centre, f0, seed, opts)
+            kept_frames = None  # the frames are distorted: nothing is measured again on them
+        t_lens = time.perf_counter() - t2
     bar = progress_bar("video phases") if progress else None
     t1 = time.perf_counter()
     seq = Sequence(size, fps, tracks, motions, centre, f0, focal, cases, seed, opts, bar,
-                   frames=track.frames)  # fmt: skip
+                   frames=kept_frames, lens_tests=clip_lens is None)  # fmt: skip
     readings = seq.phases()
     result.focal = seq.focal_info
     result.segments = [r.segment for r in readings]
@@ -321,14 +382,14 @@ def analyze_video(
         entry = {"frames": [frames[0], frames[-1]], "kind_of_pair": "first-last",
                  "matches": len(x1)}  # fmt: skip
         entry.update(analysed(x1, x2, size, focal, centre, cases, seed, opts,
-                              FEATURE_MIN_NOISE_PX))  # fmt: skip
+                              FEATURE_MIN_NOISE_PX, lens=clip_lens))  # fmt: skip
         entry.update(reading(entry.pop("_analysis", None), x1, x2, centre,
                              result.focal["value_px"], len(frames) - 1, size, opts))  # fmt: skip
         result.pairs.append(entry)
     for s in result.segments:  # a thumbnail per phase, with the tracks' flow drawn
         k = frames.index(s["frames"][0])
         k = min(k + (frames.index(s["frames"][1]) - k) // 2, len(frames) - 2)
-        x1, x2 = tracks.matches(k, k + 1)
+        x1, x2 = raw_tracks.matches(k, k + 1)  # drawn on the frames as they are
         result.thumbnails[frames[k]] = (thumbs[frames[k]], thumb, x1, x2)
         s["thumbnail_frame"] = frames[k]
     wall = time.perf_counter() - t0
@@ -337,6 +398,7 @@ def analyze_video(
         "tracking_s": round(t_track, 3),
         "pair_fits_s": round(t_fit, 3),
         "key_pairs_s": round(t_key, 3),
+        "lens_s": round(t_lens, 3),
         "frames_per_s": round(len(frames) / wall, 2) if wall else None,
     }
     return result

@@ -40,8 +40,9 @@ def _direction(C, std) -> dict:
 
 
 def analysed(x1, x2, size, focal, principal_point, cases, seed, opts, floor,
-             distortion: bool = True) -> dict:  # fmt: skip
-    """The papers' analysis of one pair, as the JSON's pair fields (and ``_analysis``)."""
+             distortion: bool = True, lens=None) -> dict:  # fmt: skip
+    """The papers' analysis of one pair, as the JSON's pair fields (and ``_analysis``);
+    ``lens``: the clip's known lens (``analyze``'s)."""
     if len(x1) < max(MIN_MATCHES, opts.min_tracks):
         return {"status": "degenerate", "reason": f"only {len(x1)} matches", "selected": None}
     # the frame-0 focal, given to first views that may have zoomed since: not judged there
@@ -51,7 +52,7 @@ def analysed(x1, x2, size, focal, principal_point, cases, seed, opts, floor,
     )
     a = analyze(x1, x2, image_size=size, focal=focal, principal_point=principal_point,
                 seed=seed, cases=cases, min_noise_px=floor, distortion=distortion,
-                options=options)  # fmt: skip
+                lens=lens, options=options)  # fmt: skip
     d = a.to_dict()
     out = {k: d[k] for k in ("status", "reason", "selected", "parameters", "noise_px")}
     par = (a.h_vs_f or {}).get("parallax")
@@ -185,6 +186,8 @@ class Sequence:
     opts: VideoOptions
     bar: object = None
     frames: Frames | None = None  # the kept frames, by frame number, for :meth:`remeasured`
+    #: whether the key pairs test for a lens (not where the tracks are undistorted already)
+    lens_tests: bool = True
     _keys: dict = field(default_factory=dict)
     focal_info: dict = field(default_factory=dict)
 
@@ -248,7 +251,8 @@ class Sequence:
         fr = self.tracks.frames
         e = {"frames": [fr[ka], fr[kb]], "kind_of_pair": "key", "matches": len(x1), **extra}
         e.update(analysed(x1, x2, self.size, self.focal, self.centre, self.cases and cases,
-                          self.seed, self.opts, DEFAULT_MIN_NOISE_PX, lens))  # fmt: skip
+                          self.seed, self.opts, DEFAULT_MIN_NOISE_PX,
+                          lens and self.lens_tests))  # fmt: skip
         e["_x"], e["_cases"] = (x1, x2, ka, kb), cases
         return e
 
