@@ -1,5 +1,7 @@
 """One lens for several pairs of one camera, and a lens the user knows (issue 10, item 5)."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -100,3 +102,21 @@ def test_the_command_line_takes_a_known_lens(tmp_path, capsys):
     assert main([*argv, "--json"]) == 0
     d = __import__("json").loads(capsys.readouterr().out)
     assert d["distortion"]["given"] and d["distortion"]["lambda_per_px2"] == pytest.approx(LAM)
+
+
+def test_the_lens_command_reads_pairs_of_images(tmp_path, capsys):
+    """``motionforms lens A1 B1 A2 B2``: each pair's features matched, one lens for them all;
+    an odd number of images is refused with a message."""
+    from motionforms.cli import main
+
+    rig = Path(__file__).resolve().parents[2] / "shared" / "realdata" / "opencv_samples"
+    rig = rig / "stereo_rig_chessboard"
+    if not rig.exists():
+        pytest.skip("shared/realdata is not beside the repo")
+    imgs = [str(rig / f"{side}{n}.jpg") for n in ("01", "07", "13") for side in ("left", "right")]
+    assert main(["lens", *imgs, "--json"]) == 0
+    d = __import__("json").loads(capsys.readouterr().out)
+    assert d["adopted"] and -1.1e-6 < d["lambda_per_px2"] < -7e-7  # the rig's: about -9.4e-7
+    assert d["pairs_used"] == [0, 1, 2]
+    assert main(["lens", imgs[0]]) != 0
+    assert "give pairs of images" in capsys.readouterr().err

@@ -20,6 +20,7 @@ from .commands import (
     _cmd_case,
     _cmd_form,
     _cmd_forms,
+    _cmd_lens,
     _cmd_stats,
     _cmd_video,
 )
@@ -118,6 +119,21 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=_cmd_analyze)
 
+    s = sub.add_parser(
+        "lens", help="one lens (division model) for several image pairs of one camera"
+    )
+    s.add_argument(
+        "images",
+        nargs="+",
+        metavar="IMAGE",
+        help="pairs of images, A1 B1 A2 B2 ...: each pair's features matched",
+    )
+    s.add_argument("--features", choices=["sift", "orb"], default="sift")
+    s.add_argument("--seed", type=int, default=0)
+    _limit_flags(s, matches=False)
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=_cmd_lens)
+
     s = sub.add_parser("video", help="the case of every frame pair, and the motion phases")
     s.add_argument("file", metavar="FILE")
     s.add_argument("--pairs", choices=["consecutive", "first-last", "both"], default="consecutive")
@@ -156,7 +172,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _note_compilation(args) -> None:
-    if args.func in (_cmd_analyze, _cmd_video):
+    if args.func in (_cmd_analyze, _cmd_video, _cmd_lens):
         from ..estimation.kernels import compiled
 
         if not compiled():

@@ -250,6 +250,38 @@ def _cmd_analyze(args) -> int:
     return 0
 
 
+def _cmd_lens(args) -> int:
+    from ..analysis import FEATURE_MIN_NOISE_PX, estimate_lens
+    from ..io import match_images
+    from ..options import LimitOptions
+
+    if len(args.images) < 2 or len(args.images) % 2:
+        raise CLIError(f"give pairs of images, A1 B1 A2 B2 ... (got {len(args.images)})")
+    limits = LimitOptions(max_pixels=args.max_pixels)
+    pairs, size = [], None
+    for a, b in zip(args.images[::2], args.images[1::2]):
+        x1, x2, sizes = match_images(a, b, method=args.features, both_sizes=True, limits=limits)
+        if size is not None and tuple(sizes) != size:
+            raise CLIError(f"{a}, {b}: {sizes} px, the first pair's {size}: one camera's images")
+        size = tuple(sizes)
+        pairs.append((x1, x2))
+    lens = estimate_lens(pairs, image_size=size, seed=args.seed,
+                         min_noise_px=FEATURE_MIN_NOISE_PX)  # fmt: skip
+    d = lens.to_dict()
+    if args.json:
+        _print_json(d)
+        return 0
+    n = len(pairs)
+    if lens.adopted:
+        lam = f"{lens.lambda_per_px2:.4g}"
+        print(f"lens (division model, {n} pairs): lambda {lam} +- "
+              f"{lens.lambda_per_px2_std:.2g} / px^2; give it as --lens={lam}")  # fmt: skip
+    else:
+        print(f"no lens: over the {n} pairs none explains the matches better than no lens by "
+              "its parameter's penalty")  # fmt: skip
+    return 0
+
+
 def _cmd_video(args) -> int:
     from ..options import AnalyzeOptions, LimitOptions, VideoOptions
     from ..video import analyze_video
