@@ -44,7 +44,7 @@ def test_pairs_of_one_lens_give_it_back():
     assert again.to_dict() == lens.to_dict()  # the same seed, the same lens
 
 
-def test_a_given_lens_replaces_the_tests():
+def test_aknown_lens_replaces_the_tests():
     """``analyze(lens=...)``: the matches undistorted by the given lens before every form is
     fitted, no lens test or search run. Rectified stereo through the lens, given its true
     lambda, is F1 with its case (a 0-parameter form no bent F fits); a SharedLens's standard

@@ -464,7 +464,7 @@ def analyze(
     x1, x2 = _unique_matches(x1, x2)
     size = sizes[0]
     coords = Coordinates.for_image(size, focal, pps[0], sizes[1], pps[1])
-    given = _given_lens(lens, coords, size, options.lens)
+    given = known_lens(lens, coords, size, options.lens)
     inp = {
         "matches": n_given,
         "image_size": list(size),
@@ -872,8 +872,10 @@ class SharedLens:
         }
 
 
-def _given_lens(lens, coords: Coordinates, size, opts: LensOptions) -> Distortion | None:
-    """``analyze``'s ``lens`` as a :class:`Distortion` in internal units, or None."""
+def known_lens(lens, coords: Coordinates, size, opts: LensOptions) -> Distortion | None:
+    """``analyze``'s ``lens`` (None, lambda per px^2 or a :class:`SharedLens`) as a
+    :class:`Distortion` in the internal units of ``coords``, or None; an
+    :class:`~motionforms.errors.InvalidInputError` where it is no lens the model describes."""
     if lens is None:
         return None
     if isinstance(lens, SharedLens):

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis import FEATURE_MIN_NOISE_PX, SharedLens, _given_lens, far_outside
+from ..analysis import FEATURE_MIN_NOISE_PX, SharedLens, far_outside, known_lens
 from ..errors import InvalidInputError, LimitExceededError, TooFewFramesError, VideoError
 from ..estimation.coordinates import Coordinates
 from ..estimation.distortion import undistort
@@ -200,7 +200,7 @@ def _clip_lens(lens, size, centre, opts: VideoOptions) -> tuple[SharedLens, dict
     if not isinstance(lens, SharedLens):
         lens = SharedLens(float(real_number(lens)), 0.0, True)
     try:
-        _given_lens(lens, Coordinates.for_image(size, None, tuple(centre)), size,
+        known_lens(lens, Coordinates.for_image(size, None, tuple(centre)), size,
                     opts.analysis.lens)  # fmt: skip
     except InvalidInputError as e:
         raise VideoError(str(e)) from None
