@@ -392,6 +392,25 @@ def _degeneracy(x1: np.ndarray, x2: np.ndarray, scale: float) -> tuple[Reason, s
     return None
 
 
+def _arguments(seed, criterion, threshold_px, min_noise_px, options):
+    """The arguments :func:`analyze` and :func:`estimate_lens` share, checked: (seed,
+    criterion, threshold_px, min_noise_px, options), with their defaults filled in."""
+    s = whole_number(seed)  # a numpy integer is neither JSON nor safe from overflow in seed + 1
+    if s is None or s < 0:
+        raise InvalidInputError(f"seed must be a non-negative integer, got {seed!r}")
+    threshold_px = _pixels("threshold_px", threshold_px, MIN_THRESHOLD_PX)
+    min_noise_px = _pixels("min_noise_px", min_noise_px, 0.0)
+    if options is None:
+        options = DEFAULT
+    elif not isinstance(options, AnalyzeOptions):
+        raise InvalidInputError(f"options must be an AnalyzeOptions, got {type(options).__name__}")
+    options.check()
+    criterion = criterion or DEFAULT_CRITERION
+    if not isinstance(criterion, str) or criterion not in CRITERIA:
+        raise InvalidInputError(f"unknown criterion {criterion!r}; choose from {sorted(CRITERIA)}")
+    return s, criterion, threshold_px, min_noise_px, options
+
+
 def analyze(
     x1,
     x2,
@@ -426,25 +445,14 @@ def analyze(
     parameters'). ``options`` (:class:`~motionforms.options.AnalyzeOptions`): the tuned
     numbers of every stage. The same input and seed give the same output.
     """
-    s = whole_number(seed)  # a numpy integer is neither JSON nor safe from overflow in seed + 1
-    if s is None or s < 0:
-        raise InvalidInputError(f"seed must be a non-negative integer, got {seed!r}")
-    seed = s
+    seed, criterion, threshold_px, min_noise_px, options = _arguments(
+        seed, criterion, threshold_px, min_noise_px, options
+    )
     for name, v in (("cases", cases), ("distortion", distortion)):
         if not isinstance(v, (bool, np.bool_)):
             raise InvalidInputError(f"{name} must be True or False, got {v!r}")
     if not isinstance(scorer, str) or scorer not in ("lmeds", "msac"):
         raise InvalidInputError(f"scorer must be 'lmeds' or 'msac', not {scorer!r}")
-    threshold_px = _pixels("threshold_px", threshold_px, MIN_THRESHOLD_PX)
-    min_noise_px = _pixels("min_noise_px", min_noise_px, 0.0)
-    if options is None:
-        options = DEFAULT
-    elif not isinstance(options, AnalyzeOptions):
-        raise InvalidInputError(f"options must be an AnalyzeOptions, got {type(options).__name__}")
-    options.check()
-    criterion = criterion or DEFAULT_CRITERION
-    if not isinstance(criterion, str) or criterion not in CRITERIA:
-        raise InvalidInputError(f"unknown criterion {criterion!r}; choose from {sorted(CRITERIA)}")
     x1, x2, sizes, focal, pps = _validate(x1, x2, image_size, focal, principal_point,
                                           options.plausibility.fov_deg)  # fmt: skip
     diagonal = float(np.hypot(*sizes[0]))
@@ -755,6 +763,30 @@ def _lens_f(res: FitResult, a, b, criterion: str, scale: float, lens: LensOption
     return Distortion(lam, std * sigma, scale), evidence
 
 
+def _lens_grid(size, coords: Coordinates, lens: LensOptions) -> list[float]:
+    """The lens search's lambdas (internal units): 0 and each of ``lens.search_corners``
+    (lambda r^2 at the image corner)."""
+    r2 = (float(np.hypot(*size)) / 2 / coords.scale) ** 2  # the corner's squared radius
+    return sorted({0.0, *(float(d) / r2 for d in lens.search_corners)})
+
+
+def _over_grid(res: FitResult, a, b, kind: str, grid: list[float], criterion: str, seed: int,
+               opts: dict) -> dict[float, tuple]:  # fmt: skip
+    """Every form fitted to the matches undistorted by each lambda of ``grid`` (``res``: the
+    fit at lambda 0), the same seed for each: lambda -> (its best form of ``kind``, that
+    form's criterion), all at the noise level of ``res``."""
+    fits = {0.0: _best_of_kind(res, kind, criterion, res.sigma)}
+    for lam in grid:
+        if lam not in fits:
+            au, bu = _undistorted(a, b, lam)
+            try:
+                r = fit_forms(au, bu, np.random.default_rng(seed), **opts)
+            except NoModelError:
+                r = None
+            fits[lam] = _best_of_kind(r, kind, criterion, res.sigma)
+    return fits
+
+
 def _golden_section(f, values: dict, lo: float, hi: float, steps: int) -> tuple[float, float]:
     """The minimum of a smooth ``f`` on (lo, hi) by ``steps`` golden-section steps; ``values``
     (lambda -> f(lambda)) holds what ``f`` has evaluated. Returns (the best lambda, the
@@ -797,25 +829,13 @@ def _lens_search(unbent: tuple, current: tuple, kind: str, criterion: str, coord
     or None, the evidence)."""
     res, a, b = unbent
     sigma, n = res.sigma, len(a)
-    r2 = (float(np.hypot(*size)) / 2 / coords.scale) ** 2  # the corner's squared radius
 
     def best_of(r: FitResult | None) -> tuple[Candidate | None, float]:
         return _best_of_kind(r, kind, criterion, sigma)
 
-    fits: dict[float, tuple] = {0.0: best_of(res)}  # lambda -> its best form, its criterion
-
-    def grid_at(lam: float) -> float:
-        if lam not in fits:
-            au, bu = _undistorted(a, b, lam)
-            try:
-                r = fit_forms(au, bu, np.random.default_rng(seed), **opts)
-            except NoModelError:
-                r = None
-            fits[lam] = best_of(r)
-        return fits[lam][1]
-
-    grid = sorted({0.0, *(float(d) / r2 for d in lens.search_corners)})
-    values = [grid_at(lam) for lam in grid]
+    grid = _lens_grid(size, coords, lens)
+    fits = _over_grid(res, a, b, kind, grid, criterion, seed, opts)
+    values = [fits[lam][1] for lam in grid]
     penalty = parameter_penalty(criterion, n)
     without = values[grid.index(0.0)]
     searched = {
@@ -931,16 +951,9 @@ def estimate_lens(
     it to :func:`analyze` as ``lens``. Pairs that no form fits are left out
     (``evidence["pairs_used"]``).
     """
-    options = DEFAULT if options is None else options
-    if not isinstance(options, AnalyzeOptions):
-        raise InvalidInputError(f"options must be an AnalyzeOptions, got {type(options).__name__}")
-    options.check()
-    criterion = criterion or DEFAULT_CRITERION
-    if not isinstance(criterion, str) or criterion not in CRITERIA:
-        raise InvalidInputError(f"unknown criterion {criterion!r}; choose from {sorted(CRITERIA)}")
-    s = whole_number(seed)
-    if s is None or s < 0:
-        raise InvalidInputError(f"seed must be a non-negative integer, got {seed!r}")
+    s, criterion, threshold_px, min_noise_px, options = _arguments(
+        seed, criterion, threshold_px, min_noise_px, options
+    )
     try:
         pairs = [tuple(p) for p in pairs]
     except TypeError:
@@ -953,8 +966,6 @@ def estimate_lens(
             f"pair {odd} has {len(pairs[odd])} items: each pair must be (x1, x2), the matches "
             "in pixels (match_images returns the image size as a third)"
         )
-    threshold_px = _pixels("threshold_px", threshold_px, MIN_THRESHOLD_PX)
-    min_noise_px = _pixels("min_noise_px", min_noise_px, 0.0)
     lens = options.lens
     data = []
     for x1, x2 in pairs:
@@ -965,8 +976,7 @@ def estimate_lens(
     coords = Coordinates.for_image(size, None, pps[0], sizes[1], pps[1])
     opts = dict(criterion=criterion, threshold=threshold_px / coords.scale,
                 min_sigma=min_noise_px / coords.scale, options=options.robust)  # fmt: skip
-    r2 = (float(np.hypot(*size)) / 2 / coords.scale) ** 2
-    grid = sorted({0.0, *(float(d) / r2 for d in lens.search_corners)})
+    grid = _lens_grid(size, coords, lens)
     used, table, n_total = [], [], 0
     for j, (x1, x2) in enumerate(data):
         if _degeneracy(x1, x2, coords.scale):
@@ -976,18 +986,9 @@ def estimate_lens(
             res = fit_forms(_frozen(a), _frozen(b), np.random.default_rng(s), **opts)
         except NoModelError:
             continue
-        kind, sigma = res.candidates[0].kind, res.sigma
-        fits = {0.0: _best_of_kind(res, kind, criterion, sigma)}
-        for lam in grid:
-            if lam not in fits:
-                au, bu = _undistorted(a, b, lam)
-                try:
-                    r = fit_forms(au, bu, np.random.default_rng(s), **opts)
-                except NoModelError:
-                    r = None
-                fits[lam] = _best_of_kind(r, kind, criterion, sigma)
+        fits = _over_grid(res, a, b, res.candidates[0].kind, grid, criterion, s, opts)
         used.append(j)
-        table.append((a, b, sigma, fits))
+        table.append((a, b, res.sigma, fits))
         n_total += len(a)
     if not table:
         raise NoModelError("no pair of matches could be fitted: no lens can be estimated")
