@@ -567,11 +567,7 @@ def main() -> None:
             "depth": f"Z = {rm.ALOE_FB} px m / (d + {rm.ALOE_DOFF} px)",
             "aloe_baseline_m": rm.ALOE_FB / rm.ALOE_FOCAL, "speed_m_per_frame": rm.SPEED,
         }  # fmt: skip
-        for r in rows:  # the pairs are long: the segments and timing are what is scored
-            d = r.pop("result")
-            d = d if isinstance(d, dict) else {}
-            r["segments"], r["timing"] = d.get("segments"), d.get("timing")
-        r["lens"] = d.get("lens")
+        _slim(rows)
         out = {"meta": meta, "rendering": rendering, "per_primitive": table, "gt": gt,
                "clips": rows}  # fmt: skip
         with open(args.json, "w") as fh:

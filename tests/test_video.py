@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from motionforms.cli import main
+from motionforms.options import VideoOptions
 from motionforms.video import TooFewFramesError, VideoError, analyze_video
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
@@ -305,13 +306,15 @@ def test_a_key_pair_measured_again_adopts_no_lens(tmp_path):
     assert [s["primitives"] for s in v.segments] == [["dolly-out"]]
 
 
-def test_a_known_lens_undoes_a_clip_s_lens(tmp_path):
+def test_a_clip_s_lens_given_or_found_by_its_turns(tmp_path):
     """The benchmark's pan right (0.3 deg a frame) rendered through a barrel lens of -5e-7 per
-    px^2 (32 px at the corner; ``render_moves.through_lens``): read as it is, its pairs'
-    rotations are fitted to bent tracks (the default clips through that lens: 9 of 17 named,
-    the pans' rates 26-29 % off, ``docs/benchmarks.md``). Given the camera's lens, every track
-    is undistorted first: named a pan right, its rate within 5 %; a lens beyond the model's
-    bounds is refused."""
+    px^2 (32 px at the corner; ``render_moves.through_lens``). Read as it is
+    (``VideoOptions(clip_lens=False)``), its pairs' rotations are fitted to bent tracks (the
+    default clips through that lens: the pans' rates 25-28 % off, ``docs/benchmarks.md``).
+    Given the camera's lens, every track is undistorted first: named a pan right, its rate
+    within 5 %. Not given, the pan's key pairs (homographies) find the lens within 10 %, and the
+    clip read again through it has its rate within 5 %. A lens beyond the model's bounds is
+    refused."""
     rm = _render_moves()
     spec = rm.clip_specs()["pan-right"]
     path = tmp_path / "pan-lens.mp4"
@@ -321,6 +324,17 @@ def test_a_known_lens_undoes_a_clip_s_lens(tmp_path):
     assert [s["primitives"] for s in v.segments] == [["pan-right"]]
     assert abs(v.segments[0]["rates"]["pan_deg"]["value"] / 0.3 - 1) < 0.05
     assert v.to_dict()["lens"] == v.lens
+    # not given: the pan's key pairs, homographies, adopt the lens, and the clip is read
+    # again through it (VideoOptions.clip_lens); without that, the rate as the bent tracks
+    # give it
+    found = analyze_video(path, progress=False, cases=False)
+    assert found.lens["source"] == "rotations" and found.lens["pairs"]
+    assert abs(found.lens["lambda_per_px2"] / -5e-7 - 1) < 0.1
+    assert abs(found.segments[0]["rates"]["pan_deg"]["value"] / 0.3 - 1) < 0.05
+    bent = analyze_video(path, progress=False, cases=False,
+                         options=VideoOptions(clip_lens=False))  # fmt: skip
+    assert bent.lens is None
+    assert abs(bent.segments[0]["rates"]["pan_deg"]["value"] / 0.3 - 1) > 0.1
     with pytest.raises(VideoError, match="max_lambda"):
         analyze_video(path, progress=False, lens=1e-3)
     with pytest.raises(VideoError, match="lens must be"):

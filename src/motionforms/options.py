@@ -437,6 +437,9 @@ class VideoOptions:
     significance: float = 3.0
     #: A key pair spans frames that still share this share of the first key frame's tracks.
     key_shared: float = 0.5
+    #: Where key pairs read as homographies (turns, zooms) adopt a lens, the whole clip is
+    #: read again through it (the camera's: a translation cannot tell it from its parallax).
+    clip_lens: bool = True
     #: Tracks a pair needs for its motion to be fitted.
     min_tracks: int = 12
     #: A phase's focal estimate is used when its relative standard error is below this.
@@ -464,6 +467,10 @@ class VideoOptions:
         self.analysis.check()
         _positive(self, "significance", "key_shared", "focal_rel_std", "frame_memory_mb")
         _positive(self, "min_tracks", "samples", "max_unreadable", integer=True)
+        if not isinstance(self.clip_lens, bool):
+            raise InvalidInputError(
+                f"VideoOptions.clip_lens must be True or False, got {self.clip_lens!r}"
+            )
         if not isinstance(self.remeasure, bool):
             raise InvalidInputError(
                 f"VideoOptions.remeasure must be True or False, got {self.remeasure!r}"

@@ -311,7 +311,8 @@ def _cmd_video(args) -> int:
     if v.bad_frames:
         print(f"  frames that did not decode: {v.bad_frames[:10]}")
     if v.lens:
-        print(f"  lens (division model, given): lambda {v.lens['lambda_per_px2']:.4g} / px^2; "
+        how = {"given": "given", "rotations": "found by the clip's turns"}[v.lens["source"]]
+        print(f"  lens (division model, {how}): lambda {v.lens['lambda_per_px2']:.4g} / px^2; "
               "every track undistorted")  # fmt: skip
     print(v.summary())
     for s in v.segments:

@@ -57,7 +57,8 @@ class VideoAnalysis:
     pairs: list[dict] = field(default_factory=list)
     segments: list[dict] = field(default_factory=list)
     focal: dict = field(default_factory=dict)
-    #: the camera's lens where given (``lens=``); None: each key pair tests for its own
+    #: the lens every track was undistorted by: given (``lens=``) or found by the clip's turns
+    #: (``source``); None: none, each key pair tested for its own
     lens: dict | None = None
     timing: dict = field(default_factory=dict)
     #: frame -> (grey thumbnail, its scale, tracked points there and in the next frame, px)
@@ -207,6 +208,33 @@ def _clip_lens(lens, size, centre, opts: VideoOptions) -> tuple[SharedLens, dict
     return lens, {**lens.to_dict(), "source": "given"}
 
 
+def _rotations_lens(readings: list) -> tuple[SharedLens, dict] | None:
+    """The camera's lens where the clip's turns show it: the division models that the key
+    pairs of phases read as turning (and zooming), not moving, adopted with a homography (no
+    parallax to trade with a lens, which an H cannot absorb), combined by their standard
+    errors; None where none did. Not a lens of a moving phase's pairs: a translation's radial
+    parallax and a radial lens trade for each other (a dolly's key pairs "find" -1.4e-6 where
+    the lens is -5e-7, and its short baselines, homographies, lenses where there is none)."""
+    lams, stds, pairs = [], [], []
+    for e in (e for r in readings if not r.moved for e in r.keys):
+        an = e.get("_analysis")
+        d = (an.distortion or {}) if an is not None else {}
+        std = d.get("lambda_per_px2_std")
+        if (an is None or an.selected is None or an.selected.kind != "H" or not d.get("adopted")
+                or std is None or not (np.isfinite(std) and std > 0)):  # fmt: skip
+            continue
+        lams.append(d["lambda_per_px2"])
+        stds.append(std)
+        pairs.append(e["frames"])
+    if not lams:
+        return None
+    w = 1 / np.square(stds)
+    lam = float(np.sum(w * np.asarray(lams)) / w.sum())
+    std = float(1 / np.sqrt(w.sum()))
+    lens = SharedLens(lam, std, True)
+    return lens, {**lens.to_dict(), "source": "rotations", "pairs": pairs}
+
+
 def _undistorted_tracks(tracks: Tracks, centre, lam_px2: float) -> Tracks:
     """The tracks with every position undistorted by the division model about ``centre``."""
     c = np.asarray(centre, float)
@@ -263,13 +291,15 @@ def analyze_video(
     centre and the focal is estimated where the video shows it (a pan or tilt over a few
     degrees), else assumed (the image diagonal) and said so in :attr:`VideoAnalysis.focal`.
 
-    ``lens``: None (default), each key pair tests for a lens of its own; or the camera's
-    known lens (a division model's lambda per px^2 about the principal point, or a
-    :class:`~motionforms.analysis.SharedLens`), which undistorts every track before anything
-    is fitted (the pairs' rotations, the key pairs, the focal); the key pairs then test for
-    none and are not measured again on the (distorted) frames. :attr:`VideoAnalysis.lens`
-    holds it. The clip's own tracks do not estimate it: a translation's radial parallax and
-    a radial lens trade for each other (a dolly read as a zoom through a lens it "found").
+    ``lens``: the camera's known lens (a division model's lambda per px^2 about the principal
+    point, or a :class:`~motionforms.analysis.SharedLens`), which undistorts every track
+    before anything is fitted (the pairs' rotations, the key pairs, the focal); the key pairs
+    then test for none and are not measured again on the (distorted) frames. None (default):
+    each key pair tests for a lens of its own, and where those that read as homographies (the
+    camera's turns and zooms) adopt one, the whole clip is read again through their combined
+    lens (``VideoOptions.clip_lens``); a lens adopted with an F is not used (a translation's
+    radial parallax and a radial lens trade for each other). :attr:`VideoAnalysis.lens` holds
+    the lens used and where it came from.
     """
     import cv2
 
@@ -369,6 +399,16 @@ def analyze_video(
     seq = Sequence(size, fps, tracks, motions, centre, f0, focal, cases, seed, opts, bar,
                    frames=kept_frames, lens_tests=clip_lens is None)  # fmt: skip
     readings = seq.phases()
+    found = _rotations_lens(readings) if clip_lens is None and opts.clip_lens else None
+    if found is not None:  # the camera's lens, from its turns: the whole clip read through it
+        t2 = time.perf_counter()
+        clip_lens, result.lens = found
+        tracks = _undistorted_tracks(raw_tracks, centre, clip_lens.lambda_per_px2)
+        motions = _rotations(tracks, centre, f0, seed, opts)
+        seq = Sequence(size, fps, tracks, motions, centre, f0, focal, cases, seed, opts, bar,
+                       frames=None, lens_tests=False)  # fmt: skip
+        readings = seq.phases()
+        t_lens += time.perf_counter() - t2
     result.focal = seq.focal_info
     result.segments = [r.segment for r in readings]
     result.pairs = [row for r in readings for row in r.rows]
