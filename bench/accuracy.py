@@ -19,6 +19,9 @@ matrix of the best case it backtracks to (its few physical parameters).
 parameterisation fitted by maximum likelihood (Sampson) to the true inliers, starting from
 the truth. ``bound_ratio`` = OpenCV / bound is the largest gain the particular case allows
 over a general model on these data (about sqrt(general dof / case dof) by least squares).
+``case_over_bound``: the case's errors over the bound's (ratio of the medians, and of the rms),
+each with a bootstrap 90 % interval over the trials: how far from the bound the case is, and
+how surely (at 30 trials the ratio of medians moves by 20 % from run to run).
 """
 
 from __future__ import annotations
@@ -69,6 +72,36 @@ def f_error(F, x1, x2):
     return float(np.sqrt(np.mean((d1**2 + d2**2) / 2)))
 
 
+#: Errors below this (px) are rounding: a scenario whose case has no free parameter.
+EXACT_PX = 1e-6
+
+
+def to_bound(case_err, bound, seed: int = 0) -> dict | None:
+    """How far the case is from the bound over the trials: the ratio of their median errors
+    and of their rms errors, each with a bootstrap 90 % interval (the trials resampled, the
+    case's and the bound's error of one trial together; seeded). The errors spread by 10x from
+    trial to trial: at 30 trials the ratio of medians moves by 20 % from run to run, so it is
+    given with its interval. A trial without a case counts as an infinite error (in the
+    medians; the rms is over the trials with one). None where every bound is exact (below
+    :data:`EXACT_PX`: a case without a free parameter). (A per-trial ratio's median is not
+    used: it exceeds 1 for any estimator a little different from the bound's, even an equally
+    accurate one.)"""
+    c, b = np.asarray(case_err, float), np.asarray(bound, float)
+    if not len(b) or np.all(b <= EXACT_PX):
+        return None
+    idx = np.random.default_rng(seed).integers(0, len(b), (2000, len(b)))
+    with np.errstate(invalid="ignore"):
+        med = np.median(c[idx], axis=1) / np.median(b[idx], axis=1)
+    ok = np.isfinite(c)
+    rms = lambda x, m: np.sqrt(np.sum(np.where(m, x, 0.0) ** 2, axis=-1))  # noqa: E731
+    boot_rms = rms(c[idx], ok[idx]) / rms(b[idx], ok[idx])
+    return {"median_ratio": round(float(np.median(c) / np.median(b)), 3),
+            "median_ratio_90": [round(float(q), 3) for q in np.percentile(med, [5, 95])],
+            "rms_ratio": round(float(rms(c, ok) / rms(b, ok)), 3),
+            "rms_ratio_90": [round(float(q), 3) for q in np.percentile(boot_rms, [5, 95])],
+            "trials": len(b), "without_case": int((~ok).sum())}  # fmt: skip
+
+
 def oracle(label, sc, noise, rng):
     """The scenario's case fitted to its true inliers from the truth (internal coordinates)."""
     c = Coordinates.for_image(sc.image_size, None, None)
@@ -100,7 +133,7 @@ def main() -> None:
     for name, label in SCENARIOS.items():
         if args.only and name not in args.only:
             continue
-        ours, cvs, forms, case_err, bound = [], [], [], [], []
+        ours, cvs, forms, case_err, bound, case_all = [], [], [], [], [], []
         for k in range(args.trials):
             sc = scene(label, np.random.default_rng(k), n=args.n, noise=args.noise,
                        outliers=args.outliers)  # fmt: skip
@@ -131,6 +164,7 @@ def main() -> None:
                 Mc = np.array(Mc)
                 case_err.append(h_error(Mc, sc.M_px, sc.image_size) if sc.kind == "H"
                                 else f_error(Mc, clean.x1, clean.x2))  # fmt: skip
+            case_all.append(case_err[-1] if Mc is not None else np.inf)  # none: bound not reached
         mo, mc = float(np.median(ours)), float(np.median(cvs))
         report[name] = {
             "label": label,
@@ -143,6 +177,7 @@ def main() -> None:
             else None,
             "bound_px": round(float(np.median(bound)), 4),
             "bound_ratio": round(mc / float(np.median(bound)), 2) if np.median(bound) > 0 else None,
+            "case_over_bound": to_bound(case_all, bound),
             "selected": max(set(forms), key=forms.count),
         }
     print(json.dumps({"settings": vars(args), "scenarios": report}, indent=1))

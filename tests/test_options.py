@@ -28,6 +28,8 @@ from motionforms.synthetic import scene
         AnalyzeOptions(backtrack=BacktrackOptions(screen_margin=float("nan"))),
         AnalyzeOptions(backtrack=BacktrackOptions(max_regated=1.5)),
         AnalyzeOptions(backtrack=BacktrackOptions(max_fits=2.5)),
+        AnalyzeOptions(backtrack=BacktrackOptions(case_gate=1.0)),
+        AnalyzeOptions(backtrack=BacktrackOptions(case_gate=0.0)),
         AnalyzeOptions(plausibility=PlausibilityOptions(fov_deg=(120.0, 1.0))),
         AnalyzeOptions(selection=SelectionOptions(planar_share=0.0)),
         AnalyzeOptions(selection=SelectionOptions(max_polished=True)),
@@ -71,6 +73,33 @@ def test_backtrack_options_reach_the_search():
     one = analyze(sc.x1, sc.x2, image_size=sc.image_size, options=opts).parameters
     assert len(full["cases_tried"]) > 1
     assert len(one["cases_tried"]) == 1
+
+
+@pytest.mark.parametrize("kind", ["H", "F"])
+def test_chi2_quantile_is_the_chi_square_s(kind):
+    """The gates are chi-square quantiles of the kind's codimension (scipy's, independently)."""
+    from scipy.stats import chi2
+
+    from motionforms.kind import KINDS
+
+    k = KINDS[kind]
+    for q in (0.5, 0.9, 0.99, 0.999):
+        assert k.chi2_quantile(q) == pytest.approx(chi2.ppf(q, k.codimension), rel=1e-9)
+    assert k.chi2_quantile(0.99) == pytest.approx(k.chi2_99, abs=6e-3)
+
+
+def test_case_gate_reaches_the_case_fit():
+    """A roll's case fitted to the matches within the 99.9 % gate instead of the 99 % one:
+    the same case, on more matches, its angle moved by a fraction of its standard error."""
+    sc = scene("p3g1f1b1B1c1T1t13R4u9Z3a2", np.random.default_rng(3), n=400, noise=1.0,
+               outliers=0.2)  # fmt: skip
+    p = analyze(sc.x1, sc.x2, image_size=sc.image_size).parameters
+    opts = AnalyzeOptions(backtrack=replace(BacktrackOptions(), case_gate=0.999))
+    q = analyze(sc.x1, sc.x2, image_size=sc.image_size, options=opts).parameters
+    assert p["case"] == q["case"]
+    a, b = p["rotation_angle_deg"], q["rotation_angle_deg"]
+    assert a["value"] != b["value"]
+    assert abs(a["value"] - b["value"]) < a["std"]
 
 
 def test_plausibility_options_reach_the_choice():

@@ -9,7 +9,10 @@ are read off :data:`KINDS`, so a number is written in one place.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+
+from scipy.special import ndtri
 
 __all__ = ["KINDS", "Kind", "kind"]
 
@@ -29,6 +32,13 @@ class Kind:
     chi2_median: float  # its median (LMedS's scale)
     general_dof: int  # degrees of freedom of the general model (8 for H, 7 for F: det F = 0)
     description: str
+
+    def chi2_quantile(self, q: float) -> float:
+        """The q quantile of the squared Sampson distance over sigma^2 (chi-square of
+        ``codimension`` degrees of freedom): the gate that keeps a share q of the inliers."""
+        if self.codimension == 2:
+            return float(-2.0 * math.log1p(-q))
+        return float(ndtri(0.5 + 0.5 * q) ** 2)
 
     @property
     def manifold_dim(self) -> int:

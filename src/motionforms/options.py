@@ -108,6 +108,14 @@ class BacktrackOptions:
     #: Such a match lies beyond ``gross`` times the 99 % gate (4.5 sigma for F), where no
     #: Gaussian inlier of the case is (p < 1e-5).
     gross: float = 3.0
+    #: The cases are fitted to the matches within this chi-square quantile of the form's final
+    #: estimate (its squared Sampson distance over sigma^2). Under Gaussian noise the 99 %
+    #: gate drops 1 % of the inliers, picked by the form's less accurate estimate, and so pulls
+    #: a case of few parameters towards the form: 7.5 % (a roll) and 3 % (a pan) above the
+    #: same case fitted to the true inliers, in rms over 150 synthetic scenes, 1.3 % and 2 %
+    #: at 0.999. On the real rig's heavy-tailed matches 0.999 lost two cases (one within
+    #: 0.3 degree of the calibration) over seeds 0-3: 0.99 is kept (docs/benchmarks.md).
+    case_gate: float = 0.99
     #: A match that alone carries more than this leverage in some direction (inliers have
     #: about k / n) is dropped and the case refitted.
     max_leverage: float = 0.5
@@ -135,6 +143,10 @@ class BacktrackOptions:
         _positive(self, "subsets", "alternative_short", "runners_up", integer=True, zero=True)
         _positive(self, "algebraic_tol", "screen_margin", "gross", "subset_range", "renormalise")
         _positive(self, "max_regated", "max_leverage", zero=True)
+        if not 0 < self.case_gate < 1:
+            raise InvalidInputError(
+                f"BacktrackOptions.case_gate must be in (0, 1), got {self.case_gate!r}"
+            )
         if self.max_regated >= 1 or self.max_leverage > 1:
             raise InvalidInputError(
                 "BacktrackOptions.max_regated must be < 1 and max_leverage <= 1"

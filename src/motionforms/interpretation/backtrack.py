@@ -22,6 +22,7 @@ from ..estimation.coordinates import printable
 from ..estimation.distortion import distort, undistort
 from ..estimation.linear import bank
 from ..estimation.pipeline import Candidate, polish
+from ..kind import KINDS
 from ..options import DEFAULT, AnalyzeOptions
 from ..selection.criteria import criterion_penalty, parameter_penalty, prefer_simpler, stable
 from .candidates import form_of_kind
@@ -82,9 +83,14 @@ def backtrack(
     opts = options.backtrack
 
     c = ref  # the selected form's polished estimate: its cases are fitted as it is
-    # the inliers as the final estimate of the form sees them (99 % gate): a tighter gate
-    # truncates the noise distribution and costs the few-parameter fits their accuracy
-    inliers = c.final_inliers(an.sigma)
+
+    def case_inliers(r: Candidate) -> np.ndarray:
+        """The matches a form's cases are fitted to: within ``opts.case_gate`` of its final
+        estimate (a tighter gate truncates the noise distribution and, chosen by the form's
+        less accurate estimate, pulls the few-parameter fits towards it)."""
+        return r.residuals < KINDS[r.kind].chi2_quantile(opts.case_gate) * an.sigma**2
+
+    inliers = case_inliers(c)
     # a case explains the data only if its residuals are about those of its form (within one
     # parameter's penalty): otherwise the cases tried do not fit (e.g. a general form's
     # simplest cases). Residual terms, not criteria: a case's symbols can include directions
@@ -127,7 +133,7 @@ def backtrack(
     # parameter's penalty), is backtracked too: a general motion that nearly satisfies a
     # pattern's constraint selects the pattern, whose cases are other motions
     general = _indistinguishable(an, c, a, b, one, opts.alternative_short)
-    forms = [(c, inliers)] + [(r, r.final_inliers(an.sigma)) for r in general]
+    forms = [(c, inliers)] + [(r, case_inliers(r)) for r in general]
     fits, screened, of_form, good_of = [], 0, {}, {}
 
     def backtrack(cand, inl, threshold):
@@ -147,7 +153,7 @@ def backtrack(
         # none explains the matches: the next forms that the data hardly tell from the
         # selected one (within a parameter's penalty), each judged against its own residuals
         for r in _runners_up(an, c, a, b, one, opts.runners_up):
-            forms.append((r, r.final_inliers(an.sigma)))
+            forms.append((r, case_inliers(r)))
             backtrack(r, forms[-1][1], explained_below(r))
     # cases of all those forms ranked by the same criterion; ties keep the simpler, then the
     # order tried (the selected form first, each form's simplest first: perspective first)
