@@ -141,7 +141,8 @@ class BacktrackOptions:
                   "max_common",
                   "max_screen", "max_fits", integer=True)  # fmt: skip
         _positive(self, "subsets", "alternative_short", "runners_up", integer=True, zero=True)
-        _positive(self, "algebraic_tol", "screen_margin", "gross", "subset_range", "renormalise")
+        _positive(self, "algebraic_tol", "screen_margin", "gross", "subset_range", "renormalise",
+                  "case_gate")  # fmt: skip
         _positive(self, "max_regated", "max_leverage", zero=True)
         if not 0 < self.case_gate < 1:
             raise InvalidInputError(

@@ -57,7 +57,9 @@ CAP = LAMBDA3 * (R_DATA - 2)
 def outlier_cap(name: str, kind: str) -> float:
     """The cap (sigma^2 units) at which an outlier costs a model of this kind as much as it
     costs a homography: CAP less the difference of the per-match term (4 - ln 4 for a GRIC F).
-    Used to compare the best H and the best F; within a kind every form is capped at CAP."""
+    Every form of the kind is capped at it, in every comparison (the ranking is one criterion
+    for both kinds); an F's cap truncates about 11 % of its inliers' squared distances, an H's
+    14 %."""
     # the per-match term of one match and no parameter, read off the criterion itself
     extra = criterion_penalty(name, 1, kind, 0) - criterion_penalty(name, 1, "H", 0)
     return float(CAP - extra)
