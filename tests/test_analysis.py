@@ -741,3 +741,18 @@ def test_matches_sharing_a_point_are_reported():
     assert d["input"]["shared_points"] == {"matches": 4, "largest_group": 4}
     assert "shared_points" not in analyze(sc.x1, sc.x2, image_size=sc.image_size,
                                           cases=False).to_dict()["input"]  # fmt: skip
+
+
+@pytest.mark.parametrize("seed", [4, 6])
+def test_a_case_that_determines_nothing_is_said_to_be_undetermined(seed):
+    """A static camera whose skew changes (p3g3: H = K2 K1^-1, a shear): the matches fix the
+    change of skew over the focal, not any of the case's own symbols, so no case is reported,
+    and the reason says they are undetermined, not that the camera is implausible (skews of
+    31 -> 0.8 and 2.7 -> -11 px; at seed 5, 21.35 -> 21.56, the identity H1 is selected)."""
+    label = "p3g3f1s1b1B1c1R1r1a2u1W3T1t1D3Z3"
+    sc = scene(label, np.random.default_rng(seed), n=500, noise=0.5, outliers=0.2)
+    a = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=seed)
+    assert a.selected.form == catalog.case(label).form
+    p = a.parameters
+    assert p["case"] is None and p["reason_code"] == "undetermined"
+    assert "implausible" not in p["reason"] and "determine none" in p["reason"]

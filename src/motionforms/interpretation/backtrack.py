@@ -27,6 +27,7 @@ from ..options import DEFAULT, AnalyzeOptions
 from ..selection.criteria import criterion_penalty, parameter_penalty, prefer_simpler, stable
 from .candidates import form_of_kind
 from .choice import (
+    NOTHING_DETERMINED,
     at_a_limit,
     beyond_its_order,
     determines_nothing,
@@ -78,8 +79,9 @@ def backtrack(
     ``a``, ``b``: the matches in internal coordinates (undistorted by ``lens``, the adopted
     :class:`.distortion.Distortion`, whose own error then enters the parameters':
     :func:`lens_error`). Without a case, ``reason`` says why and ``reason_code`` is
-    ``"none_explains"`` (no case tried explains the matches as well as the form) or
-    ``"implausible"`` (those that do are not a real camera's)."""
+    ``"none_explains"`` (no case tried explains the matches as well as the form),
+    ``"undetermined"`` (those that do determine none of their parameters: a static camera's
+    intrinsics) or ``"implausible"`` (those that do are not a real camera's)."""
     opts = options.backtrack
 
     c = ref  # the selected form's polished estimate: its cases are fitted as it is
@@ -186,12 +188,18 @@ def backtrack(
         }
     plausible = [f for f in fitting if accept(f)]
     if not plausible:
+        if all(why(f) == NOTHING_DETERMINED for f in fitting):
+            code, what = "undetermined", (
+                "determine none of their parameters (the matches fit a range of values of "
+                "each: the form says what is known)")  # fmt: skip
+        else:
+            code = "implausible"
+            what = f"have implausible parameters (the best: {why(fitting[0])})"
         return {
             "case": None,
-            "reason_code": "implausible",
+            "reason_code": code,
             "reason": f"the {len(fitting)} parameterisations of {names}'s cases that explain "
-            f"the matches as well as the form have implausible parameters (the best: "
-            f"{why(fitting[0])}); parameters not recovered",
+            f"the matches as well as the form {what}; parameters not recovered",
             "cases_tried": tried,
             "forms_backtracked": [cand.form for cand, _ in forms],
         }

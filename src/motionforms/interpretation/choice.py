@@ -14,6 +14,7 @@ __all__ = [
     "beyond_its_order",
     "determines_nothing",
     "implausible",
+    "NOTHING_DETERMINED",
     "no_evidence",
     "reported_case",
     "undetermined",
@@ -245,6 +246,10 @@ def no_evidence(fit, general_h_dof: int) -> str | None:
     return None
 
 
+#: Why a case whose physical parameters the matches leave all open is not reported.
+NOTHING_DETERMINED = "none of its parameters is determined by the matches"
+
+
 def determines_nothing(p: dict) -> str | None:
     """Why a case's physical parameters say nothing, or None: some are not determined by the
     data and none is (values the case fixes, with a standard error of 0, are the case's, not
@@ -256,7 +261,7 @@ def determines_nothing(p: dict) -> str | None:
     fixed = [s for s in stds if not undetermined(s) and not np.any(np.asarray(s, float))]
     if len(fixed) + sum(undetermined(s) for s in stds) < len(stds):
         return None  # something is determined by the data
-    return "none of its parameters is determined by the matches"
+    return NOTHING_DETERMINED
 
 
 def undetermined(std) -> bool:
