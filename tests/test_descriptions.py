@@ -181,3 +181,41 @@ def test_general_h_is_described_as_a_plane_or_its_rotations():
     # its catalogued cases are a camera turning about its centre: the claim is derived
     h108 = catalog.cases_of("H108")
     assert all(c["T"] == 1 for c in h108) and "no translation" in catalog.form("H108").common
+
+
+def test_a_particular_h_says_a_plane_gives_it_too():
+    """Every particular H form's cases are rotations or affine cameras, yet a plane under some
+    motion gives its pattern too (H = K2 (R + t n' / d) K1^-1 spans every homography): the
+    selected form says so beside its cases; the general H's description says it already, and
+    no F is a plane's."""
+    hs = [f for f in catalog.forms() if f.kind == "H"]
+    assert all(f.also and "plane" in f.also for f in hs if not f.general)
+    assert catalog.form("H108").also is None
+    assert all(f.also is None for f in catalog.forms() if f.kind == "F")
+
+
+def test_a_plane_analysed_as_a_particular_h_is_said_to_be_one_possibly(tmp_path):
+    """A plane seen under a general motion whose homography happens to be affine (the plane
+    parallel to both image planes: H31 = H32 = 0) selects a particular form whose cases are
+    rotations; the output says a plane gives it too (text and JSON)."""
+    import numpy as np
+
+    from motionforms import analyze
+    from motionforms.cli import main
+
+    rng = np.random.default_rng(0)
+    x1 = rng.uniform([0, 0], [640, 480], (300, 2))
+    A = np.array([[0.9, 0.05, 30.0], [-0.04, 1.1, -12.0], [0.0, 0.0, 1.0]])
+    x2 = (np.c_[x1, np.ones(300)] @ A.T)[:, :2] + rng.normal(0, 0.5, (300, 2))
+    a = analyze(x1, x2, image_size=(640, 480), cases=False)
+    d = a.to_dict()["selected"]
+    assert d["kind"] == "H" and d["form"] != "H108" and "plane" in d["also"]
+    f = tmp_path / "m.npy"
+    np.save(f, np.c_[x1, x2])
+    import contextlib
+    import io
+
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert main(["analyze", "--matches", str(f), "--image-size", "640", "480"]) == 0
+    assert "  or: a plane seen from two views" in out.getvalue()

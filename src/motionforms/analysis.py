@@ -178,6 +178,8 @@ class Analysis:
                 "cases": _cases(f),
                 "description": f.description,
             }
+            if f.also:
+                sel["also"] = f.also
             sel["criterion_name"] = self.input["criterion"]
             sel["why"] = self.why
         return _finite(

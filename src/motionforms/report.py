@@ -196,6 +196,7 @@ def pair_report(directory: str | Path, analysis, img1, img2) -> Path:
             f"<h2>Selected: {s['form']} ({s['kind']}, {s['dof']} dof)</h2>",
             _pattern_table(s["pattern"]),
             f"<p>{html.escape(s['description'])}</p>",
+            f"<p>Or: {html.escape(s['also'])}</p>" if s.get("also") else "",
             "<p>cases: <code>" + html.escape(" ⊕ ".join(s["cases"][:6])) + "</code></p>",
             f"<img src='{_png(_matches_figure(img1, img2, x1, x2, inl))}'>",
             f"<img src='{_png(_evidence_figure(d['ranking'], d['input']['criterion']))}'>",

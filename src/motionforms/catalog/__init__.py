@@ -172,6 +172,17 @@ class Form:
         return f"{what}; its cases: {self.common}"
 
     @property
+    def also(self) -> str | None:
+        """What else gives this pattern that is no case of the catalog, or None: for a particular
+        form of H, a plane seen from two views under a motion that gives the pattern (a plane
+        gives a homography under any motion, and every pattern of H under some), so that a
+        selected H form without a recovered case is not read as the rotation its cases are."""
+        if self.kind != "H" or self.general:
+            return None
+        return ("a plane seen from two views, under a motion that gives this pattern (no case "
+                "of the catalog: a plane gives a homography under any motion)")  # fmt: skip
+
+    @property
     def paper_only(self) -> bool:
         """Generated only under the papers' reading of the labels, not as Tables 1-2 print them."""
         return self.case_count == 0

@@ -199,6 +199,8 @@ def _cmd_analyze(args) -> int:
               f"rms {s['rms_px']} px): {s['description']}")  # fmt: skip
         print(_matrix_text(s["pattern"]))
         print("cases: " + " ⊕ ".join(s["cases"][:4]) + (" ⊕ ..." if len(s["cases"]) > 4 else ""))
+        if s.get("also"):
+            print(f"  or: {s['also']}")
         if s.get("why") and s["why"] != "lowest criterion":
             print(f"  selected first: {s['why']}")
     hf = d.get("h_vs_f")
