@@ -76,11 +76,12 @@ DEFAULT_THRESHOLD_PX = 3.0
 #: not a model's evidence, and it stops the estimate collapsing onto matches that a model fits
 #: exactly (a group of synthetic or repeated points).
 DEFAULT_MIN_NOISE_PX = 0.25
-#: The floor for matches found by the image front end (SIFT / ORB). NOT yet the same rule:
-#: with the mixture's noise level and a 0.25 px floor, the real graffiti wall still selects an
-#: F and the rectified Aloe pair F28 (a 0.2 px tilt of its rectification); at 0.75 px they
-#: select a general H and F1. Until the H-or-F test judges a plane's F by its parallax
-#: (issue 10, item 3), feature matches keep this floor.
+#: The floor for matches found by the image front end (SIFT / ORB). NOT the same rule: with
+#: the mixture's noise level and a 0.25 px floor, the real graffiti wall selected an F and the
+#: rectified Aloe pair F28 (a 0.2 px tilt of its rectification); at 0.75 px a general H and F1.
+#: Measured again with the parallax test in place (`bench/realdata.py --mode images --seeds
+#: 2`): at 0.25, 15 and 15 right kinds of 21 and a median of the pairs' median ratios to MAGSAC
+#: of 1.505; at 0.75, 17 and 15 and 1.212. Feature matches keep this floor.
 FEATURE_MIN_NOISE_PX = 0.75
 RANKING_SIZE = 10
 
