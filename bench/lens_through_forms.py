@@ -11,7 +11,7 @@ lowest criterion of any form (with one parameter's penalty, ln 4n, added for lam
 relative to lambda = 0, the selected form, and the reported rotation's error against the
 rig's ``stereoCalibrate`` reference (fixed intrinsics, as ``bench/stereo_rig.py``).
 
-What it shows: the general H's and F's own division-model tests (``analysis._lens``,
+What it shows: the general H's and F's own division-model tests (``analysis.lens._lens``,
 ``_lens_f``) fit lambda locally on their inliers, and a general F absorbs the lens (pair 09:
 lambda -0.069 +- 0.04 internal units, the calibration's being -0.29), while the matches
 undistorted by the calibration's lens let a form of 2-3 parameters beat the general one by

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from motionforms.analysis import _final_estimates, analyze
+from motionforms.analysis import analyze
+from motionforms.analysis.decision import _final_estimates
 from motionforms.estimation.coordinates import Coordinates
 from motionforms.estimation.pipeline import fit_forms
 from motionforms.interpretation.choice import determines_nothing, implausible

@@ -318,7 +318,7 @@ class LensOptions:
     #: about 0.7): a corner moved by a quarter of its radius, more than any lens the pinhole
     #: model can describe at all. It bounds the search; the criterion decides.
     max_lambda: float = 0.5
-    #: The lens searched through the forms (``analysis._lens_search``), where the decision is
+    #: The lens searched through the forms (``analysis.lens._lens_search``), where the decision is
     #: an F: a general F bends its epipolar lines to a lens that a form of few parameters
     #: cannot follow (the stereo rig: its radial test takes a quarter of the lens). Every form
     #: is fitted to the matches undistorted by each lambda of ``search_corners`` (lambda r^2
