@@ -34,6 +34,27 @@ def test_final_estimates_never_raise_a_criterion(label):
 
 
 @pytest.mark.parametrize("label", LABELS)
+def test_every_candidate_that_can_still_win_is_polished(label):
+    """The best of each kind is polished, and every candidate left as it was could not have
+    won: its estimate is at least the tie plus the largest gain a polish gave above the best."""
+    sc = scene(label, np.random.default_rng(3), n=400, noise=0.5, outliers=0.2)
+    c = Coordinates.for_image(sc.image_size)
+    a, b = c.to_internal(sc.x1), c.to_internal(sc.x2)
+    res = fit_forms(a, b, np.random.default_rng(0), threshold=3 / c.scale)
+    before = {x.form: x.criterion for x in res.candidates}
+    sel = DEFAULT.selection
+    after, final = _final_estimates(res.candidates, a, b, res.sigma, "gric", sel, DEFAULT.robust)
+    for kind in ("H", "F"):
+        of_kind = [x for x in res.candidates if x.kind == kind]
+        if of_kind:
+            assert min(of_kind, key=lambda x: x.criterion).form in final
+    gain = max(before[f] - p.criterion for f, p in final.items())
+    best = min(x.criterion for x in after)
+    if len(final) < sel.max_polished:
+        assert all(before[x.form] >= best + gain + sel.tie for x in after if x.form not in final)
+
+
+@pytest.mark.parametrize("label", LABELS)
 def test_selected_form_is_the_first_of_the_table(label):
     """The ranking, the H-or-F line and the selection agree: the selected form heads the table,
     its kind is the H-or-F line's, and where it is not the lowest criterion ``why`` says which
