@@ -82,7 +82,8 @@ def to_bound(case_err, bound, seed: int = 0) -> dict | None:
     case's and the bound's error of one trial together; seeded). The errors spread by 10x from
     trial to trial: at 30 trials the ratio of medians moves by 20 % from run to run, so it is
     given with its interval. A trial without a case counts as an infinite error (in the
-    medians; the rms is over the trials with one). None where every bound is exact (below
+    medians; the rms is over the trials with one); a ratio that is not finite (more than half
+    of the trials without a case) is None. None for all where every bound is exact (below
     :data:`EXACT_PX`: a case without a free parameter). (A per-trial ratio's median is not
     used: it exceeds 1 for any estimator a little different from the bound's, even an equally
     accurate one.)"""
@@ -90,16 +91,28 @@ def to_bound(case_err, bound, seed: int = 0) -> dict | None:
     if not len(b) or np.all(b <= EXACT_PX):
         return None
     idx = np.random.default_rng(seed).integers(0, len(b), (2000, len(b)))
-    with np.errstate(invalid="ignore"):
-        med = np.median(c[idx], axis=1) / np.median(b[idx], axis=1)
     ok = np.isfinite(c)
-    rms = lambda x, m: np.sqrt(np.sum(np.where(m, x, 0.0) ** 2, axis=-1))  # noqa: E731
-    boot_rms = rms(c[idx], ok[idx]) / rms(b[idx], ok[idx])
-    return {"median_ratio": round(float(np.median(c) / np.median(b)), 3),
-            "median_ratio_90": [round(float(q), 3) for q in np.percentile(med, [5, 95])],
-            "rms_ratio": round(float(rms(c, ok) / rms(b, ok)), 3),
-            "rms_ratio_90": [round(float(q), 3) for q in np.percentile(boot_rms, [5, 95])],
-            "trials": len(b), "without_case": int((~ok).sum())}  # fmt: skip
+
+    def rms(x, m):
+        return np.sqrt(np.sum(np.where(m, x, 0.0) ** 2, axis=-1))
+
+    def finite(x):  # a ratio that is not a number (no trial with a case drawn): None
+        return round(float(x), 3) if np.isfinite(x) else None
+
+    def interval(r):  # the 5 and 95 % of the resampled ratios, taken, not interpolated
+        r = r[~np.isnan(r)]
+        if not len(r):
+            return [None, None]
+        return [finite(q) for q in np.percentile(r, [5, 95], method="inverted_cdf")]
+
+    with np.errstate(all="ignore"):
+        med = np.median(c[idx], axis=1) / np.median(b[idx], axis=1)
+        boot_rms = rms(c[idx], ok[idx]) / rms(b[idx], ok[idx])
+        return {"median_ratio": finite(np.median(c) / np.median(b)),
+                "median_ratio_90": interval(med),
+                "rms_ratio": finite(rms(c, ok) / rms(b, ok)),
+                "rms_ratio_90": interval(boot_rms),
+                "trials": len(b), "without_case": int((~ok).sum())}  # fmt: skip
 
 
 def oracle(label, sc, noise, rng):

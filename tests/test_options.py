@@ -83,9 +83,11 @@ def test_chi2_quantile_is_the_chi_square_s(kind):
     from motionforms.kind import KINDS
 
     k = KINDS[kind]
-    for q in (0.5, 0.9, 0.99, 0.999):
+    for q in (0.5, 0.9, 0.999, 0.9999):
         assert k.chi2_quantile(q) == pytest.approx(chi2.ppf(q, k.codimension), rel=1e-9)
-    assert k.chi2_quantile(0.99) == pytest.approx(k.chi2_99, abs=6e-3)
+    # at 0.99 the constant the final estimates' gate uses, rounded as it is
+    assert k.chi2_quantile(0.99) == k.chi2_99
+    assert k.chi2_99 == pytest.approx(chi2.ppf(0.99, k.codimension), abs=6e-3)
 
 
 def test_case_gate_reaches_the_case_fit():

@@ -9,10 +9,9 @@ are read off :data:`KINDS`, so a number is written in one place.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-from scipy.special import ndtri
+from scipy.special import chdtri
 
 __all__ = ["KINDS", "Kind", "kind"]
 
@@ -35,10 +34,11 @@ class Kind:
 
     def chi2_quantile(self, q: float) -> float:
         """The q quantile of the squared Sampson distance over sigma^2 (chi-square of
-        ``codimension`` degrees of freedom): the gate that keeps a share q of the inliers."""
-        if self.codimension == 2:
-            return float(-2.0 * math.log1p(-q))
-        return float(ndtri(0.5 + 0.5 * q) ** 2)
+        ``codimension`` degrees of freedom): the gate that keeps a share q of the inliers. At
+        0.99, :attr:`chi2_99` itself (rounded as the final estimates' gate is)."""
+        if q == 0.99:
+            return self.chi2_99
+        return float(chdtri(self.codimension, 1.0 - q))
 
     @property
     def manifold_dim(self) -> int:

@@ -231,7 +231,7 @@ class SelectionOptions:
     #: ``tie`` plus the largest gain a polish has given of the best). The best of each kind
     #: alone (1; it had been 3): the same identification (97.05 %), CMP matches' right kinds
     #: (23.2 over seeds 0-4) and rig; median error over MAGSAC's lower at each of the five
-    #: seeds (1.066-1.120, against 1.096-1.141); 1-5 ms less an analysis (docs/benchmarks.md).
+    #: seeds (1.066-1.120, against 1.096-1.141); 1-7 ms less an analysis (docs/benchmarks.md).
     final_per_kind: int = 1
     #: At most this many candidates are polished (each costs 0.5-1 ms at 1000 matches): where
     #: dozens of forms are tied (rectified stereo: 30 within 1 of F1, which nest in each

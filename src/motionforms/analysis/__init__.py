@@ -26,6 +26,7 @@ from .inputs import (
     DEFAULT_THRESHOLD_PX,
     FEATURE_MIN_NOISE_PX,
     MIN_MATCHES,
+    MIN_THRESHOLD_PX,
     RELIABLE_MATCHES,
     _arguments,
     _degeneracy,
@@ -45,7 +46,7 @@ from .lens import (
     estimate_lens,
     known_lens,
 )
-from .result import Analysis, Reason, Status
+from .result import RANKING_SIZE, Analysis, Reason, Status
 
 __all__ = [
     "Analysis",
@@ -58,6 +59,8 @@ __all__ = [
     "far_outside",
     "SharedLens",
     "MIN_MATCHES",
+    "MIN_THRESHOLD_PX",
+    "RANKING_SIZE",
     "RELIABLE_MATCHES",
     "DEFAULT_CRITERION",
     "DEFAULT_MIN_NOISE_PX",

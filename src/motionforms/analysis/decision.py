@@ -48,12 +48,11 @@ def _final_estimates(
     raises the criterion by more than one parameter's penalty (the resolution at which the
     criterion prefers one form to another) is not kept: the estimate it started from stands.
     Within it the polished estimate is kept: the criterion caps residuals at 4 sigma^2, which
-    cuts off a seventh of an H's inliers, so its minimiser is fitted to the core of the
-    inliers and is less accurate (a roll's form, 0.09 px from the truth polished against 0.14
-    px not). "Can still win": the best ``sel.final_per_kind`` of each kind, then, until none
-    is left, every candidate whose estimate before polishing is within ``sel.tie`` plus the
-    largest gain a
-    polish has given of the best, so that no form wins by having been polished while a rival
+    cuts off a seventh of an H's inliers, so its minimiser is fitted to the core of the inliers
+    and is less accurate (a roll's form, 0.09 px from the truth polished against 0.14 px not).
+    "Can still win": the best ``sel.final_per_kind`` of each kind, then, until none is left,
+    every candidate whose estimate before polishing is within ``sel.tie`` plus the largest gain
+    a polish has given of the best, so that no form wins by having been polished while a rival
     was not. Also returns each polished form's final estimate (by form id): the reference its
     cases are held to, fitted as they are (on the 99 % inliers)."""
     cands = sorted(cands, key=lambda c: c.criterion)

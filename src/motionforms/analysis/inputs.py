@@ -38,7 +38,7 @@ DEFAULT_THRESHOLD_PX = 3.0
 
 
 #: Floor of the noise level (pixels), the same for every source of matches. The noise level
-#: itself is estimated from the data (:mod:`.estimation.noise`); the floor stands for what the
+#: itself is estimated from the data (:mod:`..estimation.noise`); the floor stands for what the
 #: residuals cannot show: detectors localise a feature with a systematic bias of a few tenths of
 #: a pixel across a change of scale or viewpoint (the pyramid level it is found at), which is
 #: not a model's evidence, and it stops the estimate collapsing onto matches that a model fits
@@ -192,7 +192,7 @@ def _shared_points(x1: np.ndarray, x2: np.ndarray) -> dict | None:
     number on one point (None if none do). Of a point matched to several, at most one match is
     right; a model through that point (a homography onto it, an F with its epipole there)
     explains all of them, which the minimal samples guard against
-    (:func:`.estimation.kernels.minimal._degenerate_sample`)."""
+    (:func:`..estimation.kernels.minimal._degenerate_sample`)."""
     from ..estimation.robust import point_ids
 
     shared = np.zeros(len(x1), bool)
@@ -208,7 +208,7 @@ def _shared_points(x1: np.ndarray, x2: np.ndarray) -> dict | None:
 
 def _frozen(x: np.ndarray) -> np.ndarray:
     """The analysis's matches are read-only: the kernels' packed copy of them is then made
-    once (:func:`.estimation.geometry.packed`)."""
+    once (:func:`..estimation.geometry.packed`)."""
     x.flags.writeable = False
     return x
 

@@ -60,7 +60,7 @@ def _lens_on_all(g, a, b, H, lam, std, lens: LensOptions):
 
 def _lens(res: FitResult, a, b, criterion: str, scale: float, lens: LensOptions,
           sel: SelectionOptions):  # fmt: skip
-    """Radial distortion (:mod:`.estimation.distortion`): the general H with a division
+    """Radial distortion (:mod:`..estimation.distortion`): the general H with a division
     parameter, fitted on the general H's inliers, is adopted where it beats by the criterion
     (one parameter more) the general H by more than a tie, and the best F: a plane or a
     rotating camera seen through a distorting lens. Where the F wins, the scene may have
@@ -135,7 +135,7 @@ def _f_bent(res: FitResult, res_u: FitResult, criterion: str, min_sigma: float,
     through it). The two F are separate robust fits, whose criteria differ by their samples
     alone by up to 8 on CMP's planes (WhiteBoard, Brussels: a plane's F is a family of
     degenerate matrices, and repeated façades give it "parallax"). Only where the
-    undistorted matches still show parallax (:func:`.kinds.parallax`)."""
+    undistorted matches still show parallax (:func:`..selection.kinds.parallax`)."""
     g = res_u.general
     if "H" not in g or "F" not in g or not parallax(g["H"], g["F"], min_sigma, sel).significant:
         return None

@@ -176,7 +176,9 @@ class Form:
         """What else gives this pattern that is no case of the catalog, or None: for a particular
         form of H, a plane seen from two views under a motion that gives the pattern (a plane
         gives a homography under any motion, and every pattern of H under some), so that a
-        selected H form without a recovered case is not read as the rotation its cases are."""
+        selected H form is not read as the rotation its cases are where the scene is a plane
+        (a recovered case says which of its cases explains the matches, not that no plane
+        does)."""
         if self.kind != "H" or self.general:
             return None
         return ("a plane seen from two views, under a motion that gives this pattern (no case "
