@@ -278,6 +278,10 @@ class RobustOptions:
     #: LO-RANSAC's inner sampling: this many subsets of ``inner_size`` minimal samples' matches.
     inner_subsets: int = 4
     inner_size: int = 7
+    #: Heavy tails in a final estimate: rounds of reweighting by a Student t whose degrees of
+    #: freedom the residuals choose by maximum likelihood (Gaussian among them: then none), on
+    #: the matches within ``gross`` times the 99 % gate (0: no reweighting).
+    tail_rounds: int = 3
 
     def hypotheses(self, kind: str) -> tuple[int, int]:
         i = 0 if kind == "H" else 1
@@ -296,6 +300,7 @@ class RobustOptions:
             raise InvalidInputError("RobustOptions.min_hypotheses exceed max_hypotheses")
         _positive(self, "h_ratio_of_f")
         _positive(self, "shortlist", "refine_points", "inner_subsets", "inner_size", integer=True)
+        _positive(self, "tail_rounds", integer=True, zero=True)
         return self
 
 

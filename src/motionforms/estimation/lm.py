@@ -303,21 +303,25 @@ def _h_whitened_gradient(m, x, y, u, v, sigma, Jm, row1, row2):
 
 
 @njit(error_model="numpy", cache=True)
-def _sampson_residuals(kind, m, P, sigma, r):
+def _sampson_residuals(kind, m, P, sigma, r, W):
+    """The residuals in units of sigma, each match's times W[i] where W is given (the square
+    root of its weight; an empty W: all 1)."""
     n = P.shape[1]
+    weighted = W.shape[0] == n
     for i in range(n):
         x, y, u, v = P[0, i], P[1, i], P[2, i], P[3, i]
+        s = sigma / W[i] if weighted else sigma
         if kind == 0:
             w1, w2 = _h_whitened(m, x, y, u, v)
-            r[i] = w1 / sigma
-            r[n + i] = w2 / sigma
+            r[i] = w1 / s
+            r[n + i] = w2 / s
         else:
             _, _, _, _, num, den = _epipolar(m, x, y, u, v)
-            r[i] = num / np.sqrt(den) / sigma
+            r[i] = num / np.sqrt(den) / s
 
 
 @njit(error_model="numpy", cache=True)
-def _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, jac, normal_A, normal_g):
+def _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, jac, normal_A, normal_g, W):
     """Sampson residuals (H: 2 per match, F: 1) of the model at th, in units of sigma, and
     their Jacobian in th: analytic in the entries (F's signed distance, H's whitened pair), chained
     with the model's analytic Jacobian. ``w_det > 0`` appends w_det * det(M / |M|) (an F
@@ -335,7 +339,7 @@ def _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, jac, normal_A,
     if not np.isfinite(big) or big == 0.0:
         return False
     m = M / big  # the residuals do not depend on the scale
-    _sampson_residuals(kind, m, P, sigma, r)
+    _sampson_residuals(kind, m, P, sigma, r, W)
     cof = np.zeros(9)
     d = 0.0
     nrm = 0.0
@@ -372,7 +376,7 @@ def _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, jac, normal_A,
             a0, a1, b0, b1, num, den = _epipolar(m, x, y, u, v)
             sq = np.sqrt(den)
             q = num / den
-            f = 1.0 / (sq * sigma)
+            f = (W[i] if W.shape[0] == n else 1.0) / (sq * sigma)
             p1 = (x, y, 1.0)
             p2 = (u, v, 1.0)
             for kk in range(3):
@@ -389,7 +393,8 @@ def _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, jac, normal_A,
                     Jm[i, 3 * kk + ll] = g * f
     else:  # the whitened pair's analytic derivative, by the chain rule through its terms
         for i in range(n):
-            _h_whitened_gradient(m, P[0, i], P[1, i], P[2, i], P[3, i], sigma, Jm, i, n + i)
+            s = sigma / W[i] if W.shape[0] == n else sigma
+            _h_whitened_gradient(m, P[0, i], P[1, i], P[2, i], P[3, i], s, Jm, i, n + i)
     if Jr.shape[0] == 0:  # the normal equations only: (J'J, J'r) into A, g through the 9 entries
         G = np.zeros((9, 9))
         gm = np.zeros(9)
@@ -425,7 +430,7 @@ def _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, jac, normal_A,
 
 
 @njit(error_model="numpy", cache=True)
-def _fit_sampson(kind, E, C, th, P, sigma, w_det, iters, rtol, homogeneous):
+def _fit_sampson(kind, E, C, th, P, sigma, w_det, iters, rtol, homogeneous, W):
     k = th.shape[0]
     mres = P.shape[1] * (2 if kind == 0 else 1) + (1 if w_det > 0 else 0)
     r, r2 = np.empty(mres), np.empty(mres)
@@ -433,7 +438,7 @@ def _fit_sampson(kind, E, C, th, P, sigma, w_det, iters, rtol, homogeneous):
     A, g = np.empty((k, k)), np.empty(k)
     M, J = np.empty(9), np.empty((9, k))
     th = th.copy()
-    if not _sampson_system(kind, E, C, th, P, sigma, w_det, r, none, M, J, True, A, g):
+    if not _sampson_system(kind, E, C, th, P, sigma, w_det, r, none, M, J, True, A, g, W):
         return th, np.inf
     cost = (r**2).sum()
     lam = 1e-3
@@ -441,7 +446,7 @@ def _fit_sampson(kind, E, C, th, P, sigma, w_det, iters, rtol, homogeneous):
     for _ in range(iters):
         _damped_step(A, g, lam, step)
         trial = th + step
-        ok = _sampson_system(kind, E, C, trial, P, sigma, w_det, r2, none, M, J, False, A, g)
+        ok = _sampson_system(kind, E, C, trial, P, sigma, w_det, r2, none, M, J, False, A, g, W)
         c2 = (r2**2).sum() if ok else np.inf
         if np.isfinite(c2) and c2 < cost:
             th = trial
@@ -451,7 +456,7 @@ def _fit_sampson(kind, E, C, th, P, sigma, w_det, iters, rtol, homogeneous):
                 big_th = np.abs(th).max()
                 th = th / big_th
                 th = th / np.sqrt((th**2).sum())
-            _sampson_system(kind, E, C, th, P, sigma, w_det, r, none, M, J, True, A, g)
+            _sampson_system(kind, E, C, th, P, sigma, w_det, r, none, M, J, True, A, g, W)
             done = cost - c2 <= rtol * cost or small
             cost = c2
             lam = max(lam / 3, 1e-12)
@@ -465,16 +470,21 @@ def _fit_sampson(kind, E, C, th, P, sigma, w_det, iters, rtol, homogeneous):
 
 
 def fit_sampson(kind: str, E, C, th, P, sigma: float, iters: int, rtol: float = 1e-10,
-                w_det: float = 0.0, homogeneous: bool = False):  # fmt: skip
+                w_det: float = 0.0, homogeneous: bool = False, weights=None):  # fmt: skip
     """Levenberg-Marquardt on the Sampson residuals of the matches P (4, N: x1, y1, x2, y2)
     in units of sigma, and with ``w_det > 0`` the residual w_det det(M / |M|): (parameters,
     cost). A form is the model of E the identity and C its basis (M = B x): ``homogeneous``
-    keeps its parameters at unit norm (the free scale)."""
+    keeps its parameters at unit norm (the free scale). ``weights`` (N,), positive: each
+    match's squared residual times its weight (a reweighted step of an M-estimator)."""
     th = np.ascontiguousarray(th, dtype=np.float64)
+    W = _NO_WEIGHTS if weights is None else np.sqrt(np.ascontiguousarray(weights, float))
     th, cost = _fit_sampson(KINDS[kind].code, np.ascontiguousarray(E),
                             np.ascontiguousarray(C, dtype=np.float64), th, P, float(sigma),
-                            float(w_det), iters, rtol, bool(homogeneous))  # fmt: skip
+                            float(w_det), iters, rtol, bool(homogeneous), W)  # fmt: skip
     return th, float(cost)
+
+
+_NO_WEIGHTS = np.empty(0)
 
 
 def sampson_jacobian(kind: str, E, C, th, P, sigma: float,
@@ -486,7 +496,7 @@ def sampson_jacobian(kind: str, E, C, th, P, sigma: float,
     r, Jr = np.empty(mres), np.empty((mres, len(th)))
     ok = _sampson_system(KINDS[kind].code, E, C, th, P, float(sigma), float(w_det), r, Jr,
                          np.empty(9), np.empty((9, len(th))), True, np.empty((0, 0)),
-                         np.empty(0))  # fmt: skip
+                         np.empty(0), _NO_WEIGHTS)  # fmt: skip
     if not ok:
         r[:] = np.inf
         Jr[:] = 0.0

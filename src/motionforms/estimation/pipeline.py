@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import NoModelError
+from ..kind import KINDS
 from ..options import DEFAULT, RobustOptions
 from ..selection.criteria import CAP, CHI2_99, criterion_from_sum, criterion_value, outlier_cap
 from . import lm
@@ -139,6 +140,79 @@ def _refit_in_form(
     return bank(kind).fit_one(form.id, G, M)
 
 
+def _lm_in_form(kind: str, form, M, a, b, sigma: float, iters: int, weights=None) -> np.ndarray:
+    """Levenberg-Marquardt on the Sampson distances of the matches (a, b) in the form's own
+    parameters (each match's squared distance times its weight, where given), from M."""
+    B = form.basis.astype(float)
+    x = np.linalg.lstsq(B, M.ravel(), rcond=None)[0]
+    # det F = 0 where the form does not make it identical: a quadratic penalty whose
+    # weight grows from round to round (the penalty method's path to the constrained optimum)
+    rounds = DET_PENALTY_WEIGHTS if kind == "F" and not form.det_zero else (0.0,)
+    P = packed(a, b)
+    E = np.eye(B.shape[1], dtype=np.int64)  # a form is a linear model: M = B x
+    for w in rounds:
+        x, _ = lm.fit_sampson(kind, E, B, x / np.linalg.norm(x), P, sigma, iters,
+                              w_det=w * np.sqrt(len(a)), homogeneous=True,
+                              weights=weights)  # fmt: skip
+        M = (B @ x).reshape(3, 3)
+        M = M / np.linalg.norm(M)
+        if w and abs(np.linalg.det(M)) < DET_TOL:
+            break
+    return M
+
+
+#: The Student t's degrees of freedom a final estimate's residuals choose among (infinity:
+#: the Gaussian, no reweighting).
+TAIL_DOF = (1.0, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0, 30.0, 50.0, 100.0, np.inf)
+
+
+def tail_dof(x: np.ndarray, d: int) -> float:
+    """The degrees of freedom of :data:`TAIL_DOF` that give the squared residuals x (sigma^2
+    units, d-dimensional residuals) the largest likelihood under a Student t of scale sigma."""
+    from scipy.special import gammaln
+
+    best, out = -np.inf, np.inf
+    for nu in TAIL_DOF:
+        if np.isinf(nu):
+            ll = float(np.sum(-0.5 * d * np.log(2 * np.pi) - 0.5 * x))
+        else:
+            ll = float(np.sum(gammaln((nu + d) / 2) - gammaln(nu / 2)
+                              - 0.5 * d * np.log(nu * np.pi)
+                              - 0.5 * (nu + d) * np.log1p(x / nu)))  # fmt: skip
+        if ll > best:
+            best, out = ll, nu
+    return out
+
+
+def reweighted(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: int,
+               rounds: int, gross: float = 3.0) -> Candidate:  # fmt: skip
+    """The candidate refitted as an M-estimate of heavy-tailed noise: a Student t of scale
+    sigma, its degrees of freedom chosen by the residuals' likelihood (:func:`tail_dof`) on
+    the matches within ``gross`` times the 99 % gate, each match weighted (nu + d) / (nu +
+    e^2 / sigma^2), for ``rounds`` rounds; the candidate itself where the Gaussian is chosen.
+    Real matches have heavy tails (a few px of localisation error on some: nu of 2 to 20 on
+    the CMP sets); a synthetic scene's Gaussian noise chooses the Gaussian."""
+    kind, M = cand.kind, cand.M
+    d = KINDS[kind].codimension
+    moved = False
+    for _ in range(rounds):
+        x = sampson(kind, M, x1, x2) / sigma**2
+        wide = x < gross * CHI2_99[kind]
+        if wide.sum() <= max(form.dof, 1):
+            break
+        nu = tail_dof(x[wide], d)
+        if np.isinf(nu):
+            break
+        w = (nu + d) / (nu + x[wide])
+        M = _lm_in_form(kind, form, M, x1[wide], x2[wide], sigma, iters, weights=w)
+        moved = True
+    if not moved:
+        return cand
+    e2 = sampson(kind, M, x1, x2)
+    crit = float(criterion_value(criterion, e2, sigma, kind, form.dof))
+    return Candidate(form.id, kind, form.dof, M, e2, crit)
+
+
 def refine(
     cand: Candidate,
     form,
@@ -154,7 +228,6 @@ def refine(
 ):
     """Re-fit on the candidate's inliers, then Levenberg-Marquardt on Sampson distances."""
     kind = cand.kind
-    B = form.basis.astype(float)
     M = cand.M
     points = refine_points if points is None and linear else points
     if gate is None:
@@ -170,19 +243,7 @@ def refine(
         if points is not None and len(a) > points:  # the Jacobian on a fixed subset
             keep = np.linspace(0, len(a) - 1, points).astype(int)
             a, b = a[keep], b[keep]
-        x = np.linalg.lstsq(B, M.ravel(), rcond=None)[0]
-        # det F = 0 where the form does not make it identical: a quadratic penalty whose
-        # weight grows from round to round (the penalty method's path to the constrained optimum)
-        rounds = DET_PENALTY_WEIGHTS if kind == "F" and not form.det_zero else (0.0,)
-        P = packed(a, b)
-        E = np.eye(B.shape[1], dtype=np.int64)  # a form is a linear model: M = B x
-        for w in rounds:
-            x, _ = lm.fit_sampson(kind, E, B, x / np.linalg.norm(x), P, sigma, iters,
-                                  w_det=w * np.sqrt(len(a)), homogeneous=True)  # fmt: skip
-            M = (B @ x).reshape(3, 3)
-            M = M / np.linalg.norm(M)
-            if w and abs(np.linalg.det(M)) < DET_TOL:
-                break
+        M = _lm_in_form(kind, form, M, a, b, sigma, iters)
     e2 = sampson(kind, M, x1, x2)
     crit = float(criterion_value(criterion, e2, sigma, kind, form.dof))
     return Candidate(form.id, kind, form.dof, M, e2, crit)
@@ -204,8 +265,11 @@ def polish(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: i
         if converged:
             break
     tmp = Candidate(cand.form, kind, cand.dof, M, sampson(kind, M, x1, x2), cand.criterion)
-    return refine(tmp, form, x1, x2, sigma, criterion, points=None, gate=gate, linear=False,
-                   refine_points=options.refine_points)  # fmt: skip
+    out = refine(tmp, form, x1, x2, sigma, criterion, points=None, gate=gate, linear=False,
+                 refine_points=options.refine_points)  # fmt: skip
+    if options.tail_rounds and form.dof > 0:
+        out = reweighted(out, form, x1, x2, sigma, criterion, 5, options.tail_rounds)
+    return out
 
 
 def _noise_level(general: dict[str, RobustFit]) -> float:

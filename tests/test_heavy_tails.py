@@ -1,0 +1,88 @@
+"""Heavy-tailed noise in the final estimates (issue 10, item 2): the Student t's degrees of
+freedom chosen by the residuals, and the per-match weights of the compiled
+Levenberg-Marquardt that reweight by it."""
+
+import numpy as np
+import pytest
+
+from motionforms import catalog
+from motionforms.estimation import lm
+from motionforms.estimation.coordinates import Coordinates
+from motionforms.estimation.geometry import packed, sampson
+from motionforms.estimation.pipeline import Candidate, reweighted, tail_dof
+from motionforms.selection.criteria import criterion_value
+from motionforms.synthetic import scene
+
+
+@pytest.mark.parametrize("d", [1, 2])
+def test_the_residuals_choose_the_gaussian_or_their_tail(d):
+    """Squared residuals of Gaussian noise choose the Gaussian (no reweighting); those of a
+    Student t of 3 degrees of freedom choose 3 (d: the residual's dimension, 1 for F, 2 for
+    H)."""
+    rng = np.random.default_rng(0)
+    assert np.isinf(tail_dof((rng.normal(size=(3000, d)) ** 2).sum(axis=1), d))
+    t = rng.standard_t(3, size=(3000, d)) if d == 1 else (
+        rng.normal(size=(3000, d)) / np.sqrt(rng.chisquare(3, size=(3000, 1)) / 3))  # fmt: skip
+    assert tail_dof((t**2).sum(axis=1), d) == 3.0
+
+
+def _general_f_scene():
+    """A general motion's matches (internal coordinates, 0.5 px of Gaussian noise), its noise
+    level there and its true F (unit norm)."""
+    sc = scene("g1f2s1c2t4R4u12Z3a2", np.random.default_rng(1), n=200, noise=0.5)
+    c = Coordinates.for_image(sc.image_size)
+    a, b = c.to_internal(sc.x1), c.to_internal(sc.x2)
+    M = np.linalg.inv(c.T).T @ sc.M_px @ np.linalg.inv(c.T)
+    return a, b, 0.5 / c.scale, M / np.linalg.norm(M)
+
+
+def test_unit_weights_are_no_weights_and_a_null_weight_drops_a_match():
+    """The weighted Levenberg-Marquardt: weights of 1 give the unweighted fit, and a match of
+    (almost) no weight leaves the fit as it is without that match."""
+    a, b, s, M = _general_f_scene()
+    E, C, x0 = np.eye(9, dtype=np.int64), np.eye(9), M.ravel()  # the general F: M = x
+    b = b.copy()
+    b[0] += 0.05  # one gross outlier
+    plain, _ = lm.fit_sampson("F", E, C, x0, packed(a, b), s, 200, homogeneous=True)
+    ones, _ = lm.fit_sampson("F", E, C, x0, packed(a, b), s, 200, homogeneous=True,
+                             weights=np.ones(len(a)))  # fmt: skip
+    assert np.allclose(ones, plain, atol=1e-12)
+    w = np.ones(len(a))
+    w[0] = 1e-16
+    dropped, _ = lm.fit_sampson("F", E, C, plain, packed(a, b), s, 200, homogeneous=True,
+                                weights=w)  # fmt: skip
+    without, _ = lm.fit_sampson("F", E, C, plain, packed(a[1:], b[1:]), s, 200,
+                                homogeneous=True)  # fmt: skip
+    sign = np.sign(dropped @ without)
+    assert np.allclose(sign * dropped, without, atol=1e-6)
+    assert not np.allclose(np.sign(plain @ without) * plain, without, atol=1e-4)
+
+
+def test_a_gaussian_final_estimate_is_not_reweighted():
+    """On Gaussian noise the residuals choose the Gaussian: the candidate comes back as it
+    was (the synthetic benchmarks keep their least-squares estimates)."""
+    a, b, s, M = _general_f_scene()
+    form = catalog.form("F251")
+    e2 = sampson("F", M, a, b)
+    cand = Candidate("F251", "F", 7, M, e2, float(criterion_value("gric", e2, s, "F", 7)))
+    assert reweighted(cand, form, a, b, s, "gric", 5, 3) is cand
+
+
+def test_a_heavy_tailed_final_estimate_is_reweighted():
+    """Noise with a Student t's tails (2 degrees of freedom, as real matches' few-px errors)
+    chooses a t: the candidate is refitted, and its criterion is that of its new matrix."""
+    sc = scene("g1f2s1c2t4R4u12Z3a2", np.random.default_rng(1), n=300, noise=0.0)
+    g = np.random.default_rng(7)
+    c = Coordinates.for_image(sc.image_size)
+    x1 = sc.x1 + 0.5 * g.standard_t(2, sc.x1.shape)
+    x2 = sc.x2 + 0.5 * g.standard_t(2, sc.x2.shape)
+    a, b, s = c.to_internal(x1), c.to_internal(x2), 0.5 / c.scale
+    M = np.linalg.inv(c.T).T @ sc.M_px @ np.linalg.inv(c.T)
+    M = M / np.linalg.norm(M)
+    e2 = sampson("F", M, a, b)
+    cand = Candidate("F251", "F", 7, M, e2, float(criterion_value("gric", e2, s, "F", 7)))
+    out = reweighted(cand, catalog.form("F251"), a, b, s, "gric", 5, 3)
+    assert out is not cand and not np.allclose(out.M, M)
+    assert out.criterion == pytest.approx(
+        float(criterion_value("gric", sampson("F", out.M, a, b), s, "F", 7))
+    )
