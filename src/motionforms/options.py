@@ -280,7 +280,9 @@ class RobustOptions:
     inner_size: int = 7
     #: Heavy tails in a final estimate: rounds of reweighting by a Student t whose degrees of
     #: freedom the residuals choose by maximum likelihood (Gaussian among them: then none), on
-    #: the matches within ``gross`` times the 99 % gate (0: no reweighting).
+    #: the matches within ``BacktrackOptions.gross`` (3) times the 99 % gate (0: no
+    #: reweighting). The CMP matches choose nu of 2 to 20: their errors at the validation
+    #: points fall by 8 % in the median over the pairs (docs/benchmarks.md).
     tail_rounds: int = 3
 
     def hypotheses(self, kind: str) -> tuple[int, int]:

@@ -9,8 +9,9 @@
 4. the best candidates are re-fitted on their own inliers and refined on the Sampson
    distance in their own parameters (det F = 0 enforced by a growing penalty where the form
    does not make it identical), then re-scored; :func:`polish` gives the selected one its
-   final estimate. (The choice between the best H and the best F is made in
-   :mod:`motionforms.selection.kinds`, with an outlier costing both the same.)
+   final estimate (reweighted for heavy-tailed noise where its residuals have them). (The
+   choice between the best H and the best F is made in :mod:`motionforms.selection.kinds`,
+   with an outlier costing both the same.)
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import numpy as np
 
 from ..errors import NoModelError
 from ..kind import KINDS
-from ..options import DEFAULT, RobustOptions
+from ..options import DEFAULT, BacktrackOptions, RobustOptions
 from ..selection.criteria import CAP, CHI2_99, criterion_from_sum, criterion_value, outlier_cap
 from . import lm
 from .geometry import capped_sums, packed, sampson, weighted_gram
@@ -185,7 +186,7 @@ def tail_dof(x: np.ndarray, d: int) -> float:
 
 
 def reweighted(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: int,
-               rounds: int, gross: float = 3.0) -> Candidate:  # fmt: skip
+               rounds: int, gross: float = BacktrackOptions.gross) -> Candidate:  # fmt: skip
     """The candidate refitted as an M-estimate of heavy-tailed noise: a Student t of scale
     sigma, its degrees of freedom chosen by the residuals' likelihood (:func:`tail_dof`) on
     the matches within ``gross`` times the 99 % gate, each match weighted (nu + d) / (nu +
@@ -252,7 +253,8 @@ def refine(
 def polish(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: int = 10,
            options: RobustOptions = DEFAULT.robust):  # fmt: skip
     """Final estimate of one candidate: Sampson-weighted least squares in the form's subspace on
-    all its inliers (99 % chi-square gate), iterated; then Levenberg-Marquardt on all of them."""
+    all its inliers (99 % chi-square gate), iterated; then Levenberg-Marquardt on all of them;
+    then, where the residuals have heavy tails, :func:`reweighted` (``options.tail_rounds``)."""
     kind = cand.kind
     M = cand.M
     gate = CHI2_99[kind] * sigma**2
