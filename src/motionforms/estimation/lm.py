@@ -367,6 +367,7 @@ def _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, jac, normal_A,
     if not jac:
         return True
     Jm = np.zeros((r.shape[0], 9))  # d r / d m
+    weighted = W.shape[0] == n  # each match's rows times the square root of its weight
     if w_det > 0:
         for q in range(9):
             Jm[ns, q] = cof[q]
@@ -376,7 +377,7 @@ def _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, jac, normal_A,
             a0, a1, b0, b1, num, den = _epipolar(m, x, y, u, v)
             sq = np.sqrt(den)
             q = num / den
-            f = (W[i] if W.shape[0] == n else 1.0) / (sq * sigma)
+            f = (W[i] if weighted else 1.0) / (sq * sigma)
             p1 = (x, y, 1.0)
             p2 = (u, v, 1.0)
             for kk in range(3):
@@ -393,7 +394,7 @@ def _sampson_system(kind, E, C, th, P, sigma, w_det, r, Jr, M, J, jac, normal_A,
                     Jm[i, 3 * kk + ll] = g * f
     else:  # the whitened pair's analytic derivative, by the chain rule through its terms
         for i in range(n):
-            s = sigma / W[i] if W.shape[0] == n else sigma
+            s = sigma / W[i] if weighted else sigma
             _h_whitened_gradient(m, P[0, i], P[1, i], P[2, i], P[3, i], s, Jm, i, n + i)
     if Jr.shape[0] == 0:  # the normal equations only: (J'J, J'r) into A, g through the 9 entries
         G = np.zeros((9, 9))

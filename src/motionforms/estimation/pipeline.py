@@ -193,11 +193,10 @@ def reweighted(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iter
     e^2 / sigma^2), for ``rounds`` rounds; the candidate itself where the Gaussian is chosen.
     Real matches have heavy tails (a few px of localisation error on some: nu of 2 to 20 on
     the CMP sets); a synthetic scene's Gaussian noise chooses the Gaussian."""
-    kind, M = cand.kind, cand.M
+    kind, M, e2 = cand.kind, cand.M, cand.residuals
     d = KINDS[kind].codimension
-    moved = False
     for _ in range(rounds):
-        x = sampson(kind, M, x1, x2) / sigma**2
+        x = e2 / sigma**2
         wide = x < gross * CHI2_99[kind]
         if wide.sum() <= max(form.dof, 1):
             break
@@ -206,10 +205,9 @@ def reweighted(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iter
             break
         w = (nu + d) / (nu + x[wide])
         M = _lm_in_form(kind, form, M, x1[wide], x2[wide], sigma, iters, weights=w)
-        moved = True
-    if not moved:
+        e2 = sampson(kind, M, x1, x2)
+    if M is cand.M:
         return cand
-    e2 = sampson(kind, M, x1, x2)
     crit = float(criterion_value(criterion, e2, sigma, kind, form.dof))
     return Candidate(form.id, kind, form.dof, M, e2, crit)
 
