@@ -1,7 +1,8 @@
 """Backtracking benchmark: from the selected form to a case, on scenes of known case.
 
     python bench/backtracking.py [--per-form 1] [--noise 0.5] [--outliers 0.2] [--n 500]
-                                 [--seed 0] [--limit 0] [--option STAGE.FIELD=VALUE ...]
+                                 [--seed 0] [--limit 0] [--repeat 1]
+                                 [--option STAGE.FIELD=VALUE ...]
 
 For every form with perspective cases, ``--per-form`` cases are drawn (as in
 ``identification.py``) and one scene each is generated and analysed with ``cases=True``. Over the
@@ -10,7 +11,9 @@ that explains the matches as well as the form, see docs/estimation.md), how ofte
 the scene's own label, and how far the recovered case's matrix is from the noise-free truth
 compared with the form's own estimate (the gain of the few physical parameters; H: rms over a
 grid of the image, F: rms epipolar distance of noise-free matches). Also the time per analysis
-(backtracking included) and the slowest forms.
+(backtracking included) and the slowest forms: with ``--repeat R``, each trial's time is the
+least of R runs (the same output each time), which takes most of a shared machine's noise out
+of the percentiles.
 """
 
 from __future__ import annotations
@@ -37,6 +40,7 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=500)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--limit", type=int, default=0, help="at most this many forms (0: all)")
+    ap.add_argument("--repeat", type=int, default=1, help="each trial's time: the least of R runs")
     add_option_argument(ap)
     args = ap.parse_args()
     opts = options_from(args.option)
@@ -53,10 +57,13 @@ def main() -> None:
             clean = scene(label, np.random.default_rng(args.seed + i), n=300, noise=0.0)
         except ValueError:  # a scene that cannot be placed in both images
             continue
-        t = time.perf_counter()
-        a = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=args.seed + i, cases=True,
-                    options=opts)  # fmt: skip
-        times.append((time.perf_counter() - t, fid))
+        best = np.inf
+        for _ in range(max(args.repeat, 1)):
+            t = time.perf_counter()
+            a = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=args.seed + i, cases=True,
+                        options=opts)  # fmt: skip
+            best = min(best, time.perf_counter() - t)
+        times.append((best, fid))
         if a.selected is None or a.selected.form != fid:
             continue
         p = a.parameters

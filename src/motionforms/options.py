@@ -97,6 +97,17 @@ class BacktrackOptions:
     #: Half the squared distance between unit-norm matrices below which a start has reached
     #: the form's estimate (whose own noise is about 1e-4 per entry): no other start needed.
     algebraic_tol: float = 1e-6
+    #: Levenberg-Marquardt steps, per parameter plus one: of a parameterisation's fit to the
+    #: form's estimate from each start (``screen_steps``), of its fit from there to the
+    #: linearised data (``linearised_steps``), and of a case's fit to the matches
+    #: (``fit_steps``), as Ceres' ``max_num_iterations``. A parameterisation whose best fit
+    #: lies at infinity (a case that becomes another in a limit: the focal growing towards an
+    #: affine camera) crawls towards it at a percent of its cost a step for hundreds of steps;
+    #: at 50, 30 and 100 these crawls took a third of the slowest analyses' time, and 15, 15
+    #: and 30 recover the same cases with the same standard errors (docs/benchmarks.md).
+    screen_steps: int = 15
+    linearised_steps: int = 15
+    fit_steps: int = 30
     #: Common camera models tried when none of the simplest parameterisations explains.
     max_common: int = 16
     #: A parameterisation is fitted in full only if its fit to the linearised data comes
@@ -138,7 +149,7 @@ class BacktrackOptions:
 
     def check(self) -> BacktrackOptions:
         _positive(self, "simplest", "max_candidate_cases", "starts", "agreeing_starts",
-                  "max_common",
+                  "max_common", "screen_steps", "linearised_steps", "fit_steps",
                   "max_screen", "max_fits", integer=True)  # fmt: skip
         _positive(self, "subsets", "alternative_short", "runners_up", integer=True, zero=True)
         _positive(self, "algebraic_tol", "screen_margin", "gross", "subset_range", "renormalise",

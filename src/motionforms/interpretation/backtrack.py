@@ -209,7 +209,7 @@ def backtrack(
                                 seed, opts)  # fmt: skip
     quantities = phys(best)
     if lens is not None:
-        quantities = lens_error(an, best, quantities, a[inliers], b[inliers], lens)
+        quantities = lens_error(an, best, quantities, a[inliers], b[inliers], lens, opts.fit_steps)
     out = {
         "case": best.label,
         "case_form": of_form[id(best)],
@@ -226,7 +226,8 @@ def backtrack(
     return out
 
 
-def lens_error(an, fit, quantities: dict, a: np.ndarray, b: np.ndarray, lens) -> dict:
+def lens_error(an, fit, quantities: dict, a: np.ndarray, b: np.ndarray, lens,
+               steps: int = DEFAULT.backtrack.fit_steps) -> dict:  # fmt: skip
     """``quantities`` (:func:`.physical_parameters` of ``fit``) with the adopted lens model's
     error in their standard errors: the case refitted to the inliers ``a``, ``b`` undistorted
     with the division model's lambda moved by its standard error, both ways; half the change
@@ -242,7 +243,7 @@ def lens_error(an, fit, quantities: dict, a: np.ndarray, b: np.ndarray, lens) ->
         a2, b2 = undistort(raw_a, lam), undistort(raw_b, lam)
         if not (np.isfinite(a2).all() and np.isfinite(b2).all()):
             return quantities
-        th, M = geometric_fit(model, kind, a2, b2, an.sigma, fit.values)
+        th, M = geometric_fit(model, kind, a2, b2, an.sigma, fit.values, steps)
         moved.append(physical_parameters(replace(fit, values=th, M=M), an.coordinates, (a2, b2)))
     out = dict(quantities)
     for name, q in quantities.items():

@@ -60,12 +60,14 @@ def variance(g: np.ndarray, cov: np.ndarray, null: np.ndarray) -> float:
     return float(g @ cov @ g)
 
 
-def geometric_fit(model: CaseModel, kind: str, a, b, sigma: float, th0):
-    """Levenberg-Marquardt on the Sampson residuals from ``th0``: (parameters, unit matrix)."""
+def geometric_fit(model: CaseModel, kind: str, a, b, sigma: float, th0,
+                  steps: int = BacktrackOptions.fit_steps):  # fmt: skip
+    """Levenberg-Marquardt on the Sampson residuals from ``th0``, at most ``steps`` per
+    parameter plus one: (parameters, unit matrix)."""
     if model.k == 0:
         return th0, unit(model.matrix(th0))
     th, _ = lm.fit_sampson(kind, model.exponents, model.coefficients, th0, packed(a, b),
-                           sigma, 100 * (model.k + 1))  # fmt: skip
+                           sigma, steps * (model.k + 1))  # fmt: skip
     return th, unit(model.matrix(th))
 
 
@@ -126,13 +128,13 @@ def fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion,
         if i and not out.any():
             break
         a, b = a[~out], b[~out]
-        th, M = geometric_fit(model, form.kind, a, b, sigma, th)
+        th, M = geometric_fit(model, form.kind, a, b, sigma, th, options.fit_steps)
     label = cs[0].label
     other = renormalised_axis(sem, model.symbols, th, label, form.id, options.renormalise)
     if other is not None:
         sem, th, label = other
         model = case_model(sem)
-        th, M = geometric_fit(model, form.kind, a, b, sigma, th)
+        th, M = geometric_fit(model, form.kind, a, b, sigma, th, options.fit_steps)
     # covariance from the analytic Jacobian of the normalised residuals at the optimum
     cov, null = np.zeros((k, k)), np.zeros((k, 0))
     for _ in range(3 if k else 0):
@@ -150,7 +152,7 @@ def fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion,
         if not _may_drop(out, k, options.max_regated):
             break
         a, b = a[~out], b[~out]
-        th, M = geometric_fit(model, form.kind, a, b, sigma, th)
+        th, M = geometric_fit(model, form.kind, a, b, sigma, th, options.fit_steps)
     e2 = sampson(form.kind, M, a, b)
     e2_all = sampson(form.kind, M, x1, x2)
     crit = float(criterion_value(criterion, e2_all, sigma, form.kind, k))

@@ -114,9 +114,10 @@ def screen(
     starts = rng.normal(0, 1, (options.starts, k))
     starts[0] *= 0.05  # the first near the origin, the others wider
     starts[1:] *= 0.3
-    iters = 30 * (k + 1)
+    iters = options.linearised_steps * (k + 1)
     th, cost, ok = lm.screen_fit(E, C, starts, target, lin.L, 2 * options.algebraic_tol,
-                                 options.agreeing_starts, 50 * (k + 1), iters)  # fmt: skip
+                                 options.agreeing_starts, options.screen_steps * (k + 1),
+                                 iters)  # fmt: skip
     if not ok:
         return np.zeros(k), np.inf
     fits = [th]
