@@ -30,6 +30,8 @@ from motionforms.synthetic import scene
         AnalyzeOptions(backtrack=BacktrackOptions(max_fits=2.5)),
         AnalyzeOptions(backtrack=BacktrackOptions(case_gate=1.0)),
         AnalyzeOptions(backtrack=BacktrackOptions(case_gate=0.0)),
+        AnalyzeOptions(backtrack=BacktrackOptions(fit_steps=0)),
+        AnalyzeOptions(backtrack=BacktrackOptions(screen_steps=2.5)),
         AnalyzeOptions(plausibility=PlausibilityOptions(fov_deg=(120.0, 1.0))),
         AnalyzeOptions(selection=SelectionOptions(planar_share=0.0)),
         AnalyzeOptions(selection=SelectionOptions(max_polished=True)),
@@ -73,6 +75,37 @@ def test_backtrack_options_reach_the_search():
     one = analyze(sc.x1, sc.x2, image_size=sc.image_size, options=opts).parameters
     assert len(full["cases_tried"]) > 1
     assert len(one["cases_tried"]) == 1
+
+
+def test_step_budgets_reach_the_fits(monkeypatch):
+    """The screening's and the case fits' Levenberg-Marquardt run at most the options' steps
+    per parameter plus one (a pan: its case has an angle and a focal)."""
+    from motionforms.estimation import lm
+
+    seen = {"screen": set(), "fit": set()}
+    screen_fit, fit_sampson = lm.screen_fit, lm.fit_sampson
+
+    def spy_screen(E, C, starts, target, L, tol, agreeing, iters_target, iters_data):
+        seen["screen"].add((iters_target // (starts.shape[1] + 1),
+                            iters_data // (starts.shape[1] + 1)))  # fmt: skip
+        return screen_fit(E, C, starts, target, L, tol, agreeing, iters_target, iters_data)
+
+    def spy_fit(kind, E, C, th, P, sigma, iters, *args, **kw):
+        if not kw:  # a case's fit (a form's refinement passes its det weight and scale)
+            seen["fit"].add(iters // (len(th) + 1))
+        return fit_sampson(kind, E, C, th, P, sigma, iters, *args, **kw)
+
+    monkeypatch.setattr(lm, "screen_fit", spy_screen)
+    monkeypatch.setattr(lm, "fit_sampson", spy_fit)
+    sc = scene("p3g1f2b1B1c1T1t13R4u1Z3a2", np.random.default_rng(2), n=300, noise=0.5,
+               outliers=0.2)  # fmt: skip
+    opts = AnalyzeOptions(
+        backtrack=replace(BacktrackOptions(), screen_steps=7, linearised_steps=5, fit_steps=11)
+    )
+    a = analyze(sc.x1, sc.x2, image_size=sc.image_size, options=opts)
+    assert a.parameters["case"] is not None
+    assert seen["screen"] == {(7, 5)}
+    assert seen["fit"] == {11}
 
 
 @pytest.mark.parametrize("kind", ["H", "F"])
