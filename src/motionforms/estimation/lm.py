@@ -26,7 +26,7 @@ from .kernels import _epipolar
 from .kernels.linalg import _cholesky, _cholesky_solve
 from .kernels.residuals import _det3, _homography_terms
 
-__all__ = ["evaluate", "fit_linear", "fit_sampson", "sampson_jacobian", "screen_fit"]
+__all__ = ["evaluate", "fit_linear", "fit_sampson", "regated", "sampson_jacobian", "screen_fit"]
 
 
 @njit(error_model="numpy", cache=True)
@@ -260,6 +260,111 @@ def screen_fit(E, C, starts, target, L, tol: float, agreeing: int, iters_target:
                                np.ascontiguousarray(L, dtype=np.float64), float(tol),
                                int(agreeing), int(iters_target), int(iters_data))  # fmt: skip
     return th, float(cost), bool(ok)
+
+
+@njit(error_model="numpy", cache=True)
+def _reduced_rows(rows, keep, L):
+    """L (9, 9) with |L m|^2 = sum over the kept matches of |rows[i] m|^2: the square root
+    of their Gram matrix, from its eigendecomposition."""
+    G = np.zeros((9, 9))
+    for i in range(rows.shape[0]):
+        if not keep[i]:
+            continue
+        for q in range(rows.shape[1]):
+            for a in range(9):
+                ra = rows[i, q, a]
+                if ra != 0.0:
+                    for b in range(a, 9):
+                        G[a, b] += ra * rows[i, q, b]
+    for a in range(9):
+        for b in range(a):
+            G[a, b] = G[b, a]
+    w, V = np.linalg.eigh(G)
+    for a in range(9):
+        sw = np.sqrt(max(w[a], 0.0))
+        for b in range(9):
+            L[a, b] = sw * V[b, a]
+
+
+@njit(error_model="numpy", cache=True)
+def _signed_unit(E, C, th, ref, M, J, m):
+    """The model's matrix at th at unit norm, signed towards ref, into m."""
+    _evaluate(E, C, th, M, J)
+    big = 0.0
+    for q in range(9):
+        big = max(big, abs(M[q]))
+    if not np.isfinite(big) or big == 0.0:
+        for q in range(9):
+            m[q] = M[q]
+        return
+    nrm = 0.0
+    for q in range(9):
+        nrm += (M[q] / big) ** 2
+    nrm = np.sqrt(nrm)
+    dot = 0.0
+    for q in range(9):
+        m[q] = M[q] / big / nrm
+        dot += m[q] * ref[q]
+    if dot < 0:
+        for q in range(9):
+            m[q] = -m[q]
+
+
+@njit(error_model="numpy", cache=True)
+def _regated(E, C, th, cost, drops, rows, gate, max_regated, target, iters):
+    k = th.shape[0]
+    n = rows.shape[0]
+    zero = np.zeros(9)
+    work = _linear_workspace(k, 9)
+    L = np.empty((9, 9))
+    fits = np.empty((drops.shape[0] + 1, k))
+    fits[0] = th
+    for s in range(drops.shape[0]):  # refitted on the kept part of each subset
+        _reduced_rows(rows, ~drops[s], L)
+        _fit_linear(E, C, th, L, False, zero, target, iters, 1e-5, work)
+        fits[s + 1] = work[0]
+    best_th = th.copy()
+    best = cost
+    M, J, m = np.empty(9), np.empty((9, k)), np.empty(9)
+    keep = np.empty(n, dtype=np.bool_)
+    for f in range(fits.shape[0]):
+        _signed_unit(E, C, fits[f], target, M, J, m)
+        dropped = 0
+        for i in range(n):
+            d = 0.0
+            for q in range(rows.shape[1]):
+                acc = 0.0
+                for a in range(9):
+                    acc += rows[i, q, a] * m[a]
+                d += acc * acc
+            keep[i] = not d > gate
+            if not keep[i]:
+                dropped += 1
+        if dropped == 0 or dropped > max_regated * n:
+            continue
+        _reduced_rows(rows, keep, L)
+        c2 = _fit_linear(E, C, fits[f], L, False, zero, target, iters, 1e-5, work)
+        c2 += gate * dropped
+        if c2 < best:
+            best = c2
+            best_th[:] = work[0]
+    return best_th, best
+
+
+def regated(E, C, th, cost: float, drops, rows, gate: float, max_regated: float, target,
+            iters: int) -> tuple[np.ndarray, float]:  # fmt: skip
+    """The screening's refits in one call: from th (of linearised cost ``cost``), the fits to
+    the linearised data of the matches kept by each row of ``drops`` (random subsets), then
+    from each of those and th, the fit without the matches whose linearised squared distance
+    exceeds ``gate`` (the cost then counts ``gate`` for each), where some and at most
+    ``max_regated`` of them are dropped. ``rows`` (matches, rows per match, 9): the
+    linearised data's rows. Returns the best (parameters, cost), th's if none is lower."""
+    th, cost = _regated(E, C, np.ascontiguousarray(th, dtype=np.float64), float(cost),
+                        np.ascontiguousarray(drops, dtype=np.bool_),
+                        np.ascontiguousarray(rows, dtype=np.float64), float(gate),
+                        float(max_regated), np.ascontiguousarray(target, dtype=np.float64),
+                        int(iters))  # fmt: skip
+    return th, float(cost)
 
 
 @njit(error_model="numpy", cache=True, inline="always")

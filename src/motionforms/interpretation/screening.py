@@ -21,9 +21,6 @@ from .model import CaseModel
 
 __all__ = ["Linearised", "linearised", "screen", "unit"]
 
-_EYE9 = np.eye(9)
-_ZERO9 = np.zeros(9)
-
 
 def unit(M: np.ndarray) -> np.ndarray:
     """M at unit Frobenius norm (scaled first: the squares of a diverging trial overflow)."""
@@ -43,15 +40,6 @@ class Linearised:
     form_cost: float  # the same at the form's estimate
     rows: np.ndarray  # (matches, rows per match, 9): L's rows before reduction
     gate: float  # squared distance (sigma^2 units) beyond which a match is a gross outlier
-
-    def per_match(self, m: np.ndarray) -> np.ndarray:
-        """Each match's linearised squared Sampson distance (sigma^2 units) at matrix m."""
-        return np.sum((self.rows @ m) ** 2, axis=1)
-
-    def without(self, drop: np.ndarray) -> Linearised:
-        """The same without the matches ``drop`` (a mask)."""
-        rows = self.rows[~drop]
-        return Linearised(_reduced(rows), self.form_cost, rows, self.gate)
 
 
 def _reduced(rows: np.ndarray) -> np.ndarray:
@@ -120,22 +108,13 @@ def screen(
                                  iters)  # fmt: skip
     if not ok:
         return np.zeros(k), np.inf
-    fits = [th]
+    n = len(lin.rows)
+    drops = np.zeros((0, n), dtype=bool)
     if margin is not None and margin < cost - lin.form_cost <= options.subset_range * margin:
         # an outlier that the form's extra freedom absorbed pulls the whole fit (no single
         # residual stands out): refitted on random thirds of the matches, some without it
-        for _ in range(options.subsets):
-            part = lin.without(rng.random(len(lin.rows)) > 1 / 3)
-            fits.append(lm.fit_linear(E, C, th, part.L, _ZERO9, target, iters)[0])
-    best_th, best = th, cost
-    for th0 in fits:
-        # the matches the parameterisation cannot explain (see BacktrackOptions.gross)
-        # dropped, at the cost of the gate: a truncated cost
-        drop = lin.per_match(_unit_at(model, th0, target)) > lin.gate
-        if not drop.any() or drop.sum() > options.max_regated * len(drop):
-            continue
-        th2, cost2 = lm.fit_linear(E, C, th0, lin.without(drop).L, _ZERO9, target, iters)
-        cost2 += lin.gate * drop.sum()
-        if cost2 < best:
-            best_th, best = th2, cost2
-    return best_th, best
+        drops = np.array([rng.random(n) > 1 / 3 for _ in range(options.subsets)]).reshape(-1, n)
+    # from th and each of those, the matches the parameterisation cannot explain (see
+    # BacktrackOptions.gross) dropped, at the cost of the gate: a truncated cost
+    return lm.regated(E, C, th, cost, drops, lin.rows, lin.gate, options.max_regated, target,
+                      iters)  # fmt: skip

@@ -60,7 +60,7 @@ def compiled() -> bool:
 
     kernels = (
         sampson_many, capped_sums, weighted_gram, fit_subspaces, sample_loop,
-        lm._fit_linear, lm._fit_sampson, lm._screen_fit, distortion._lm_division,
+        lm._fit_linear, lm._fit_sampson, lm._screen_fit, lm._regated, distortion._lm_division,
     )  # fmt: skip
     try:
         return all(os.path.exists(fn._cache._cache_file._index_path) for fn in kernels)
