@@ -31,6 +31,7 @@ from motionforms.synthetic import scene
         AnalyzeOptions(backtrack=BacktrackOptions(case_gate=1.0)),
         AnalyzeOptions(backtrack=BacktrackOptions(case_gate=0.0)),
         AnalyzeOptions(backtrack=BacktrackOptions(fit_steps=0)),
+        AnalyzeOptions(robust=RobustOptions(tail_steps=0)),
         AnalyzeOptions(backtrack=BacktrackOptions(screen_steps=2.5)),
         AnalyzeOptions(plausibility=PlausibilityOptions(fov_deg=(120.0, 1.0))),
         AnalyzeOptions(selection=SelectionOptions(planar_share=0.0)),

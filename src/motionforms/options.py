@@ -295,6 +295,9 @@ class RobustOptions:
     #: reweighting). The CMP matches choose nu of 2 to 20: their errors at the validation
     #: points fall by 8 % in the median over the pairs (docs/benchmarks.md).
     tail_rounds: int = 3
+    #: Levenberg-Marquardt steps of each reweighting round (from the polished estimate, which
+    #: the weights move little).
+    tail_steps: int = 5
 
     def hypotheses(self, kind: str) -> tuple[int, int]:
         i = 0 if kind == "H" else 1
@@ -312,7 +315,8 @@ class RobustOptions:
         if any(lo > hi for lo, hi in zip(self.min_hypotheses, self.max_hypotheses)):
             raise InvalidInputError("RobustOptions.min_hypotheses exceed max_hypotheses")
         _positive(self, "h_ratio_of_f")
-        _positive(self, "shortlist", "refine_points", "inner_subsets", "inner_size", integer=True)
+        _positive(self, "shortlist", "refine_points", "inner_subsets", "inner_size", "tail_steps",
+                  integer=True)  # fmt: skip
         _positive(self, "tail_rounds", integer=True, zero=True)
         return self
 

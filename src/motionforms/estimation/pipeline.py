@@ -268,7 +268,8 @@ def polish(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: i
     out = refine(tmp, form, x1, x2, sigma, criterion, points=None, gate=gate, linear=False,
                  refine_points=options.refine_points)  # fmt: skip
     if options.tail_rounds and form.dof > 0:
-        out = reweighted(out, form, x1, x2, sigma, criterion, 5, options.tail_rounds)
+        out = reweighted(out, form, x1, x2, sigma, criterion, options.tail_steps,
+                         options.tail_rounds)  # fmt: skip
     return out
 
 
