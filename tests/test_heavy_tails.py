@@ -86,3 +86,46 @@ def test_a_heavy_tailed_final_estimate_is_reweighted():
     assert out.criterion == pytest.approx(
         float(criterion_value("gric", sampson("F", out.M, a, b), s, "F", 7))
     )
+
+
+def test_inlier_posterior_of_a_known_mixture():
+    """Gaussian inliers (sigma 1, 2-D residuals) and uniform outliers over a 200 x 200 box: the
+    share comes back, the core's weights are near 1 and the far outliers' near 0."""
+    from motionforms.estimation.noise import inlier_posterior
+
+    rng = np.random.default_rng(3)
+    inl = rng.normal(size=(800, 2))
+    out = rng.uniform(-100, 100, size=(200, 2))
+    r = np.concatenate([(inl**2).sum(1), (out**2).sum(1)])
+    w, share = inlier_posterior("H", r, 1.0, 1 / 200**2)
+    assert abs(share - 0.8) < 0.02
+    assert (w[:800][r[:800] < 4] > 0.99).all()
+    assert (w[800:][r[800:] > 100] < 1e-6).all()
+
+
+@pytest.mark.parametrize("tails", ["gaussian", "heavy"])
+def test_cases_take_the_mixture_weights_where_the_residuals_are_gaussian(tails, monkeypatch):
+    """A pan's case is fitted with each match weighted by its inlier probability where the
+    noise is Gaussian (no gate cuts the tail), and to the gated matches, unweighted, where the
+    residuals choose a Student t."""
+    from motionforms import analyze
+
+    seen = []
+    fit = lm.fit_sampson
+
+    def spy(kind, E, C, th, P, sigma, iters, *args, **kw):
+        if "homogeneous" not in kw:  # a case's fit
+            seen.append(kw.get("weights") is not None)
+        return fit(kind, E, C, th, P, sigma, iters, *args, **kw)
+
+    monkeypatch.setattr(lm, "fit_sampson", spy)
+    sc = scene("p3g1f2b1B1c1T1t13R4u1Z3a2", np.random.default_rng(2), n=400,
+               noise=0.5 if tails == "gaussian" else 0.0, outliers=0.2)  # fmt: skip
+    x1, x2 = sc.x1, sc.x2
+    if tails == "heavy":
+        g = np.random.default_rng(5)
+        x1 = x1 + 0.5 * g.standard_t(2, size=x1.shape)
+        x2 = x2 + 0.5 * g.standard_t(2, size=x2.shape)
+    a = analyze(x1, x2, image_size=sc.image_size)
+    assert a.parameters.get("case") is not None and seen
+    assert all(seen) if tails == "gaussian" else not any(seen)

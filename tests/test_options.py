@@ -31,6 +31,8 @@ from motionforms.synthetic import scene
         AnalyzeOptions(backtrack=BacktrackOptions(case_gate=1.0)),
         AnalyzeOptions(backtrack=BacktrackOptions(case_gate=0.0)),
         AnalyzeOptions(backtrack=BacktrackOptions(fit_steps=0)),
+        AnalyzeOptions(backtrack=BacktrackOptions(min_inlier_weight=1.0)),
+        AnalyzeOptions(backtrack=BacktrackOptions(min_inlier_weight="0.01")),
         AnalyzeOptions(robust=RobustOptions(tail_steps=0)),
         AnalyzeOptions(backtrack=BacktrackOptions(screen_steps=2.5)),
         AnalyzeOptions(plausibility=PlausibilityOptions(fov_deg=(120.0, 1.0))),
@@ -92,7 +94,7 @@ def test_step_budgets_reach_the_fits(monkeypatch):
         return screen_fit(E, C, starts, target, L, tol, agreeing, iters_target, iters_data)
 
     def spy_fit(kind, E, C, th, P, sigma, iters, *args, **kw):
-        if not kw:  # a case's fit (a form's refinement passes its det weight and scale)
+        if "homogeneous" not in kw:  # a case's fit (a form's passes its scale, and det weight)
             seen["fit"].add(iters // (len(th) + 1))
         return fit_sampson(kind, E, C, th, P, sigma, iters, *args, **kw)
 

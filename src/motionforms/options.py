@@ -127,6 +127,14 @@ class BacktrackOptions:
     #: at 0.999. On the real rig's heavy-tailed matches 0.999 lost two cases (one within
     #: 0.3 degree of the calibration) over seeds 0-3: 0.99 is kept (docs/benchmarks.md).
     case_gate: float = 0.99
+    #: Where the form's residuals choose the Gaussian (:func:`..estimation.pipeline.tail_dof`),
+    #: the cases are instead the maximum-likelihood fit of the Gaussian-and-uniform mixture
+    #: that the noise level comes from: each match weighted by its probability of being an
+    #: inlier (:func:`..estimation.noise.inlier_posterior`), those above this weight taken (the
+    #: weight falls from 1 to 0 within about a sigma). Cases of an H scene came 0-7 % closer to
+    #: the bound, in rms over 100 trials (docs/benchmarks.md); ``case_gate`` stays where the
+    #: residuals' tails are heavy (real matches, the rig).
+    min_inlier_weight: float = 0.01
     #: A match that alone carries more than this leverage in some direction (inliers have
     #: about k / n) is dropped and the case refitted.
     max_leverage: float = 0.5
@@ -153,8 +161,13 @@ class BacktrackOptions:
                   "max_screen", "max_fits", integer=True)  # fmt: skip
         _positive(self, "subsets", "alternative_short", "runners_up", integer=True, zero=True)
         _positive(self, "algebraic_tol", "screen_margin", "gross", "subset_range", "renormalise",
-                  "case_gate")  # fmt: skip
+                  "case_gate", "min_inlier_weight")  # fmt: skip
         _positive(self, "max_regated", "max_leverage", zero=True)
+        if not 0 < self.min_inlier_weight < 1:
+            raise InvalidInputError(
+                f"BacktrackOptions.min_inlier_weight must be in (0, 1), got "
+                f"{self.min_inlier_weight!r}"
+            )
         if not 0 < self.case_gate < 1:
             raise InvalidInputError(
                 f"BacktrackOptions.case_gate must be in (0, 1), got {self.case_gate!r}"

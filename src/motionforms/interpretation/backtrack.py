@@ -21,7 +21,8 @@ from ..cases.labels import parse_case
 from ..estimation.coordinates import printable
 from ..estimation.distortion import distort, undistort
 from ..estimation.linear import bank
-from ..estimation.pipeline import Candidate, polish
+from ..estimation.noise import inlier_posterior, mixture_scale, outlier_density
+from ..estimation.pipeline import Candidate, polish, tail_dof
 from ..kind import KINDS
 from ..options import DEFAULT, AnalyzeOptions
 from ..selection.criteria import criterion_penalty, parameter_penalty, prefer_simpler, stable
@@ -86,11 +87,27 @@ def backtrack(
 
     c = ref  # the selected form's polished estimate: its cases are fitted as it is
 
+    weights: dict[int, np.ndarray] = {}  # by id of an inlier mask: the matches' weights
+
     def case_inliers(r: Candidate) -> np.ndarray:
-        """The matches a form's cases are fitted to: within ``opts.case_gate`` of its final
-        estimate (a tighter gate truncates the noise distribution and, chosen by the form's
-        less accurate estimate, pulls the few-parameter fits towards it)."""
-        return r.residuals < KINDS[r.kind].chi2_quantile(opts.case_gate) * an.sigma**2
+        """The matches a form's cases are fitted to. Where the form's residuals choose the
+        Gaussian (:func:`tail_dof`, as its final estimate does), every match of some
+        probability of being an inlier under the noise level's mixture, weighted by it
+        (``opts.min_inlier_weight``): the mixture's maximum likelihood, which a gate's cut
+        tail (chosen by the form's less accurate estimate) pulls towards the form. Where they
+        are heavy-tailed, the matches within ``opts.case_gate`` of its final estimate."""
+        kind = KINDS[r.kind]
+        x = r.residuals / an.sigma**2
+        wide = x < opts.gross * kind.chi2_99
+        if wide.sum() > max(r.dof, 1) and np.isinf(tail_dof(x[wide], kind.codimension)):
+            density = outlier_density(r.kind, b)
+            s_mix = mixture_scale(r.kind, r.residuals, an.sigma, density)[0]
+            w, _ = inlier_posterior(r.kind, r.residuals, s_mix, density)
+            mask = w > opts.min_inlier_weight
+            if mask.sum() > max(r.dof, 1):
+                weights[id(mask)] = w[mask]
+                return mask
+        return r.residuals < kind.chi2_quantile(opts.case_gate) * an.sigma**2
 
     inliers = case_inliers(c)
     # a case explains the data only if its residuals are about those of its form (within one
@@ -141,9 +158,8 @@ def backtrack(
     def backtrack(cand, inl, threshold):
         nonlocal screened
         form = catalog.form(cand.form)
-        bt = interpret(
-            form, cand.M, a, b, inl, an.sigma, crit, seed, threshold, accept=accept, options=opts
-        )
+        bt = interpret(form, cand.M, a, b, inl, an.sigma, crit, seed, threshold, accept=accept,
+                       options=opts, weights=weights.get(id(inl)))  # fmt: skip
         fits.extend(bt.fits)
         screened += bt.screened
         of_form.update({id(f): cand.form for f in bt.fits})
@@ -206,10 +222,11 @@ def backtrack(
     best = reported_case(plausible)
     if not an.coordinates.focal_given:
         best = _estimated_focal(an, best, of_form, forms, a, b, good_of[id(best)], phys, accept,
-                                seed, opts)  # fmt: skip
+                                seed, opts, weights)  # fmt: skip
     quantities = phys(best)
     if lens is not None:
-        quantities = lens_error(an, best, quantities, a[inliers], b[inliers], lens, opts.fit_steps)
+        quantities = lens_error(an, best, quantities, a[inliers], b[inliers], lens, opts.fit_steps,
+                                weights.get(id(inliers)))  # fmt: skip
     out = {
         "case": best.label,
         "case_form": of_form[id(best)],
@@ -227,7 +244,7 @@ def backtrack(
 
 
 def lens_error(an, fit, quantities: dict, a: np.ndarray, b: np.ndarray, lens,
-               steps: int = DEFAULT.backtrack.fit_steps) -> dict:  # fmt: skip
+               steps: int = DEFAULT.backtrack.fit_steps, weights=None) -> dict:  # fmt: skip
     """``quantities`` (:func:`.physical_parameters` of ``fit``) with the adopted lens model's
     error in their standard errors: the case refitted to the inliers ``a``, ``b`` undistorted
     with the division model's lambda moved by its standard error, both ways; half the change
@@ -243,7 +260,7 @@ def lens_error(an, fit, quantities: dict, a: np.ndarray, b: np.ndarray, lens,
         a2, b2 = undistort(raw_a, lam), undistort(raw_b, lam)
         if not (np.isfinite(a2).all() and np.isfinite(b2).all()):
             return quantities
-        th, M = geometric_fit(model, kind, a2, b2, an.sigma, fit.values, steps)
+        th, M = geometric_fit(model, kind, a2, b2, an.sigma, fit.values, steps, weights)
         moved.append(physical_parameters(replace(fit, values=th, M=M), an.coordinates, (a2, b2)))
     out = dict(quantities)
     for name, q in quantities.items():
@@ -279,7 +296,8 @@ def _assumed(an, fit) -> dict:
     return out
 
 
-def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed, opts):
+def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed, opts,
+                     weights: dict):  # fmt: skip
     """Without a given focal, a perspective case with the focal known (f1) means a focal of
     the internal scale, (W + H) / 2 px: an assumption the user did not make. Its sibling with a
     constant unknown focal (f2) is fitted (in its own form where that is another one: a pan
@@ -292,7 +310,7 @@ def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed, o
     label = re.sub(r"f1(?=s)", "f2", best.label)
     cand, inl = next((c, i) for c, i in forms if c.form == of_form[id(best)])
     sibling = fit_case(catalog.form(cand.form), label, cand.M, a, b, inl, an.sigma,
-                       an.input["criterion"], seed, opts)  # fmt: skip
+                       an.input["criterion"], seed, opts, weights.get(id(inl)))  # fmt: skip
     if sibling is None or sibling.residual > good or not accept(sibling):
         return best
     focal = phys(sibling).get("focal_px")

@@ -61,13 +61,14 @@ def variance(g: np.ndarray, cov: np.ndarray, null: np.ndarray) -> float:
 
 
 def geometric_fit(model: CaseModel, kind: str, a, b, sigma: float, th0,
-                  steps: int = BacktrackOptions.fit_steps):  # fmt: skip
-    """Levenberg-Marquardt on the Sampson residuals from ``th0``, at most ``steps`` per
-    parameter plus one: (parameters, unit matrix)."""
+                  steps: int = BacktrackOptions.fit_steps, weights=None):  # fmt: skip
+    """Levenberg-Marquardt on the Sampson residuals from ``th0`` (each match's squared
+    residual times its weight, where ``weights`` are given), at most ``steps`` per parameter
+    plus one: (parameters, unit matrix)."""
     if model.k == 0:
         return th0, unit(model.matrix(th0))
     th, _ = lm.fit_sampson(kind, model.exponents, model.coefficients, th0, packed(a, b),
-                           sigma, steps * (model.k + 1))  # fmt: skip
+                           sigma, steps * (model.k + 1), weights=weights)  # fmt: skip
     return th, unit(model.matrix(th))
 
 
@@ -114,11 +115,12 @@ def _may_drop(out: np.ndarray, k: int, max_regated: float) -> bool:
 
 
 def fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion,
-              options: BacktrackOptions = DEFAULT.backtrack) -> CaseFit:  # fmt: skip
-    """One parameterisation fitted to the inliers (a, b) from ``th0`` and scored on all
-    matches."""
+              options: BacktrackOptions = DEFAULT.backtrack, weights=None) -> CaseFit:  # fmt: skip
+    """One parameterisation fitted to the inliers (a, b) from ``th0``, each weighted by
+    ``weights`` where given, and scored on all matches."""
     model = case_model(sem)
     k = model.k
+    w = None if weights is None else np.asarray(weights, float)
     gross = options.gross * CHI2_99[form.kind]
     th, M = th0, unit(model.matrix(th0))
     for i in range(3):  # without the form's inliers the case cannot explain
@@ -128,18 +130,22 @@ def fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion,
         if i and not out.any():
             break
         a, b = a[~out], b[~out]
-        th, M = geometric_fit(model, form.kind, a, b, sigma, th, options.fit_steps)
+        w = None if w is None else w[~out]
+        th, M = geometric_fit(model, form.kind, a, b, sigma, th, options.fit_steps, w)
     label = cs[0].label
     other = renormalised_axis(sem, model.symbols, th, label, form.id, options.renormalise)
     if other is not None:
         sem, th, label = other
         model = case_model(sem)
-        th, M = geometric_fit(model, form.kind, a, b, sigma, th, options.fit_steps)
+        th, M = geometric_fit(model, form.kind, a, b, sigma, th, options.fit_steps, w)
     # covariance from the analytic Jacobian of the normalised residuals at the optimum
     cov, null = np.zeros((k, k)), np.zeros((k, 0))
     for _ in range(3 if k else 0):
         r0, J = lm.sampson_jacobian(form.kind, model.exponents, model.coefficients, th,
                                     packed(a, b), sigma)  # fmt: skip
+        if w is not None:  # the weighted fit's residuals and Jacobian
+            sw = np.tile(np.sqrt(w), len(r0) // len(a))
+            r0, J = r0 * sw, J * sw[:, None]
         cov, null = covariance(J, np.maximum(np.abs(th), 1e-3))
         # an outlier the fit absorbed has a small residual but a large deleted one (its
         # residual under the fit without it, r / (1 - leverage)), or alone carries as much
@@ -152,7 +158,8 @@ def fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion,
         if not _may_drop(out, k, options.max_regated):
             break
         a, b = a[~out], b[~out]
-        th, M = geometric_fit(model, form.kind, a, b, sigma, th, options.fit_steps)
+        w = None if w is None else w[~out]
+        th, M = geometric_fit(model, form.kind, a, b, sigma, th, options.fit_steps, w)
     e2 = sampson(form.kind, M, a, b)
     e2_all = sampson(form.kind, M, x1, x2)
     crit = float(criterion_value(criterion, e2_all, sigma, form.kind, k))
@@ -183,11 +190,12 @@ def fit_case(
     criterion: str,
     seed: int = 0,
     options: BacktrackOptions = DEFAULT.backtrack,
+    weights: np.ndarray | None = None,
 ) -> CaseFit | None:
     """One case (by label) fitted as :func:`interpret` fits its parameterisations, from the
-    estimate ``M_hat`` of ``form``; a case of another form of the same kind (a sibling that
-    contains ``form``'s matrices) is fitted in its own form. None if the label has no form of
-    that kind."""
+    estimate ``M_hat`` of ``form`` (``weights``: the inliers', as there); a case of another
+    form of the same kind (a sibling that contains ``form``'s matrices) is fitted in its own
+    form. None if the label has no form of that kind."""
     from ..cases.labels import complete, parse_case
 
     info = catalog.case(label)
@@ -202,4 +210,4 @@ def fit_case(
     a, b = x1[inliers], x2[inliers]
     lin = linearised(form.kind, M_hat, a, b, sigma, options.gross)
     th, _ = screen(case_model(sem), lin, M_hat, np.random.default_rng(seed), options=options)
-    return fit_group(sem, [case], form, th, x1, x2, a, b, sigma, criterion, options)
+    return fit_group(sem, [case], form, th, x1, x2, a, b, sigma, criterion, options, weights)

@@ -43,6 +43,7 @@ def interpret(
     good_enough: float | None = None,
     accept=None,
     options: BacktrackOptions = DEFAULT.backtrack,
+    weights: np.ndarray | None = None,
 ) -> Backtracking:
     """Fit the form's parameterisations to its inliers; best first.
 
@@ -56,6 +57,7 @@ def interpret(
     cheap), and fitted to the matches only if it comes within ``options.screen_margin``
     parameter penalties of the form. ``accept(fit)``, if given, must hold too for a fit that
     explains the data to end the search (a plausibility test of its physical parameters).
+    ``weights``: the inliers' weights in the fits to the matches (:func:`.fitting.fit_group`).
     """
     if int(np.count_nonzero(inliers)) < max(form.dof, 1):
         return Backtracking([], 0)  # a runner-up without inliers at the noise level: no case
@@ -97,7 +99,8 @@ def interpret(
             th, cost = screen(case_model(sem), lin, M_hat, rng, margin, options)
             if good_enough is not None and not cost - lin.form_cost <= margin:
                 continue
-            fits.append(fit_group(sem, cs, form, th, x1, x2, a, b, sigma, criterion, options))
+            fits.append(fit_group(sem, cs, form, th, x1, x2, a, b, sigma, criterion, options,
+                                  weights))  # fmt: skip
             if (
                 good_enough is not None
                 and fits[-1].residual <= good_enough
