@@ -129,11 +129,12 @@ class BacktrackOptions:
     case_gate: float = 0.99
     #: Where the form's residuals choose the Gaussian (:func:`..estimation.pipeline.tail_dof`),
     #: the cases are instead the maximum-likelihood fit of the Gaussian-and-uniform mixture
-    #: that the noise level comes from: each match weighted by its probability of being an
-    #: inlier (:func:`..estimation.noise.inlier_posterior`), those above this weight taken (the
-    #: weight falls from 1 to 0 within about a sigma). Cases of an H scene came 0-7 % closer to
-    #: the bound, in rms over 100 trials (docs/benchmarks.md); ``case_gate`` stays where the
-    #: residuals' tails are heavy (real matches, the rig).
+    #: fitted to the form's residuals (:func:`..estimation.noise.mixture_scale`): each match
+    #: weighted by its probability of being an inlier (:func:`..estimation.noise.
+    #: inlier_posterior`), those above this weight taken (the weight falls from 1 to 0 within
+    #: about a sigma). The cases' rms errors came 1-3 % closer to the bound over 100 trials of
+    #: each accuracy scenario (docs/benchmarks.md); ``case_gate`` stays where the residuals'
+    #: tails are heavy (a t chosen: real matches, the rig).
     min_inlier_weight: float = 0.01
     #: A match that alone carries more than this leverage in some direction (inliers have
     #: about k / n) is dropped and the case refitted.
