@@ -92,10 +92,12 @@ def backtrack(
     def case_inliers(r: Candidate) -> np.ndarray:
         """The matches a form's cases are fitted to. Where the form's residuals choose the
         Gaussian (:func:`tail_dof`, as its final estimate does), every match of some
-        probability of being an inlier under the noise level's mixture, weighted by it
-        (``opts.min_inlier_weight``): the mixture's maximum likelihood, which a gate's cut
-        tail (chosen by the form's less accurate estimate) pulls towards the form. Where they
-        are heavy-tailed, the matches within ``opts.case_gate`` of its final estimate."""
+        probability of being an inlier under the Gaussian-and-uniform mixture fitted to the
+        form's residuals (its own sigma: the analysis's may be a floor), weighted by it
+        (``opts.min_inlier_weight``): the mixture's maximum likelihood, where a gate's cut
+        tail (chosen by the form's less accurate estimate) pulls the case towards the form.
+        Where they are heavy-tailed, the matches within ``opts.case_gate`` of its final
+        estimate."""
         kind = KINDS[r.kind]
         x = r.residuals / an.sigma**2
         wide = x < opts.gross * kind.chi2_99
