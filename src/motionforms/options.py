@@ -119,23 +119,15 @@ class BacktrackOptions:
     #: Such a match lies beyond ``gross`` times the 99 % gate (4.5 sigma for F), where no
     #: Gaussian inlier of the case is (p < 1e-5).
     gross: float = 3.0
-    #: The cases are fitted to the matches within this chi-square quantile of the form's final
-    #: estimate (its squared Sampson distance over sigma^2). Under Gaussian noise the 99 %
-    #: gate drops 1 % of the inliers, picked by the form's less accurate estimate, and so pulls
-    #: a case of few parameters towards the form: 7.5 % (a roll) and 3 % (a pan) above the
-    #: same case fitted to the true inliers, in rms over 150 synthetic scenes, 1.3 % and 2 %
-    #: at 0.999. On the real rig's heavy-tailed matches 0.999 lost two cases (one within
-    #: 0.3 degree of the calibration) over seeds 0-3: 0.99 is kept (docs/benchmarks.md).
+    #: Where the form's residuals are heavy-tailed (a Student t chosen: real matches), the
+    #: cases are fitted to the matches within this chi-square quantile of the form's final
+    #: estimate (its squared Sampson distance over sigma^2); where they are Gaussian, by the
+    #: mixture's maximum likelihood (``RobustOptions.min_inlier_weight``). A gate drops the
+    #: inliers farthest from the form's less accurate estimate, and so pulls a case of few
+    #: parameters towards the form; on the real rig's heavy-tailed matches 0.999 lost two
+    #: cases (one within 0.3 degree of the calibration) over seeds 0-3, so 0.99 is kept
+    #: (docs/benchmarks.md).
     case_gate: float = 0.99
-    #: Where the form's residuals choose the Gaussian (:func:`..estimation.pipeline.tail_dof`),
-    #: the cases are instead the maximum-likelihood fit of the Gaussian-and-uniform mixture
-    #: fitted to the form's residuals (:func:`..estimation.noise.mixture_scale`): each match
-    #: weighted by its probability of being an inlier (:func:`..estimation.noise.
-    #: inlier_posterior`), those above this weight taken (the weight falls from 1 to 0 within
-    #: about a sigma). The cases' rms errors came 1-3 % closer to the bound over 100 trials of
-    #: each accuracy scenario (docs/benchmarks.md); ``case_gate`` stays where the residuals'
-    #: tails are heavy (a t chosen: real matches, the rig).
-    min_inlier_weight: float = 0.01
     #: A match that alone carries more than this leverage in some direction (inliers have
     #: about k / n) is dropped and the case refitted.
     max_leverage: float = 0.5
@@ -162,13 +154,9 @@ class BacktrackOptions:
                   "max_screen", "max_fits", integer=True)  # fmt: skip
         _positive(self, "subsets", "alternative_short", "runners_up", integer=True, zero=True)
         _positive(self, "algebraic_tol", "screen_margin", "gross", "subset_range", "renormalise",
-                  "case_gate", "min_inlier_weight")  # fmt: skip
+                  "case_gate")  # fmt: skip
         _positive(self, "max_regated", "max_leverage", zero=True)
-        if not 0 < self.min_inlier_weight < 1:
-            raise InvalidInputError(
-                f"BacktrackOptions.min_inlier_weight must be in (0, 1), got "
-                f"{self.min_inlier_weight!r}"
-            )
+
         if not 0 < self.case_gate < 1:
             raise InvalidInputError(
                 f"BacktrackOptions.case_gate must be in (0, 1), got {self.case_gate!r}"
@@ -312,6 +300,17 @@ class RobustOptions:
     #: Levenberg-Marquardt steps of each reweighting round (from the polished estimate, which
     #: the weights move little).
     tail_steps: int = 5
+    #: Where the residuals are Gaussian (no t chosen), a final estimate and its cases are
+    #: instead the maximum-likelihood fit of the Gaussian-and-uniform mixture fitted to the
+    #: residuals (:func:`..estimation.noise.mixture_scale`): each match weighted by its
+    #: probability of being an inlier (:func:`..estimation.noise.inlier_posterior`), those
+    #: above ``min_inlier_weight`` taken (the weight falls from 1 to 0 within about a sigma),
+    #: with ``mixture_steps`` Levenberg-Marquardt steps for a form (0: the 99 % gate's least
+    #: squares kept). The 99 % gate had cut 1 % of the inliers, those farthest from the
+    #: estimate: the cases' rms errors came 1-3 % closer to the bound in the accuracy
+    #: scenarios, 5 more forms are identified exactly (docs/benchmarks.md).
+    mixture_steps: int = 10
+    min_inlier_weight: float = 0.01
 
     def hypotheses(self, kind: str) -> tuple[int, int]:
         i = 0 if kind == "H" else 1
@@ -331,7 +330,12 @@ class RobustOptions:
         _positive(self, "h_ratio_of_f")
         _positive(self, "shortlist", "refine_points", "inner_subsets", "inner_size", "tail_steps",
                   integer=True)  # fmt: skip
-        _positive(self, "tail_rounds", integer=True, zero=True)
+        _positive(self, "tail_rounds", "mixture_steps", integer=True, zero=True)
+        _positive(self, "min_inlier_weight")
+        if not self.min_inlier_weight < 1:
+            raise InvalidInputError(
+                f"RobustOptions.min_inlier_weight must be in (0, 1), got {self.min_inlier_weight!r}"
+            )
         return self
 
 

@@ -27,7 +27,7 @@ from ..selection.criteria import CAP, CHI2_99, criterion_from_sum, criterion_val
 from . import lm
 from .geometry import capped_sums, packed, sampson, weighted_gram
 from .linear import bank
-from .noise import mixture_scale, outlier_density
+from .noise import inlier_posterior, mixture_scale, outlier_density
 from .robust import RobustFit, plane_and_parallax, robust_general
 
 __all__ = ["Candidate", "FitResult", "fit_forms", "moved_general", "linear_best_moved", "refine"]
@@ -212,6 +212,42 @@ def reweighted(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iter
     return Candidate(form.id, kind, form.dof, M, e2, crit)
 
 
+def mixture_weights(kind: str, residuals: np.ndarray, sigma: float, x2,
+                    min_weight: float) -> np.ndarray | None:  # fmt: skip
+    """Each match's probability of being an inlier under the Gaussian-and-uniform mixture
+    fitted to ``residuals`` (squared, of a final estimate; its own sigma, from ``sigma``: the
+    analysis's may be a floor), zero below ``min_weight``; None where the residuals' tails are
+    heavy (:func:`tail_dof` chooses a Student t) or too few matches carry weight."""
+    x = residuals / sigma**2
+    wide = x < BacktrackOptions.gross * CHI2_99[kind]
+    if wide.sum() <= KINDS[kind].general_dof or not np.isinf(
+        tail_dof(x[wide], KINDS[kind].codimension)
+    ):
+        return None
+    density = outlier_density(kind, x2)
+    w, _ = inlier_posterior(kind, residuals, mixture_scale(kind, residuals, sigma, density)[0],
+                            density)  # fmt: skip
+    w = np.where(w > min_weight, w, 0.0)
+    return w if np.count_nonzero(w) > KINDS[kind].general_dof else None
+
+
+def mixture_refit(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: int,
+                  min_weight: float) -> Candidate:  # fmt: skip
+    """The candidate refitted by the maximum likelihood of the noise model its residuals
+    choose where it is the Gaussian's mixture with uniform outliers: each match weighted by its
+    probability of being an inlier (:func:`mixture_weights`), instead of the 99 % gate, whose
+    cut tail (1 % of the inliers, the farthest from the estimate) is missing information; the
+    candidate itself where the tails are heavy (:func:`reweighted` has refitted it)."""
+    w = mixture_weights(cand.kind, cand.residuals, sigma, x2, min_weight)
+    if w is None or form.dof == 0:
+        return cand
+    m = w > 0
+    M = _lm_in_form(cand.kind, form, cand.M, x1[m], x2[m], sigma, iters, weights=w[m])
+    e2 = sampson(cand.kind, M, x1, x2)
+    crit = float(criterion_value(criterion, e2, sigma, cand.kind, form.dof))
+    return Candidate(form.id, cand.kind, form.dof, M, e2, crit)
+
+
 def refine(
     cand: Candidate,
     form,
@@ -252,7 +288,8 @@ def polish(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: i
            options: RobustOptions = DEFAULT.robust):  # fmt: skip
     """Final estimate of one candidate: Sampson-weighted least squares in the form's subspace on
     all its inliers (99 % chi-square gate), iterated; then Levenberg-Marquardt on all of them;
-    then, where the residuals have heavy tails, :func:`reweighted` (``options.tail_rounds``)."""
+    then, where the residuals have heavy tails, :func:`reweighted` (``options.tail_rounds``),
+    and where they are Gaussian, :func:`mixture_refit` (``options.mixture_steps``)."""
     kind = cand.kind
     M = cand.M
     gate = CHI2_99[kind] * sigma**2
@@ -270,6 +307,9 @@ def polish(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: i
     if options.tail_rounds and form.dof > 0:
         out = reweighted(out, form, x1, x2, sigma, criterion, options.tail_steps,
                          options.tail_rounds)  # fmt: skip
+    if options.mixture_steps:
+        out = mixture_refit(out, form, x1, x2, sigma, criterion, options.mixture_steps,
+                            options.min_inlier_weight)  # fmt: skip
     return out
 
 

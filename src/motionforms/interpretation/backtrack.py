@@ -21,8 +21,7 @@ from ..cases.labels import parse_case
 from ..estimation.coordinates import printable
 from ..estimation.distortion import distort, undistort
 from ..estimation.linear import bank
-from ..estimation.noise import inlier_posterior, mixture_scale, outlier_density
-from ..estimation.pipeline import Candidate, polish, tail_dof
+from ..estimation.pipeline import Candidate, mixture_weights, polish
 from ..kind import KINDS
 from ..options import DEFAULT, AnalyzeOptions
 from ..selection.criteria import criterion_penalty, parameter_penalty, prefer_simpler, stable
@@ -90,26 +89,18 @@ def backtrack(
     weights: dict[int, np.ndarray] = {}  # by id of an inlier mask: the matches' weights
 
     def case_inliers(r: Candidate) -> np.ndarray:
-        """The matches a form's cases are fitted to. Where the form's residuals choose the
-        Gaussian (:func:`tail_dof`, as its final estimate does), every match of some
-        probability of being an inlier under the Gaussian-and-uniform mixture fitted to the
-        form's residuals (its own sigma: the analysis's may be a floor), weighted by it
-        (``opts.min_inlier_weight``): the mixture's maximum likelihood, where a gate's cut
-        tail (chosen by the form's less accurate estimate) pulls the case towards the form.
-        Where they are heavy-tailed, the matches within ``opts.case_gate`` of its final
-        estimate."""
-        kind = KINDS[r.kind]
-        x = r.residuals / an.sigma**2
-        wide = x < opts.gross * kind.chi2_99
-        if wide.sum() > max(r.dof, 1) and np.isinf(tail_dof(x[wide], kind.codimension)):
-            density = outlier_density(r.kind, b)
-            s_mix = mixture_scale(r.kind, r.residuals, an.sigma, density)[0]
-            w, _ = inlier_posterior(r.kind, r.residuals, s_mix, density)
-            mask = w > opts.min_inlier_weight
-            if mask.sum() > max(r.dof, 1):
-                weights[id(mask)] = w[mask]
-                return mask
-        return r.residuals < kind.chi2_quantile(opts.case_gate) * an.sigma**2
+        """The matches a form's cases are fitted to, as its final estimate was: where its
+        residuals are Gaussian, every match of some probability of being an inlier under
+        the mixture, weighted by it (:func:`mixture_weights`: the mixture's maximum
+        likelihood, where a gate's cut tail, chosen by the form's less accurate estimate,
+        pulls a case towards the form); where they are heavy-tailed, the matches within
+        ``opts.case_gate`` of its final estimate."""
+        w = mixture_weights(r.kind, r.residuals, an.sigma, b, options.robust.min_inlier_weight)
+        if w is not None:
+            mask = w > 0
+            weights[id(mask)] = w[mask]
+            return mask
+        return r.residuals < KINDS[r.kind].chi2_quantile(opts.case_gate) * an.sigma**2
 
     inliers = case_inliers(c)
     # a case explains the data only if its residuals are about those of its form (within one
