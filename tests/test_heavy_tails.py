@@ -129,3 +129,30 @@ def test_cases_take_the_mixture_weights_where_the_residuals_are_gaussian(tails, 
     a = analyze(x1, x2, image_size=sc.image_size)
     assert a.parameters.get("case") is not None and seen
     assert all(seen) if tails == "gaussian" else not any(seen)
+
+
+def test_a_gaussian_final_estimate_is_the_mixtures_maximum_likelihood():
+    """On Gaussian noise with outliers, the polished estimate is refitted by the mixture's
+    weights (nearly every inlier weighs nearly 1, none is cut at the 99 % gate): it differs
+    from the gated least squares (``mixture_steps=0``). Heavy-tailed residuals take the
+    gate's path."""
+    from dataclasses import replace
+
+    from motionforms.estimation.pipeline import mixture_weights, polish
+    from motionforms.options import RobustOptions
+
+    sc = scene("g1f2s1c2t4R4u12Z3a2", np.random.default_rng(1), n=400, noise=0.5, outliers=0.2)
+    c = Coordinates.for_image(sc.image_size)
+    a, b, s = c.to_internal(sc.x1), c.to_internal(sc.x2), 0.5 / c.scale
+    M = np.linalg.inv(c.T).T @ sc.M_px @ np.linalg.inv(c.T)
+    M = M / np.linalg.norm(M)
+    e2 = sampson("F", M, a, b)
+    w = mixture_weights("F", e2, s, b, 0.01)
+    assert w is not None and (w[~sc.outlier] > 0.5).mean() > 0.99
+    form = catalog.form("F251")
+    cand = Candidate("F251", "F", 7, M, e2, float(criterion_value("gric", e2, s, "F", 7)))
+    gated = polish(cand, form, a, b, s, "gric", options=replace(RobustOptions(), mixture_steps=0))
+    mixed = polish(cand, form, a, b, s, "gric")
+    assert not np.allclose(gated.M, mixed.M)
+    heavy = e2 + s**2 * np.random.default_rng(2).standard_t(2, len(e2)) ** 2
+    assert mixture_weights("F", heavy, s, b, 0.01) is None  # a t: the gate's path
