@@ -238,8 +238,9 @@ def mixture_refit(cand: Candidate, form, x1, x2, sigma: float, criterion: str, i
     probability of being an inlier (:func:`mixture_weights`), instead of the 99 % gate, whose
     cut tail (1 % of the inliers, the farthest from the estimate) is missing information; the
     candidate itself where the tails are heavy (:func:`reweighted` has refitted it)."""
-    w = mixture_weights(cand.kind, cand.residuals, sigma, x2, min_weight)
-    if w is None or form.dof == 0:
+    w = None if form.dof == 0 else mixture_weights(cand.kind, cand.residuals, sigma, x2,
+                                                   min_weight)  # fmt: skip
+    if w is None:
         return cand
     m = w > 0
     M = _lm_in_form(cand.kind, form, cand.M, x1[m], x2[m], sigma, iters, weights=w[m])
