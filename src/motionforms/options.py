@@ -305,10 +305,11 @@ class RobustOptions:
     #: residuals (:func:`..estimation.noise.mixture_scale`): each match weighted by its
     #: probability of being an inlier (:func:`..estimation.noise.inlier_posterior`), those
     #: above ``min_inlier_weight`` taken (the weight falls from 1 to 0 within about a sigma),
-    #: with ``mixture_steps`` Levenberg-Marquardt steps for a form (0: the 99 % gate's least
-    #: squares kept). The 99 % gate had cut 1 % of the inliers, those farthest from the
-    #: estimate: the cases' rms errors came 1-3 % closer to the bound in the accuracy
-    #: scenarios, 5 more forms are identified exactly (docs/benchmarks.md).
+    #: with ``mixture_steps`` Levenberg-Marquardt steps for a form from its gated estimate
+    #: (0: the 99 % gate's least squares kept; 3 gave the same accuracy figures, and one form
+    #: and one case fewer in bench/backtracking.py). The 99 % gate had cut 1 % of the inliers,
+    #: those farthest from the estimate: the cases' rms errors came 1-3 % closer to the bound
+    #: in the accuracy scenarios, and 5 more forms are identified exactly (docs/benchmarks.md).
     mixture_steps: int = 10
     min_inlier_weight: float = 0.01
 

@@ -212,34 +212,35 @@ def reweighted(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iter
     return Candidate(form.id, kind, form.dof, M, e2, crit)
 
 
-def mixture_weights(kind: str, residuals: np.ndarray, sigma: float, x2,
-                    min_weight: float) -> np.ndarray | None:  # fmt: skip
+def mixture_weights(kind: str, residuals: np.ndarray, sigma: float, x2, min_weight: float,
+                    gaussian: bool = False) -> np.ndarray | None:  # fmt: skip
     """Each match's probability of being an inlier under the Gaussian-and-uniform mixture
     fitted to ``residuals`` (squared, of a final estimate; its own sigma, from ``sigma``: the
     analysis's may be a floor), zero below ``min_weight``; None where the residuals' tails are
-    heavy (:func:`tail_dof` chooses a Student t) or too few matches carry weight."""
+    heavy (:func:`tail_dof` chooses a Student t; ``gaussian``: known not to) or too few
+    matches carry weight."""
     x = residuals / sigma**2
     wide = x < BacktrackOptions.gross * CHI2_99[kind]
-    if wide.sum() <= KINDS[kind].general_dof or not np.isinf(
-        tail_dof(x[wide], KINDS[kind].codimension)
-    ):
+    if wide.sum() <= KINDS[kind].general_dof:
+        return None
+    if not gaussian and not np.isinf(tail_dof(x[wide], KINDS[kind].codimension)):
         return None
     density = outlier_density(kind, x2)
-    w, _ = inlier_posterior(kind, residuals, mixture_scale(kind, residuals, sigma, density)[0],
-                            density)  # fmt: skip
+    s_mix, share = mixture_scale(kind, residuals, sigma, density)
+    w, _ = inlier_posterior(kind, residuals, s_mix, density, share=share)
     w = np.where(w > min_weight, w, 0.0)
     return w if np.count_nonzero(w) > KINDS[kind].general_dof else None
 
 
 def mixture_refit(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: int,
-                  min_weight: float) -> Candidate:  # fmt: skip
+                  min_weight: float, gaussian: bool = False) -> Candidate:  # fmt: skip
     """The candidate refitted by the maximum likelihood of the noise model its residuals
     choose where it is the Gaussian's mixture with uniform outliers: each match weighted by its
     probability of being an inlier (:func:`mixture_weights`), instead of the 99 % gate, whose
     cut tail (1 % of the inliers, the farthest from the estimate) is missing information; the
     candidate itself where the tails are heavy (:func:`reweighted` has refitted it)."""
     w = None if form.dof == 0 else mixture_weights(cand.kind, cand.residuals, sigma, x2,
-                                                   min_weight)  # fmt: skip
+                                                   min_weight, gaussian)  # fmt: skip
     if w is None:
         return cand
     m = w > 0
@@ -305,12 +306,14 @@ def polish(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: i
     tmp = Candidate(cand.form, kind, cand.dof, M, sampson(kind, M, x1, x2), cand.criterion)
     out = refine(tmp, form, x1, x2, sigma, criterion, points=None, gate=gate, linear=False,
                  refine_points=options.refine_points)  # fmt: skip
+    gated = out
     if options.tail_rounds and form.dof > 0:
         out = reweighted(out, form, x1, x2, sigma, criterion, options.tail_steps,
                          options.tail_rounds)  # fmt: skip
-    if options.mixture_steps:
+    if options.mixture_steps:  # where a t reweighted it, its new residuals' tails decide
         out = mixture_refit(out, form, x1, x2, sigma, criterion, options.mixture_steps,
-                            options.min_inlier_weight)  # fmt: skip
+                            options.min_inlier_weight,
+                            gaussian=out is gated and bool(options.tail_rounds))  # fmt: skip
     return out
 
 
