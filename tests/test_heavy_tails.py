@@ -90,15 +90,18 @@ def test_a_heavy_tailed_final_estimate_is_reweighted():
 
 def test_inlier_posterior_of_a_known_mixture():
     """Gaussian inliers (sigma 1, 2-D residuals) and uniform outliers over a 200 x 200 box: the
-    share comes back, the core's weights are near 1 and the far outliers' near 0."""
-    from motionforms.estimation.noise import inlier_posterior
+    mixture's sigma and share come back, the weights average to the share, the core's are near
+    1 and the far outliers' near 0."""
+    from motionforms.estimation.noise import inlier_posterior, mixture_scale
 
     rng = np.random.default_rng(3)
     inl = rng.normal(size=(800, 2))
     out = rng.uniform(-100, 100, size=(200, 2))
     r = np.concatenate([(inl**2).sum(1), (out**2).sum(1)])
-    w, share = inlier_posterior("H", r, 1.0, 1 / 200**2)
-    assert abs(share - 0.8) < 0.02
+    sigma, share = mixture_scale("H", r, 1.5, 1 / 200**2)
+    assert abs(share - 0.8) < 0.02 and abs(sigma - 1.0) < 0.05
+    w = inlier_posterior("H", r, sigma, share, 1 / 200**2)
+    assert abs(w.mean() - share) < 0.01
     assert (w[:800][r[:800] < 4] > 0.99).all()
     assert (w[800:][r[800:] > 100] < 1e-6).all()
 

@@ -80,37 +80,18 @@ def mixture_scale(
     return float(np.sqrt(s2)), float(share)
 
 
-def inlier_posterior(
-    kind: str,
-    r: np.ndarray,
-    sigma: float,
-    density: float,
-    iters: int = 50,
-    tol: float = 1e-6,
-    share: float | None = None,
-) -> tuple[np.ndarray, float]:
-    """Each match's probability of being an inlier under the mixture at noise level ``sigma``
-    and inlier share ``share`` (where None, fitted by EM, sigma held): ``(weights, share)``.
-    ``r``: squared residuals; ``density``: :func:`outlier_density`. The weights of a
-    maximum-likelihood fit of the mixture, where a gate would cut the Gaussian's tail (the
-    99 % gate: 1 % of the inliers, the farthest from the estimate that chose them)."""
+def inlier_posterior(kind: str, r: np.ndarray, sigma: float, share: float,
+                     density: float) -> np.ndarray:  # fmt: skip
+    """Each match's probability of being an inlier under the mixture of noise level ``sigma``
+    and inlier share ``share`` (:func:`mixture_scale`'s): the weights of a maximum-likelihood
+    fit of the mixture, where a gate would cut the Gaussian's tail (the 99 % gate: 1 % of the
+    inliers, the farthest from the estimate that chose them). ``r``: squared residuals;
+    ``density``: :func:`outlier_density`."""
     r = np.asarray(r, dtype=float)
     c = CODIM[kind]
     s2 = float(sigma) ** 2
+    share = min(max(float(share), 1e-6), 1 - 1e-9)
     log_ratio = (np.log(density) + np.log((2 * np.pi) ** (c / 2) * s2 ** (c / 2))
                  + np.where(np.isfinite(r), r, np.inf) / (2 * s2))  # fmt: skip
-    if share is not None:  # the share given (mixture_scale's): one evaluation
-        share = min(max(float(share), 1e-6), 1 - 1e-9)
-        z = np.clip(np.log1p(-share) - np.log(share) + log_ratio, -700, 700)
-        return 1.0 / (1.0 + np.exp(z)), share
-    share = 0.5
-    w = np.zeros_like(r)
-    for _ in range(iters):
-        # w = share N / (share N + (1 - share) density), in logs (exact zeros, far outliers)
-        w = 1.0 / (1.0 + np.exp(np.clip(np.log1p(-share) - np.log(share) + log_ratio, -700, 700)))
-        new = min(max(float(w.mean()), 1e-6), 1 - 1e-9)
-        done = abs(new - share) <= tol
-        share = new
-        if done:
-            break
-    return w, share
+    # w = share N / (share N + (1 - share) density), in logs (exact zeros, far outliers)
+    return 1.0 / (1.0 + np.exp(np.clip(np.log1p(-share) - np.log(share) + log_ratio, -700, 700)))

@@ -226,8 +226,7 @@ def mixture_weights(kind: str, residuals: np.ndarray, sigma: float, x2, min_weig
     if not gaussian and not np.isinf(tail_dof(x[wide], KINDS[kind].codimension)):
         return None
     density = outlier_density(kind, x2)
-    s_mix, share = mixture_scale(kind, residuals, sigma, density)
-    w, _ = inlier_posterior(kind, residuals, s_mix, density, share=share)
+    w = inlier_posterior(kind, residuals, *mixture_scale(kind, residuals, sigma, density), density)
     w = np.where(w > min_weight, w, 0.0)
     return w if np.count_nonzero(w) > KINDS[kind].general_dof else None
 
