@@ -86,23 +86,19 @@ def backtrack(
 
     c = ref  # the selected form's polished estimate: its cases are fitted as it is
 
-    weights: dict[int, np.ndarray] = {}  # by id of an inlier mask: the matches' weights
-
-    def case_inliers(r: Candidate) -> np.ndarray:
-        """The matches a form's cases are fitted to, as its final estimate was: where its
-        residuals are Gaussian, every match of some probability of being an inlier under
-        the mixture, weighted by it (:func:`mixture_weights`: the mixture's maximum
-        likelihood, where a gate's cut tail, chosen by the form's less accurate estimate,
-        pulls a case towards the form); where they are heavy-tailed, the matches within
-        ``opts.case_gate`` of its final estimate."""
+    def case_inliers(r: Candidate) -> tuple[np.ndarray, np.ndarray | None]:
+        """The matches a form's cases are fitted to, as its final estimate was, and their
+        weights: where its residuals are Gaussian, every match of some probability of being
+        an inlier under the mixture, weighted by it (:func:`mixture_weights`: the mixture's
+        maximum likelihood, where a gate's cut tail, chosen by the form's less accurate
+        estimate, pulls a case towards the form); where they are heavy-tailed, the matches
+        within ``opts.case_gate`` of its final estimate, unweighted (None)."""
         w = mixture_weights(r.kind, r.residuals, an.sigma, b, options.robust.min_inlier_weight)
         if w is not None:
-            mask = w > 0
-            weights[id(mask)] = w[mask]
-            return mask
-        return r.residuals < KINDS[r.kind].chi2_quantile(opts.case_gate) * an.sigma**2
+            return w > 0, w[w > 0]
+        return r.residuals < KINDS[r.kind].chi2_quantile(opts.case_gate) * an.sigma**2, None
 
-    inliers = case_inliers(c)
+    inliers, weights = case_inliers(c)
     # a case explains the data only if its residuals are about those of its form (within one
     # parameter's penalty): otherwise the cases tried do not fit (e.g. a general form's
     # simplest cases). Residual terms, not criteria: a case's symbols can include directions
@@ -145,27 +141,27 @@ def backtrack(
     # parameter's penalty), is backtracked too: a general motion that nearly satisfies a
     # pattern's constraint selects the pattern, whose cases are other motions
     general = _indistinguishable(an, c, a, b, one, opts.alternative_short)
-    forms = [(c, inliers)] + [(r, case_inliers(r)) for r in general]
+    forms = [(c, inliers, weights)] + [(r, *case_inliers(r)) for r in general]
     fits, screened, of_form, good_of = [], 0, {}, {}
 
-    def backtrack(cand, inl, threshold):
+    def backtrack(cand, inl, w, threshold):
         nonlocal screened
         form = catalog.form(cand.form)
         bt = interpret(form, cand.M, a, b, inl, an.sigma, crit, seed, threshold, accept=accept,
-                       options=opts, weights=weights.get(id(inl)))  # fmt: skip
+                       options=opts, weights=w)  # fmt: skip
         fits.extend(bt.fits)
         screened += bt.screened
         of_form.update({id(f): cand.form for f in bt.fits})
         good_of.update({id(f): threshold for f in bt.fits})
 
-    for cand, inl in forms:
-        backtrack(cand, inl, good)
+    for cand, inl, w in forms:
+        backtrack(cand, inl, w, good)
     if not any(f.residual <= good and accept(f) for f in fits):
         # none explains the matches: the next forms that the data hardly tell from the
         # selected one (within a parameter's penalty), each judged against its own residuals
         for r in _runners_up(an, c, a, b, one, opts.runners_up):
-            forms.append((r, case_inliers(r)))
-            backtrack(r, forms[-1][1], explained_below(r))
+            forms.append((r, *case_inliers(r)))
+            backtrack(*forms[-1], explained_below(r))
     # cases of all those forms ranked by the same criterion; ties keep the simpler, then the
     # order tried (the selected form first, each form's simplest first: perspective first)
     tried_at = {id(f): i for i, f in enumerate(fits)}
@@ -183,7 +179,7 @@ def backtrack(
         for f in fits
     ]
     fitting = [f for f in fits if f.residual <= good_of[id(f)]]  # best first, as ranked
-    names = " and ".join(cand.form for cand, _ in forms)
+    names = " and ".join(cand.form for cand, *_ in forms)
     if not fitting:
         return {
             "case": None,
@@ -193,7 +189,7 @@ def backtrack(
             "enough to be fitted in full) explains the matches as well as the form; parameters "
             "not recovered",
             "cases_tried": tried,
-            "forms_backtracked": [cand.form for cand, _ in forms],
+            "forms_backtracked": [cand.form for cand, *_ in forms],
         }
     plausible = [f for f in fitting if accept(f)]
     if not plausible:
@@ -210,22 +206,22 @@ def backtrack(
             "reason": f"the {len(fitting)} parameterisations of {names}'s cases that explain "
             f"the matches as well as the form {what}; parameters not recovered",
             "cases_tried": tried,
-            "forms_backtracked": [cand.form for cand, _ in forms],
+            "forms_backtracked": [cand.form for cand, *_ in forms],
         }
     best = reported_case(plausible)
     if not an.coordinates.focal_given:
         best = _estimated_focal(an, best, of_form, forms, a, b, good_of[id(best)], phys, accept,
-                                seed, opts, weights)  # fmt: skip
+                                seed, opts)  # fmt: skip
     quantities = phys(best)
     if lens is not None:
         quantities = lens_error(an, best, quantities, a[inliers], b[inliers], lens, opts.fit_steps,
-                                weights.get(id(inliers)))  # fmt: skip
+                                weights)  # fmt: skip
     out = {
         "case": best.label,
         "case_form": of_form[id(best)],
         "case_description": describe(parse_case(best.label)),
         "cases_tried": tried,
-        "forms_backtracked": [cand.form for cand, _ in forms],
+        "forms_backtracked": [cand.form for cand, *_ in forms],
         "raw": raw(best),
         "matrix_px": _case_matrix_px(an, best.M),
         **quantities,
@@ -289,8 +285,7 @@ def _assumed(an, fit) -> dict:
     return out
 
 
-def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed, opts,
-                     weights: dict):  # fmt: skip
+def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed, opts):
     """Without a given focal, a perspective case with the focal known (f1) means a focal of
     the internal scale, (W + H) / 2 px: an assumption the user did not make. Its sibling with a
     constant unknown focal (f2) is fitted (in its own form where that is another one: a pan
@@ -301,9 +296,9 @@ def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed, o
     if sem.p != 3 or sem.f != 1 or sem.s != "equal":
         return best
     label = re.sub(r"f1(?=s)", "f2", best.label)
-    cand, inl = next((c, i) for c, i in forms if c.form == of_form[id(best)])
+    cand, inl, w = next(f for f in forms if f[0].form == of_form[id(best)])
     sibling = fit_case(catalog.form(cand.form), label, cand.M, a, b, inl, an.sigma,
-                       an.input["criterion"], seed, opts, weights.get(id(inl)))  # fmt: skip
+                       an.input["criterion"], seed, opts, w)  # fmt: skip
     if sibling is None or sibling.residual > good or not accept(sibling):
         return best
     focal = phys(sibling).get("focal_px")
