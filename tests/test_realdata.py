@@ -312,3 +312,27 @@ def test_a_corridors_forward_motion_is_an_f_although_most_matches_are_on_a_plane
     hf = an.h_vs_f
     assert hf["planar_share"] >= 0.8 and hf["parallax"]["z"] > 3
     assert an.selected.kind == "F" and hf["why"] == "criterion"
+
+
+def _cmp_pair(name: str):
+    """A CMP homogr pair's tentative matches (flag 0 rows of ``*_pts.txt``) and its manual
+    validation points (flag 1)."""
+    P = np.loadtxt(DATA / "cmp_homogr_H" / f"{name}_pts.txt", ndmin=2)
+    x = P[:, [0, 1]] / P[:, [2]], P[:, [3, 4]] / P[:, [5]]
+    tent, val = P[:, 6] == 0, P[:, 6] == 1
+    return (x[0][tent], x[1][tent]), (x[0][val], x[1][val])
+
+
+def test_a_plane_with_under_three_quarters_of_the_fs_inliers_is_found():
+    """CMP BostonLib: the plane holds about 50 of 194 tentative matches, 72 % of the general
+    F's inliers. The H's sampling stopped as soon as an H of 75 % of the F's inlier ratio would
+    have been found, and missed it in two seeds of four (no H at all: the best was H1 with
+    no inlier). Now every seed's best H transfers the manual validation points as OpenCV's
+    MAGSAC does (0.47 px), within 2 px."""
+    (x1, x2), (v1, v2) = _cmp_pair("BostonLib")
+    for seed in range(4):
+        a = analyze(x1, x2, image_size=(1504, 1000), seed=seed, distortion=False, cases=False)
+        h = next(c for c in a.ranking if c.kind == "H")
+        p = np.c_[v1, np.ones(len(v1))] @ a.matrix_px(h).T
+        err = np.linalg.norm(p[:, :2] / p[:, 2:] - v2, axis=1)
+        assert np.median(err) < 2.0, (seed, h.form, np.median(err))

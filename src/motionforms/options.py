@@ -282,8 +282,12 @@ class RobustOptions:
     #: between, from the inlier ratio).
     min_hypotheses: tuple[int, int] = (32, 128)
     max_hypotheses: tuple[int, int] = (4096, 20000)
-    #: The H's sampling stops no later than for an inlier ratio of this share of the F's.
-    h_ratio_of_f: float = 0.75
+    #: The H's sampling stops no later than for an inlier ratio of this share of the F's: the
+    #: smallest plane the analysis uses, the dominant plane from which the plane-and-parallax
+    #: step recovers an F (it takes an H holding half of the F's inliers). At 0.75 a real
+    #: plane holding 72 % of the F's inliers (the CMP pair BostonLib) was missed: the general
+    #: H had a noise level of 38 px.
+    h_ratio_of_f: float = 0.5
     #: Forms refined per kind after the linear fits, by their linear criterion.
     shortlist: int = 40
     #: The refinement of a form uses at most this many inliers (spread over them).

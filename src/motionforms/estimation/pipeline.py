@@ -350,9 +350,10 @@ def fit_forms(
     ``options``: the sampling's and the refinement's numbers."""
     shortlist = options.shortlist
     n = len(x1)
-    # F first: an H matters only if it explains most of the F's inliers (it replaces the F
-    # when the F shows no parallax beyond it), so the H's sampling needs no more confidence
-    # than it takes to find an H of that inlier ratio
+    # F first: an H matters only if it explains a good share of the F's inliers (the
+    # dominant plane of the plane-and-parallax step; it replaces the F when the F shows no
+    # parallax beyond it), so the H's sampling needs no more confidence than it takes to find
+    # an H of that inlier ratio
     given = general
     general = {}
     for k in sorted(kinds, key=lambda k: k != "F"):
@@ -369,7 +370,8 @@ def fit_forms(
         )  # fmt: skip
     if given is None and "H" in general and "F" in general:
         # a dominant plane can leave the sampled F a plane's: recovered from the H (DEGENSAC)
-        general["F"] = plane_and_parallax(general["H"], general["F"], x1, x2, rng, threshold)
+        general["F"] = plane_and_parallax(general["H"], general["F"], x1, x2, rng, threshold,
+                                          options.h_ratio_of_f)  # fmt: skip
     general = {k: general[k] for k in kinds}
     sigma = max(_noise_level(general), min_sigma)
     quick_sigma = sigma

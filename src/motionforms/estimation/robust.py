@@ -282,9 +282,9 @@ def _final_fit(kind: str, M: np.ndarray, r: np.ndarray, x2, t: float, hypotheses
     return RobustFit(kind, M, r, rc <= (2.5 * sig) ** 2, sig, hypotheses, groups)
 
 
-def plane_and_parallax(
-    h: RobustFit, f: RobustFit, x1, x2, rng: np.random.Generator, threshold: float | None = None
-) -> RobustFit:
+def plane_and_parallax(h: RobustFit, f: RobustFit, x1, x2, rng: np.random.Generator,
+                       threshold: float | None = None,
+                       plane_share: float = RobustOptions.h_ratio_of_f) -> RobustFit:  # fmt: skip
     """DEGENSAC's recovery of an F from a dominant plane (Chum, Werner and Matas 2005; OpenCV's
     usac degeneracy): where most matches lie on one plane, the 7-point samples are mostly the
     plane's, and the best F found can be a plane's degenerate F that explains few of the
@@ -292,12 +292,13 @@ def plane_and_parallax(
     matches off the plane fix (the meeting point of the lines through x2 and H x1). Epipoles
     are drawn from pairs of matches the H does not explain, scored by MSAC at ``threshold``
     (default 2.5 times the F's noise level), the best refitted on its inliers (LO-RANSAC); it
-    replaces ``f`` where its truncated cost is lower."""
+    replaces ``f`` where its truncated cost is lower. Only where the H explains at least
+    ``plane_share`` of the F's inliers (a dominant plane)."""
     t = threshold if threshold is not None else 2.5 * f.sigma
     off = np.flatnonzero(~h.inliers)
     if len(off) < 2 or not np.isfinite(t) or t <= 0 or not np.isfinite(h.M).all():
         return f
-    if (f.inliers & h.inliers).sum() < 0.5 * f.inliers.sum():
+    if (f.inliers & h.inliers).sum() < plane_share * f.inliers.sum():
         return f  # most of the F's support is off the plane: not a plane's F
     one = np.ones((len(x1), 1))
     p1, p2 = np.hstack([x1, one]), np.hstack([x2, one])
