@@ -35,6 +35,7 @@ from motionforms.synthetic import scene
         AnalyzeOptions(robust=RobustOptions(min_inlier_weight="0.01")),
         AnalyzeOptions(robust=RobustOptions(mixture_steps=-1)),
         AnalyzeOptions(robust=RobustOptions(tail_steps=0)),
+        AnalyzeOptions(robust=RobustOptions(local_optimisations=0)),
         AnalyzeOptions(backtrack=BacktrackOptions(screen_steps=2.5)),
         AnalyzeOptions(plausibility=PlausibilityOptions(fov_deg=(120.0, 1.0))),
         AnalyzeOptions(selection=SelectionOptions(planar_share=0.0)),
@@ -110,6 +111,35 @@ def test_step_budgets_reach_the_fits(monkeypatch):
     assert a.parameters["case"] is not None
     assert seen["screen"] == {(7, 5)}
     assert seen["fit"] == {11}
+
+
+def test_local_optimisations_reach_the_general_fits(monkeypatch):
+    """``RobustOptions.local_optimisations``: LO-RANSAC from that many of the best sampled
+    hypotheses of each general fit; more never leaves a higher truncated cost."""
+    from motionforms.estimation import pipeline
+
+    seen, costs = [], {}
+    robust_general = pipeline.robust_general
+
+    def spy(kind, x1, x2, rng, **kw):
+        seen.append(kw["local_optimisations"])
+        fit = robust_general(kind, x1, x2, rng, **kw)
+        t2 = kw["threshold"] ** 2
+        costs.setdefault(kw["local_optimisations"], []).append(
+            float(np.minimum(fit.residuals, t2).sum())
+        )
+        return fit
+
+    monkeypatch.setattr(pipeline, "robust_general", spy)
+    sc = scene("p3g1f2b1B1c1T2t4R4u4Z3a2", np.random.default_rng(3), n=120, noise=1.0,
+               outliers=0.4)  # fmt: skip
+    for lo in (1, 4):
+        opts = AnalyzeOptions(robust=replace(RobustOptions(), local_optimisations=lo))
+        analyze(sc.x1, sc.x2, image_size=sc.image_size, options=opts, cases=False)
+    assert set(seen) == {1, 4}
+    # the general F is fitted first: the same samples (one seed), LO from the same best one
+    # first, then from three more: no higher truncated cost
+    assert costs[4][0] <= costs[1][0] * (1 + 1e-9)
 
 
 @pytest.mark.parametrize("kind", ["H", "F"])

@@ -295,6 +295,11 @@ class RobustOptions:
     #: LO-RANSAC's inner sampling: this many subsets of ``inner_size`` minimal samples' matches.
     inner_subsets: int = 4
     inner_size: int = 7
+    #: LO-RANSAC's local optimisation is run from this many of the best sampled hypotheses
+    #: of each general fit, and the best outcome kept (a lower truncated cost, never a higher
+    #: one). 3 fits the CMP kusvod2 F pairs better, but moves the pairs at the boundary of
+    #: the H-or-F choice and the stereo rig's forms; 1 is kept (docs/benchmarks.md).
+    local_optimisations: int = 1
     #: Heavy tails in a final estimate: rounds of reweighting by a Student t whose degrees of
     #: freedom the residuals choose by maximum likelihood (Gaussian among them: then none), on
     #: the matches within ``BacktrackOptions.gross`` (3) times the 99 % gate (0: no
@@ -334,7 +339,7 @@ class RobustOptions:
             raise InvalidInputError("RobustOptions.min_hypotheses exceed max_hypotheses")
         _positive(self, "h_ratio_of_f")
         _positive(self, "shortlist", "refine_points", "inner_subsets", "inner_size", "tail_steps",
-                  integer=True)  # fmt: skip
+                  "local_optimisations", integer=True)  # fmt: skip
         _positive(self, "tail_rounds", "mixture_steps", integer=True, zero=True)
         _positive(self, "min_inlier_weight")
         if not self.min_inlier_weight < 1:

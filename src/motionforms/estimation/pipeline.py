@@ -367,6 +367,7 @@ def fit_forms(
         general[k] = robust_general(
             k, x1, x2, rng, scorer=scorer, threshold=threshold, min_hypotheses=lo,
             max_hypotheses=hi, ratio_floor=floor, inner=(options.inner_subsets, options.inner_size),
+            local_optimisations=options.local_optimisations,
         )  # fmt: skip
     if given is None and "H" in general and "F" in general:
         # a dominant plane can leave the sampled F a plane's: recovered from the H (DEGENSAC)
