@@ -756,3 +756,50 @@ def test_a_case_that_determines_nothing_is_said_to_be_undetermined(seed):
     p = a.parameters
     assert p["case"] is None and p["reason_code"] == "undetermined"
     assert "implausible" not in p["reason"] and "determine none" in p["reason"]
+
+
+def test_whether_a_symbol_enters_a_case_matrix():
+    """A focal does not enter K R K^-1 for a rotation about the optical axis, nor the F of a
+    translation along x; it does for a pan. Known from the matrices' algebra."""
+    from motionforms.interpretation.fitting import case_in_form, enters
+    from motionforms.interpretation.model import case_model
+
+    def model(label):
+        return case_model(case_in_form(catalog.form(catalog.case(label).form), label)[2])
+
+    roll = model("p3g1f2s1b1B1c1R4r1a2u9W3T1t1D3Z3")
+    pan = model("p3g1f2s1b1B1c1R4r1a2u1W3T1t1D3Z3")
+    stereo = model("p3g1f2s1b1B1c1R1r1a2u1W3T2t1D3Z3")
+    assert not enters(roll, "f") and enters(roll, "th")
+    assert enters(pan, "f") and enters(pan, "th")
+    assert not enters(stereo, "f")
+    assert not enters(pan, "no such symbol")
+
+
+def test_a_focal_that_cannot_enter_is_not_fitted(monkeypatch):
+    """Without a given focal, a case with the focal known gives way to its constant-focal
+    sibling where that determines the focal. A roll's sibling cannot (the focal does not enter
+    its matrix) and is not fitted: the roll is reported with the focal it assumed; a pan's
+    sibling is fitted and reported with its focal."""
+    from motionforms.interpretation import backtrack
+
+    fitted = []
+    fit_case = backtrack.fit_case
+
+    def spy(form, label, *a, **kw):
+        fitted.append(label)
+        return fit_case(form, label, *a, **kw)
+
+    monkeypatch.setattr(backtrack, "fit_case", spy)
+    roll = scene("p3g1f1s1b1B1c1R4r1a2u9W3T1t1D3Z3", np.random.default_rng(1), n=300,
+                 noise=0.5, outliers=0.2)  # fmt: skip
+    p = analyze(roll.x1, roll.x2, image_size=roll.image_size, seed=1).parameters
+    assert p["case"].startswith("p3g1f1") and "u9" in p["case"] and "focal_px" in p["assumed"]
+    assert fitted == []
+    # a pan whose focal is the internal scale: its form's case has the focal known (H23),
+    # the sibling with a constant focal (H148) determines it
+    pan = scene("p3g1f1s1b1B1c1R4r1a2u1W3T1t1D3Z3", np.random.default_rng(1), n=300,
+                noise=0.5, outliers=0.2)  # fmt: skip
+    p = analyze(pan.x1, pan.x2, image_size=pan.image_size, seed=1).parameters
+    assert fitted and all("f2" in label for label in fitted)
+    assert p["case"].startswith("p3g1f2") and p["focal_px"]["std"] > 0

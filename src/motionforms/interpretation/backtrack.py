@@ -36,7 +36,7 @@ from .choice import (
     reported_case,
     undetermined,
 )
-from .fitting import fit_case, geometric_fit
+from .fitting import case_in_form, enters, fit_case, geometric_fit
 from .model import case_model
 from .physical import physical_parameters, raw_parameters
 from .search import interpret
@@ -297,6 +297,9 @@ def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed, o
         return best
     label = re.sub(r"f1(?=s)", "f2", best.label)
     cand, inl, w = next(f for f in forms if f[0].form == of_form[id(best)])
+    found = case_in_form(catalog.form(cand.form), label, opts)
+    if found is None or not enters(case_model(found[2]), "f"):
+        return best  # the focal does not enter the sibling's matrix: it cannot be determined
     sibling = fit_case(catalog.form(cand.form), label, cand.M, a, b, inl, an.sigma,
                        an.input["criterion"], seed, opts, w)  # fmt: skip
     if sibling is None or sibling.residual > good or not accept(sibling):

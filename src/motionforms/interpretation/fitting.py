@@ -18,7 +18,7 @@ from .candidates import form_of_kind, forms_of, reading_and_count
 from .model import CaseModel, case_model
 from .screening import linearised, screen, unit
 
-__all__ = ["CaseFit", "covariance", "fit_case", "fit_group", "variance"]
+__all__ = ["CaseFit", "case_in_form", "covariance", "enters", "fit_case", "fit_group", "variance"]
 
 
 @dataclass
@@ -179,6 +179,42 @@ def fit_group(sem, cs, form, th0, x1, x2, a, b, sigma, criterion,
     )
 
 
+def case_in_form(form: catalog.Form, label: str,
+                 options: BacktrackOptions = DEFAULT.backtrack):  # fmt: skip
+    """The form a case (by label) is fitted in (``form``, or the form of the same kind that
+    holds it), the parsed case and its parameterisation's semantics; None if the label has no
+    form of that kind."""
+    from ..cases.labels import complete, parse_case
+
+    info = catalog.case(label)
+    if form.id not in info.forms:
+        own = form_of_kind(label, form.kind)
+        if own is None:
+            return None
+        form = catalog.form(own)
+    reading = reading_and_count(form.id, options.max_candidate_cases)[0]
+    case = parse_case(info.label)
+    return form, case, semantics(complete(case), form.kind, reading)
+
+
+def enters(model: CaseModel, symbol: str, probes: int = 3, tol: float = 1e-9) -> bool:
+    """Does ``symbol`` change the direction of the model's matrix (its only observable: the
+    matrix is known up to a factor)? Checked at a few fixed random parameter vectors, the
+    symbol scaled by 1.1 at each. A focal of a rotation about the optical axis does not enter
+    (K R K^-1 = R where R turns about z): no matches can determine it."""
+    if symbol not in model.symbols:
+        return False
+    j = model.symbols.index(symbol)
+    th = np.random.default_rng(0).normal(size=(probes, model.k)) + 1.0
+    moved = th.copy()
+    moved[:, j] *= 1.1
+    M, N = model.matrices(th), model.matrices(moved)
+    M = M / np.linalg.norm(M, axis=1, keepdims=True)
+    N = N / np.linalg.norm(N, axis=1, keepdims=True)
+    N = N * np.sign(np.sum(M * N, axis=1, keepdims=True))
+    return bool(np.abs(M - N).max() > tol)
+
+
 def fit_case(
     form: catalog.Form,
     label: str,
@@ -196,17 +232,10 @@ def fit_case(
     estimate ``M_hat`` of ``form`` (``weights``: the inliers', as there); a case of another
     form of the same kind (a sibling that contains ``form``'s matrices) is fitted in its own
     form. None if the label has no form of that kind."""
-    from ..cases.labels import complete, parse_case
-
-    info = catalog.case(label)
-    if form.id not in info.forms:
-        own = form_of_kind(label, form.kind)
-        if own is None:
-            return None
-        form = catalog.form(own)
-    reading = reading_and_count(form.id, options.max_candidate_cases)[0]
-    case = parse_case(info.label)
-    sem = semantics(complete(case), form.kind, reading)
+    found = case_in_form(form, label, options)
+    if found is None:
+        return None
+    form, case, sem = found
     a, b = x1[inliers], x2[inliers]
     lin = linearised(form.kind, M_hat, a, b, sigma, options.gross)
     th, _ = screen(case_model(sem), lin, M_hat, np.random.default_rng(seed), options=options)
