@@ -209,8 +209,10 @@ def enters(model: CaseModel, symbol: str, probes: int = 3, tol: float = 1e-9) ->
     moved = th.copy()
     moved[:, j] *= 1.1
     M, N = model.matrices(th), model.matrices(moved)
-    M = M / np.linalg.norm(M, axis=1, keepdims=True)
-    N = N / np.linalg.norm(N, axis=1, keepdims=True)
+    m, n = np.linalg.norm(M, axis=1, keepdims=True), np.linalg.norm(N, axis=1, keepdims=True)
+    if not (np.all(np.isfinite(m)) and np.all(np.isfinite(n)) and m.min() > 0 and n.min() > 0):
+        return True  # no verdict at these points: taken to enter (the fit is made)
+    M, N = M / m, N / n
     N = N * np.sign(np.sum(M * N, axis=1, keepdims=True))
     return bool(np.abs(M - N).max() > tol)
 
