@@ -266,7 +266,12 @@ LABELS = [
     "g1f3s1c1t1R2u1Z3a2",
     "p3g1f2b1B1c2T1t13R4u4Z3a2",
 ]
-MORE = ["p3g1f1b1B1c1T1t13R4u9Z3a1", "g1f2s3c1t9R3u1Z3a2", "g3f3s2c3t12R4u12Z3a2"]
+MORE = [
+    "p3g1f1b1B1c1T1t13R4u9Z3a1",
+    "g1f2s3c1t9R3u1Z3a2",
+    "g3f3s2c3t12R4u12Z3a2",
+    "g1f2s1c1t4R1u24Z3a2",  # a translation whose F the focal enters
+]
 
 
 @pytest.fixture(scope="module")
