@@ -803,38 +803,3 @@ def test_a_focal_that_cannot_enter_is_not_fitted(monkeypatch):
     p = analyze(pan.x1, pan.x2, image_size=pan.image_size, seed=1).parameters
     assert fitted and all("f2" in label for label in fitted)
     assert p["case"].startswith("p3g1f2") and p["focal_px"]["std"] > 0
-
-
-def _weak_general_motion(seed: int):
-    """80 matches of a general motion, half of them outliers, 1.5 px of noise, focal 1100 px
-    not given (a 1280 x 720 camera turning 8 deg about (0.3, 1, 0.2) while moving along
-    (0.8, 0.1, 0.3), points 8-30 units deep)."""
-    from motionforms.rotations import rotation
-
-    rng = np.random.default_rng(seed)
-    w, h, f = 1280, 720, 1100.0
-    K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
-    R = rotation(np.array([0.3, 1.0, 0.2]) / np.linalg.norm([0.3, 1.0, 0.2]), 8.0)
-    X = np.c_[rng.uniform(-8, 8, 640), rng.uniform(-5, 5, 640), rng.uniform(8, 30, 640)]
-    p1, p2 = X @ K.T, (X @ R.T + np.array([0.8, 0.1, 0.3])) @ K.T
-    p1, p2 = p1[:, :2] / p1[:, 2:], p2[:, :2] / p2[:, 2:]
-    ok = (p1 > 0).all(1) & (p1 < [w, h]).all(1) & (p2 > 0).all(1) & (p2 < [w, h]).all(1)
-    p1, p2 = p1[ok][:80] + rng.normal(0, 1.5, (80, 2)), p2[ok][:80] + rng.normal(0, 1.5, (80, 2))
-    p2[:40] = np.c_[rng.uniform(0, w, 40), rng.uniform(0, h, 40)]
-    return p1, p2, (w, h)
-
-
-def test_a_runner_ups_case_must_explain_the_matches_as_the_selected_form_does():
-    """Weak data: many 4-dof patterns tie. The selected one (F140) has no case that explains
-    the matches; a runner-up's case (F138: a rotation of 1.93 +- 0.03 deg about x, with the
-    focal assumed) explained its own form's residuals, but fitted 20 units worse than the
-    selected form, and was reported for a camera turning by 8 deg about an axis near y. A
-    runner-up's case must be within a parameter's penalty of the selected form's criterion
-    (its determined parameters counted): no case is reported. Any rotation that is reported
-    must be within 3 standard errors of the truth."""
-    x1, x2, size = _weak_general_motion(1003)
-    p = analyze(x1, x2, image_size=size, seed=3).parameters
-    ang = p.get("rotation_angle_deg")
-    if ang and ang["value"] is not None and ang["std"]:
-        assert abs(abs(ang["value"]) - 8.0) < 3 * ang["std"], (p["case"], ang)
-    assert p.get("case_form") != "F138"

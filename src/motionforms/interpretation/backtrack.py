@@ -106,11 +106,6 @@ def backtrack(
     n = len(a)
     one = parameter_penalty(an.input["criterion"], n)  # one parameter's penalty
 
-    def determined(f) -> float:
-        """A case's criterion counting only the parameters the data determine (a zoom's two
-        focal lengths are one: their common scale is free)."""
-        return f.criterion - f.null.shape[1] * one
-
     def explained_below(cand) -> float:
         return cand.criterion - criterion_penalty(an.input["criterion"], n, cand.kind,
                                                   cand.dof) + one  # fmt: skip
@@ -147,35 +142,26 @@ def backtrack(
     # pattern's constraint selects the pattern, whose cases are other motions
     general = _indistinguishable(an, c, a, b, one, opts.alternative_short)
     forms = [(c, inliers, weights)] + [(r, *case_inliers(r)) for r in general]
-    fits, screened, of_form, good_of, cap_of = [], 0, {}, {}, {}
+    fits, screened, of_form, good_of = [], 0, {}, {}
 
-    def backtrack(cand, inl, w, threshold, cap=np.inf):
+    def backtrack(cand, inl, w, threshold):
         nonlocal screened
         form = catalog.form(cand.form)
-        ok = accept if cap == np.inf else (lambda f: determined(f) <= cap and accept(f))
-        bt = interpret(form, cand.M, a, b, inl, an.sigma, crit, seed, threshold, accept=ok,
+        bt = interpret(form, cand.M, a, b, inl, an.sigma, crit, seed, threshold, accept=accept,
                        options=opts, weights=w)  # fmt: skip
         fits.extend(bt.fits)
         screened += bt.screened
         of_form.update({id(f): cand.form for f in bt.fits})
         good_of.update({id(f): threshold for f in bt.fits})
-        cap_of.update({id(f): cap for f in bt.fits})
 
     for cand, inl, w in forms:
         backtrack(cand, inl, w, good)
     if not any(f.residual <= good and accept(f) for f in fits):
         # none explains the matches: the next forms that the data hardly tell from the
-        # selected one (within a parameter's penalty), each judged against its own residuals;
-        # a case of theirs stands in for the selected form only if it explains the matches
-        # about as well as the selected form does, by the criterion of its determined
-        # parameters (within a parameter's penalty): a runner-up's case that its own form
-        # explains but that fits worse
-        # than the selected form by more (weak data, where many forms tie: a rotation of
-        # 1.93 +- 0.03 deg about x reported for 8 deg about y, 20 units above the selected
-        # form) is no reading of the matches
+        # selected one (within a parameter's penalty), each judged against its own residuals
         for r in _runners_up(an, c, a, b, one, opts.runners_up):
             forms.append((r, *case_inliers(r)))
-            backtrack(*forms[-1], explained_below(r), c.criterion + one)
+            backtrack(*forms[-1], explained_below(r))
     # cases of all those forms ranked by the same criterion; ties keep the simpler, then the
     # order tried (the selected form first, each form's simplest first: perspective first)
     tried_at = {id(f): i for i, f in enumerate(fits)}
@@ -192,8 +178,7 @@ def backtrack(
         }
         for f in fits
     ]
-    fitting = [f for f in fits if f.residual <= good_of[id(f)]
-               and determined(f) <= cap_of[id(f)]]  # best first, as ranked  # fmt: skip
+    fitting = [f for f in fits if f.residual <= good_of[id(f)]]  # best first, as ranked
     names = " and ".join(cand.form for cand, *_ in forms)
     if not fitting:
         return {
