@@ -803,3 +803,58 @@ def test_a_focal_that_cannot_enter_is_not_fitted(monkeypatch):
     p = analyze(pan.x1, pan.x2, image_size=pan.image_size, seed=1).parameters
     assert fitted and all("f2" in label for label in fitted)
     assert p["case"].startswith("p3g1f2") and p["focal_px"]["std"] > 0
+
+
+def _weak_general_motion(seed: int):
+    """80 matches of a general motion, half of them outliers, 1.5 px of noise, focal 1100 px
+    not given (a 1280 x 720 camera turning 8 deg about (0.3, 1, 0.2) while moving along
+    (0.8, 0.1, 0.3), points 8-30 units deep)."""
+    from motionforms.rotations import rotation
+
+    rng = np.random.default_rng(seed)
+    w, h, f = 1280, 720, 1100.0
+    K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
+    R = rotation(np.array([0.3, 1.0, 0.2]) / np.linalg.norm([0.3, 1.0, 0.2]), 8.0)
+    X = np.c_[rng.uniform(-8, 8, 640), rng.uniform(-5, 5, 640), rng.uniform(8, 30, 640)]
+    p1, p2 = X @ K.T, (X @ R.T + np.array([0.8, 0.1, 0.3])) @ K.T
+    p1, p2 = p1[:, :2] / p1[:, 2:], p2[:, :2] / p2[:, 2:]
+    ok = (p1 > 0).all(1) & (p1 < [w, h]).all(1) & (p2 > 0).all(1) & (p2 < [w, h]).all(1)
+    p1, p2 = p1[ok][:80] + rng.normal(0, 1.5, (80, 2)), p2[ok][:80] + rng.normal(0, 1.5, (80, 2))
+    p2[:40] = np.c_[rng.uniform(0, w, 40), rng.uniform(0, h, 40)]
+    return p1, p2, (w, h)
+
+
+def test_a_runner_ups_case_is_judged_against_an_estimate_no_worse_than_its_ranked_one():
+    """Weak data: many 4-dof patterns tie. The selected one (F140) has no case that explains
+    the matches, so the runners-up are backtracked, each from its final estimate. F138's
+    polish went from 501.2 to 511.1, and against that worse estimate its case (a rotation of
+    1.93 +- 0.03 deg about x, the focal assumed) passed as explaining the matches, for a
+    camera turning by 8 deg about an axis near y. A polish that raises the criterion by more
+    than a parameter's penalty is not kept, as in the decision: no case is reported. Any
+    rotation that is reported must be within 3 standard errors of the truth."""
+    x1, x2, size = _weak_general_motion(1003)
+    p = analyze(x1, x2, image_size=size, seed=3).parameters
+    ang = p.get("rotation_angle_deg")
+    if ang and ang["value"] is not None and ang["std"]:
+        assert abs(abs(ang["value"]) - 8.0) < 3 * ang["std"], (p["case"], ang)
+    assert p.get("case_form") != "F138"
+
+
+def test_a_polish_that_raises_the_criterion_is_not_kept_for_the_backtracking(monkeypatch):
+    """The backtracking's final estimates of the general form and the runners-up keep a polish
+    only where it does not raise the criterion by more than a parameter's penalty, as the
+    decision's own do."""
+    from dataclasses import replace
+
+    from motionforms.interpretation import backtrack
+
+    sc = scene("p3g1f2b1B1c1T1t13R4u1Z3a2", np.random.default_rng(0), n=200, noise=0.5,
+               outliers=0.1)  # fmt: skip
+    a = analyze(sc.x1, sc.x2, image_size=sc.image_size, cases=False)
+    r = a.ranking[1]
+    form = catalog.form(r.form)
+    for worse, kept in ((20.0, r), (1.0, None)):
+        p = replace(r, criterion=r.criterion + worse)
+        monkeypatch.setattr(backtrack, "polish", lambda *args, p=p, **kw: p)
+        got = backtrack._polished(a, r, form, a.x1, a.x2, margin=5.0)
+        assert got is (kept if kept is not None else p)

@@ -326,7 +326,7 @@ def _indistinguishable(an, c: Candidate, a, b, margin: float, at_most: int) -> l
         return []
     near = [r for r in an.ranking[1:] if r.form == general.id
             and r.criterion <= c.criterion + (short + 1) * margin][:1]  # fmt: skip
-    return [polish(r, general, a, b, an.sigma, an.input["criterion"]) for r in near]
+    return [_polished(an, r, general, a, b, margin) for r in near]
 
 
 def _runners_up(an, c: Candidate, a, b, margin: float, at_most: int) -> list[Candidate]:
@@ -339,4 +339,15 @@ def _runners_up(an, c: Candidate, a, b, margin: float, at_most: int) -> list[Can
         return []  # the general H or F without a case: a plane, or an uncalibrated motion
     near = [r for r in an.ranking[1:] if r.kind == c.kind and r.dof <= c.dof
             and r.criterion <= c.criterion + margin][:at_most]  # fmt: skip
-    return [polish(r, catalog.form(r.form), a, b, an.sigma, an.input["criterion"]) for r in near]
+    return [_polished(an, r, catalog.form(r.form), a, b, margin) for r in near]
+
+
+def _polished(an, r: Candidate, form, a, b, margin: float) -> Candidate:
+    """A form's final estimate as the decision makes it (:func:`polish`), kept only where it
+    does not raise the criterion by more than a parameter's penalty (``margin``), the rule of
+    the decision's own final estimates: otherwise the estimate as ranked. A polish can
+    diverge on data that fit no form well (a runner-up of the distorted stereo rig went from
+    1255.8 to 1342.2), and a form's cases are judged against its estimate's residuals: a case
+    86 units worse than the form as ranked had passed as explaining the matches."""
+    p = polish(r, form, a, b, an.sigma, an.input["criterion"])
+    return p if p.criterion <= r.criterion + margin else r
