@@ -348,6 +348,6 @@ def _polished(an, r: Candidate, form, a, b, margin: float) -> Candidate:
     the decision's own final estimates: otherwise the estimate as ranked. A polish can
     diverge on data that fit no form well (a runner-up of the distorted stereo rig went from
     1255.8 to 1342.2), and a form's cases are judged against its estimate's residuals: a case
-    86 units worse than the form as ranked had passed as explaining the matches."""
+    74 units above the form as ranked had passed as explaining the matches."""
     p = polish(r, form, a, b, an.sigma, an.input["criterion"])
     return p if p.criterion <= r.criterion + margin else r
