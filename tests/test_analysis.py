@@ -846,15 +846,25 @@ def test_a_polish_that_raises_the_criterion_is_not_kept_for_the_backtracking(mon
     decision's own do."""
     from dataclasses import replace
 
+    from motionforms.estimation import pipeline
     from motionforms.interpretation import backtrack
+    from motionforms.options import RobustOptions
 
     sc = scene("p3g1f2b1B1c1T1t13R4u1Z3a2", np.random.default_rng(0), n=200, noise=0.5,
                outliers=0.1)  # fmt: skip
     a = analyze(sc.x1, sc.x2, image_size=sc.image_size, cases=False)
     r = a.ranking[1]
     form = catalog.form(r.form)
+    robust = RobustOptions(tail_rounds=0)
     for worse, kept in ((20.0, r), (1.0, None)):
         p = replace(r, criterion=r.criterion + worse)
-        monkeypatch.setattr(backtrack, "polish", lambda *args, p=p, **kw: p)
-        got = backtrack._polished(a, r, form, a.x1, a.x2, margin=5.0)
+        seen = []
+
+        def fake(*args, p=p, seen=seen, **kw):
+            seen.append(kw.get("options"))
+            return p
+
+        monkeypatch.setattr(pipeline, "polish", fake)
+        got = backtrack._final(a, r, form, a.x1, a.x2, 5.0, robust)
         assert got is (kept if kept is not None else p)
+        assert seen == [robust]  # the analysis's own options reach the polish

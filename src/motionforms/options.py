@@ -156,7 +156,6 @@ class BacktrackOptions:
         _positive(self, "algebraic_tol", "screen_margin", "gross", "subset_range", "renormalise",
                   "case_gate")  # fmt: skip
         _positive(self, "max_regated", "max_leverage", zero=True)
-
         if not 0 < self.case_gate < 1:
             raise InvalidInputError(
                 f"BacktrackOptions.case_gate must be in (0, 1), got {self.case_gate!r}"

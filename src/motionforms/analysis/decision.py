@@ -10,10 +10,10 @@ from ..estimation.linear import bank
 from ..estimation.pipeline import (
     Candidate,
     FitResult,
+    final_estimate,
     fit_forms,
     linear_best_moved,
     moved_general,
-    polish,
 )
 from ..options import DEFAULT, RobustOptions, SelectionOptions
 from ..selection.criteria import CAP, parameter_penalty, prefer_simpler
@@ -67,9 +67,10 @@ def _final_estimates(
     while todo and len(polished) < sel.max_polished:
         for i in todo[: sel.max_polished - len(polished)]:
             c = cands[i]
-            p = polish(c, bank(c.kind).forms[c.form], a, b, sigma, criterion, options=robust)
+            kept, p = final_estimate(c, bank(c.kind).forms[c.form], a, b, sigma, criterion,
+                                     tolerance, robust)  # fmt: skip
             gain = max(gain, c.criterion - p.criterion)
-            cands[i] = final[c.form] = p if p.criterion <= c.criterion + tolerance else c
+            cands[i] = final[c.form] = kept
             polished.add(i)
         best = min(c.criterion for c in cands)
         todo = [i for i, c in enumerate(cands)

@@ -30,7 +30,15 @@ from .linear import bank
 from .noise import inlier_posterior, mixture_scale, outlier_density
 from .robust import RobustFit, plane_and_parallax, robust_general
 
-__all__ = ["Candidate", "FitResult", "fit_forms", "moved_general", "linear_best_moved", "refine"]
+__all__ = [
+    "Candidate",
+    "FitResult",
+    "final_estimate",
+    "fit_forms",
+    "moved_general",
+    "linear_best_moved",
+    "refine",
+]
 
 #: Weights (times sqrt(n)) of the det F penalty in successive Levenberg-Marquardt rounds:
 #: one round at 1e8 alone gets stuck (identification 94 %), four rounds from 10 cost 1 ms more
@@ -327,6 +335,18 @@ def _noise_level(general: dict[str, RobustFit]) -> float:
     if h is None or f is None:
         return max((h or f).sigma, 1e-12)
     return max(h.sigma if h.sigma < 1.5 * f.sigma else f.sigma, 1e-12)
+
+
+def final_estimate(cand: Candidate, form, x1, x2, sigma: float, criterion: str,
+                   tolerance: float, options: RobustOptions = DEFAULT.robust,
+                   ) -> tuple[Candidate, Candidate]:  # fmt: skip
+    """(kept, polished): the candidate's :func:`polish`, and the estimate kept, the polish
+    unless it raises the criterion by more than ``tolerance`` (a parameter's penalty), then the
+    candidate as it was. A refinement never makes the criterion worse than the estimate it
+    started from: a polish can diverge on data that fit no form well (a runner-up of the
+    distorted stereo rig went from 1255.8 to 1342.2)."""
+    p = polish(cand, form, x1, x2, sigma, criterion, options=options)
+    return (p if p.criterion <= cand.criterion + tolerance else cand), p
 
 
 def fit_forms(

@@ -21,9 +21,9 @@ from ..cases.labels import parse_case
 from ..estimation.coordinates import printable
 from ..estimation.distortion import distort, undistort
 from ..estimation.linear import bank
-from ..estimation.pipeline import Candidate, mixture_weights, polish
+from ..estimation.pipeline import Candidate, final_estimate, mixture_weights
 from ..kind import KINDS
-from ..options import DEFAULT, AnalyzeOptions
+from ..options import DEFAULT, AnalyzeOptions, RobustOptions
 from ..selection.criteria import criterion_penalty, parameter_penalty, prefer_simpler, stable
 from .candidates import form_of_kind
 from .choice import (
@@ -140,7 +140,7 @@ def backtrack(
     # the general form, if the data cannot tell it from the selected one (within a
     # parameter's penalty), is backtracked too: a general motion that nearly satisfies a
     # pattern's constraint selects the pattern, whose cases are other motions
-    general = _indistinguishable(an, c, a, b, one, opts.alternative_short)
+    general = _indistinguishable(an, c, a, b, one, opts.alternative_short, options.robust)
     forms = [(c, inliers, weights)] + [(r, *case_inliers(r)) for r in general]
     fits, screened, of_form, good_of = [], 0, {}, {}
 
@@ -159,7 +159,7 @@ def backtrack(
     if not any(f.residual <= good and accept(f) for f in fits):
         # none explains the matches: the next forms that the data hardly tell from the
         # selected one (within a parameter's penalty), each judged against its own residuals
-        for r in _runners_up(an, c, a, b, one, opts.runners_up):
+        for r in _runners_up(an, c, a, b, one, opts.runners_up, options.robust):
             forms.append((r, *case_inliers(r)))
             backtrack(*forms[-1], explained_below(r))
     # cases of all those forms ranked by the same criterion; ties keep the simpler, then the
@@ -311,7 +311,8 @@ def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed, o
     return sibling
 
 
-def _indistinguishable(an, c: Candidate, a, b, margin: float, at_most: int) -> list[Candidate]:
+def _indistinguishable(an, c: Candidate, a, b, margin: float, at_most: int,
+                       robust: RobustOptions = DEFAULT.robust) -> list[Candidate]:  # fmt: skip
     """The general form of the selected one's kind (the general H or F), polished like the
     selected one, if the data cannot tell them apart: a general motion that nearly satisfies a
     constraint or two of a pattern selects that pattern (a form one or two parameters short of
@@ -326,10 +327,11 @@ def _indistinguishable(an, c: Candidate, a, b, margin: float, at_most: int) -> l
         return []
     near = [r for r in an.ranking[1:] if r.form == general.id
             and r.criterion <= c.criterion + (short + 1) * margin][:1]  # fmt: skip
-    return [_polished(an, r, general, a, b, margin) for r in near]
+    return [_final(an, r, general, a, b, margin, robust) for r in near]
 
 
-def _runners_up(an, c: Candidate, a, b, margin: float, at_most: int) -> list[Candidate]:
+def _runners_up(an, c: Candidate, a, b, margin: float, at_most: int,
+                robust: RobustOptions = DEFAULT.robust) -> list[Candidate]:  # fmt: skip
     """The next-ranked forms of the selected one's kind, with no more degrees of freedom and a
     criterion within ``margin`` of it, polished like it: a form one parameter richer can win
     by a fluctuation of the noise, and its cases be none of the scene's (a roll of 3.5
@@ -339,15 +341,12 @@ def _runners_up(an, c: Candidate, a, b, margin: float, at_most: int) -> list[Can
         return []  # the general H or F without a case: a plane, or an uncalibrated motion
     near = [r for r in an.ranking[1:] if r.kind == c.kind and r.dof <= c.dof
             and r.criterion <= c.criterion + margin][:at_most]  # fmt: skip
-    return [_polished(an, r, catalog.form(r.form), a, b, margin) for r in near]
+    return [_final(an, r, catalog.form(r.form), a, b, margin, robust) for r in near]
 
 
-def _polished(an, r: Candidate, form, a, b, margin: float) -> Candidate:
-    """A form's final estimate as the decision makes it (:func:`polish`), kept only where it
-    does not raise the criterion by more than a parameter's penalty (``margin``), the rule of
-    the decision's own final estimates: otherwise the estimate as ranked. A polish can
-    diverge on data that fit no form well (a runner-up of the distorted stereo rig went from
-    1255.8 to 1342.2), and a form's cases are judged against its estimate's residuals: a case
-    74 units above the form as ranked had passed as explaining the matches."""
-    p = polish(r, form, a, b, an.sigma, an.input["criterion"])
-    return p if p.criterion <= r.criterion + margin else r
+def _final(an, r: Candidate, form, a, b, margin: float, robust: RobustOptions) -> Candidate:
+    """A form's final estimate as the decision makes it (:func:`final_estimate`: a polish that
+    raises the criterion by more than a parameter's penalty is not kept). Its cases are judged
+    against its residuals: against a diverged polish, a case 74 units above the form as ranked
+    had passed as explaining the matches."""
+    return final_estimate(r, form, a, b, an.sigma, an.input["criterion"], margin, robust)[0]
