@@ -26,6 +26,21 @@ def test_the_residuals_choose_the_gaussian_or_their_tail(d):
     assert tail_dof((t**2).sum(axis=1), d) == 3.0
 
 
+@pytest.mark.parametrize("d", [1, 2])
+def test_a_tail_needs_evidence_beyond_its_parameter(d):
+    """With Schwarz's penalty (half ln n, as the mixture weights ask), a few hundred Gaussian
+    residuals (a roll's 400 inliers) keep the Gaussian: the likelihood alone preferred a t of
+    20-100 for a third of such samples, by less than one unit, which turned the case fits'
+    mixture weights off; a t of 5 on as many is still recognised."""
+    rng = np.random.default_rng(1)
+    pen = 0.5 * np.log(400)
+    samples = [(rng.normal(size=(400, d)) ** 2).sum(axis=1) for _ in range(30)]
+    assert sum(np.isfinite(tail_dof(x, d, pen)) for x in samples) <= 1
+    assert sum(np.isfinite(tail_dof(x, d)) for x in samples) >= 5  # what the penalty is for
+    t = rng.normal(size=(400, d)) / np.sqrt(rng.chisquare(5, size=(400, 1)) / 5)
+    assert tail_dof((t**2).sum(axis=1), d, pen) in (3.0, 5.0, 8.0)
+
+
 def _general_f_scene():
     """A general motion's matches (internal coordinates, 0.5 px of Gaussian noise), its noise
     level there and its true F (unit norm)."""
@@ -159,3 +174,33 @@ def test_a_gaussian_final_estimate_is_the_mixtures_maximum_likelihood():
     assert not np.allclose(gated.M, mixed.M)
     heavy = e2 + s**2 * np.random.default_rng(2).standard_t(2, len(e2)) ** 2
     assert mixture_weights("F", heavy, s, b, 0.01) is None  # a t: the gate's path
+
+
+@pytest.mark.parametrize("seed", [24, 55])
+def test_a_gaussian_roll_s_case_is_fitted_as_its_true_inliers_give(seed):
+    """A roll (one parameter, 500 matches, 1 px of Gaussian noise, 20 % outliers) whose
+    residuals a t of 100 fitted marginally better than the Gaussian: its case was fitted to
+    the form's 99 % gate, whose cut tail left it 4x (seed 24) and 1.4x (seed 55) as far from the
+    truth as the same case fitted to the true inliers. With the mixture's weights it is within
+    5 % of that."""
+    from motionforms.analysis import analyze
+    from motionforms.interpretation.fitting import fit_case
+
+    label = "p3g1f1b1B1c1T1t13R4u9Z3a2"
+    sc = scene(label, np.random.default_rng(seed), n=500, noise=1.0, outliers=0.2)
+    an = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=seed)
+    c = an.coordinates
+    a, b = c.to_internal(sc.x1), c.to_internal(sc.x2)
+    sel = an.selected
+    oracle = fit_case(catalog.form(sel.form), an.parameters["case"], sel.M, a, b, ~sc.outlier,
+                      an.sigma, "gric", seed=seed)  # fmt: skip
+
+    def error(M):  # rms transfer error over a grid of the image, px
+        w, h = sc.image_size
+        g = np.stack(np.meshgrid(np.linspace(0, w, 20), np.linspace(0, h, 20)), -1)
+        X = np.c_[g.reshape(-1, 2), np.ones(400)]
+        p, q = X @ M.T, X @ sc.M_px.T
+        return np.sqrt(np.mean(np.sum((p[:, :2] / p[:, 2:] - q[:, :2] / q[:, 2:]) ** 2, 1)))
+
+    ours = error(np.array(an.parameters["matrix_px"]))
+    assert ours <= 1.05 * error(c.homography_to_pixels(oracle.M))

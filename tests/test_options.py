@@ -159,12 +159,15 @@ def test_chi2_quantile_is_the_chi_square_s(kind):
 
 def test_case_gate_reaches_the_case_fit():
     """A roll's case fitted to the matches within the 99.9 % gate instead of the 99 % one:
-    the same case, on more matches, its angle moved by a fraction of its standard error."""
-    sc = scene("p3g1f1b1B1c1T1t13R4u9Z3a2", np.random.default_rng(3), n=400, noise=1.0,
-               outliers=0.2)  # fmt: skip
-    p = analyze(sc.x1, sc.x2, image_size=sc.image_size).parameters
+    the same case, on more matches, its angle moved by a fraction of its standard error. The
+    noise is a Student t of 3 degrees of freedom: the gate is for heavy tails (a Gaussian's
+    cases are fitted with the mixture's weights)."""
+    rng = np.random.default_rng(3)
+    sc = scene("p3g1f1b1B1c1T1t13R4u9Z3a2", rng, n=400, noise=0.0, outliers=0.2)
+    x2 = sc.x2 + np.where(sc.outlier[:, None], 0.0, 0.7 * rng.standard_t(3, size=sc.x2.shape))
+    p = analyze(sc.x1, x2, image_size=sc.image_size).parameters
     opts = AnalyzeOptions(backtrack=replace(BacktrackOptions(), case_gate=0.999))
-    q = analyze(sc.x1, sc.x2, image_size=sc.image_size, options=opts).parameters
+    q = analyze(sc.x1, x2, image_size=sc.image_size, options=opts).parameters
     assert p["case"] == q["case"]
     a, b = p["rotation_angle_deg"], q["rotation_angle_deg"]
     assert a["value"] != b["value"]

@@ -175,22 +175,23 @@ def _lm_in_form(kind: str, form, M, a, b, sigma: float, iters: int, weights=None
 TAIL_DOF = (1.0, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0, 30.0, 50.0, 100.0, np.inf)
 
 
-def tail_dof(x: np.ndarray, d: int) -> float:
+def tail_dof(x: np.ndarray, d: int, penalty: float = 0.0) -> float:
     """The degrees of freedom of :data:`TAIL_DOF` that give the squared residuals x (sigma^2
-    units, d-dimensional residuals) the largest likelihood under a Student t of scale sigma."""
+    units, d-dimensional residuals) the largest likelihood under a Student t of scale sigma;
+    the Gaussian (infinity) unless that t's log-likelihood exceeds the Gaussian's by more than
+    ``penalty``."""
     from scipy.special import gammaln
 
-    best, out = -np.inf, np.inf
-    for nu in TAIL_DOF:
+    def loglik(nu: float) -> float:
         if np.isinf(nu):
-            ll = float(np.sum(-0.5 * d * np.log(2 * np.pi) - 0.5 * x))
-        else:
-            ll = float(np.sum(gammaln((nu + d) / 2) - gammaln(nu / 2)
-                              - 0.5 * d * np.log(nu * np.pi)
-                              - 0.5 * (nu + d) * np.log1p(x / nu)))  # fmt: skip
-        if ll > best:
-            best, out = ll, nu
-    return out
+            return float(np.sum(-0.5 * d * np.log(2 * np.pi) - 0.5 * x))
+        return float(np.sum(gammaln((nu + d) / 2) - gammaln(nu / 2)
+                            - 0.5 * d * np.log(nu * np.pi)
+                            - 0.5 * (nu + d) * np.log1p(x / nu)))  # fmt: skip
+
+    ll = [loglik(nu) for nu in TAIL_DOF]
+    best = int(np.argmax(ll))
+    return np.inf if ll[best] <= ll[-1] + penalty else TAIL_DOF[best]
 
 
 def reweighted(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: int,
@@ -221,17 +222,24 @@ def reweighted(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iter
 
 
 def mixture_weights(kind: str, residuals: np.ndarray, sigma: float, x2, min_weight: float,
-                    gaussian: bool = False) -> np.ndarray | None:  # fmt: skip
+                    gaussian: bool = False,
+                    tail_evidence: bool = False) -> np.ndarray | None:  # fmt: skip
     """Each match's probability of being an inlier under the Gaussian-and-uniform mixture
     fitted to ``residuals`` (squared, of a final estimate; its own sigma, from ``sigma``: the
     analysis's may be a floor), zero below ``min_weight``; None where the residuals' tails are
     heavy (:func:`tail_dof` chooses a Student t; ``gaussian``: known not to) or too few
-    matches carry weight."""
+    matches carry weight. ``tail_evidence``: the t must beat the Gaussian by half ln n
+    (Schwarz's penalty for its one more parameter, nu), for a caller whose estimator the
+    verdict switches: the case fits, weighted by the mixture or gated by a t (a t of 100
+    weights as the Gaussian does). By the likelihood alone, a third of a roll's Gaussian
+    residuals (400 inliers, 1 px) chose a t of 20 to 100, by 0.1 to 1 unit, and their case was
+    fitted to the gate's cut tail: up to 4x as far from the truth as on its true inliers."""
     x = residuals / sigma**2
     wide = x < BacktrackOptions.gross * CHI2_99[kind]
     if wide.sum() <= KINDS[kind].general_dof:
         return None
-    if not gaussian and not np.isinf(tail_dof(x[wide], KINDS[kind].codimension)):
+    pen = 0.5 * np.log(wide.sum()) if tail_evidence else 0.0
+    if not gaussian and not np.isinf(tail_dof(x[wide], KINDS[kind].codimension, pen)):
         return None
     density = outlier_density(kind, x2)
     w = inlier_posterior(kind, residuals, *mixture_scale(kind, residuals, sigma, density), density)

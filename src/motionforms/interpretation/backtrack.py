@@ -91,9 +91,11 @@ def backtrack(
         weights: where its residuals are Gaussian, every match of some probability of being
         an inlier under the mixture, weighted by it (:func:`mixture_weights`: the mixture's
         maximum likelihood, where a gate's cut tail, chosen by the form's less accurate
-        estimate, pulls a case towards the form); where they are heavy-tailed, the matches
-        within ``opts.case_gate`` of its final estimate, unweighted (None)."""
-        w = mixture_weights(r.kind, r.residuals, an.sigma, b, options.robust.min_inlier_weight)
+        estimate, pulls a case towards the form); where they are heavy-tailed (a t beats the
+        Gaussian by Schwarz's penalty: ``tail_evidence``), the matches within
+        ``opts.case_gate`` of its final estimate, unweighted (None)."""
+        w = mixture_weights(r.kind, r.residuals, an.sigma, b, options.robust.min_inlier_weight,
+                            tail_evidence=True)  # fmt: skip
         if w is not None:
             return w > 0, w[w > 0]
         return r.residuals < KINDS[r.kind].chi2_quantile(opts.case_gate) * an.sigma**2, None
