@@ -51,6 +51,11 @@ class FormBank:
             self.nparams[k] = B.shape[1]
 
     @cached_property
+    def dofs(self) -> np.ndarray:
+        """Each form's degrees of freedom, in the bank's order."""
+        return np.array([f.dof for f in self.forms.values()], dtype=np.int64)
+
+    @cached_property
     def general(self):
         """The form of most degrees of freedom: the general H (8) or F (7)."""
         return max(self.forms.values(), key=lambda f: f.dof)

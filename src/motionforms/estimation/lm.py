@@ -397,14 +397,15 @@ def _h_whitened_gradient(m, x, y, u, v, sigma, Jm, row1, row2):
     da22 = (0.0, 0.0, 0.0, -2 * j21, -2 * j22, 0.0, 2 * j21 * v + c2 * x,
             2 * j22 * v + c2 * y, c2)  # fmt: skip
     da12 = (-j21, -j22, 0.0, -j11, -j12, 0.0, j21 * u + j11 * v, j22 * u + j12 * v, 0.0)
+    i11, i22, isg = 1.0 / l11, 1.0 / l22, 1.0 / sigma
     for q in range(9):
-        dl11 = da11[q] / (2 * l11)
-        dl21 = (da12[q] - l21 * dl11) / l11
-        dl22 = (da22[q] - 2 * l21 * dl21) / (2 * l22)
-        dw1 = (de1[q] - w1 * dl11) / l11
-        dw2 = (de2[q] - l21 * dw1 - w1 * dl21 - w2 * dl22) / l22
-        Jm[row1, q] = dw1 / sigma
-        Jm[row2, q] = dw2 / sigma
+        dl11 = 0.5 * da11[q] * i11
+        dl21 = (da12[q] - l21 * dl11) * i11
+        dl22 = 0.5 * (da22[q] - 2 * l21 * dl21) * i22
+        dw1 = (de1[q] - w1 * dl11) * i11
+        dw2 = (de2[q] - l21 * dw1 - w1 * dl21 - w2 * dl22) * i22
+        Jm[row1, q] = dw1 * isg
+        Jm[row2, q] = dw2 * isg
 
 
 @njit(error_model="numpy", cache=True)

@@ -85,7 +85,7 @@ def _shortlist(kind: str, g: RobustFit, x1, x2, sub, sigma: float, criterion: st
     if inl.sum() < 2:
         return None
     ids, M, _ = fb.fit_all(weighted_gram(kind, g.M, x1[inl], x2[inl])[0], g.M, exact=False)
-    dof = np.array([fb.forms[i].dof for i in ids])
+    dof = fb.dofs
     cap = outlier_cap(criterion, kind)
     sums = capped_sums(kind, M, x1[sub], x2[sub], cap * sigma**2) / sigma**2
     quick = criterion_from_sum(criterion, sums, len(sub), kind, dof)
@@ -182,16 +182,14 @@ def tail_dof(x: np.ndarray, d: int, penalty: float = 0.0) -> float:
     ``penalty``."""
     from scipy.special import gammaln
 
-    def loglik(nu: float) -> float:
-        if np.isinf(nu):
-            return float(np.sum(-0.5 * d * np.log(2 * np.pi) - 0.5 * x))
-        return float(np.sum(gammaln((nu + d) / 2) - gammaln(nu / 2)
-                            - 0.5 * d * np.log(nu * np.pi)
-                            - 0.5 * (nu + d) * np.log1p(x / nu)))  # fmt: skip
-
-    ll = [loglik(nu) for nu in TAIL_DOF]
+    x = np.asarray(x, dtype=float)
+    nu = np.array(TAIL_DOF[:-1])
+    n = len(x)
+    ll = (n * (gammaln((nu + d) / 2) - gammaln(nu / 2) - 0.5 * d * np.log(nu * np.pi))
+          - 0.5 * (nu + d) * np.log1p(x[None, :] / nu[:, None]).sum(axis=1))  # fmt: skip
+    gauss = -0.5 * d * np.log(2 * np.pi) * n - 0.5 * float(x.sum())
     best = int(np.argmax(ll))
-    return np.inf if ll[best] <= ll[-1] + penalty else TAIL_DOF[best]
+    return np.inf if ll[best] <= gauss + penalty else TAIL_DOF[best]
 
 
 def reweighted(cand: Candidate, form, x1, x2, sigma: float, criterion: str, iters: int,
