@@ -35,7 +35,8 @@ def outlier_density(kind: str, x2: np.ndarray) -> float:
     x2 = np.asarray(x2, dtype=float)
     if len(x2) == 0:
         return 1.0
-    ext = np.ptp(x2, axis=0)
+    # per column: numpy reduces the short axis of an (n, 2) array 6 times slower
+    ext = np.array([np.ptp(x2[:, j]) for j in range(x2.shape[1])])
     ext = np.maximum(ext, 1e-12 + 1e-6 * float(ext.max(initial=0.0)))
     if CODIM[kind] == 2:
         return float(1.0 / (ext[0] * ext[1]))
