@@ -336,3 +336,31 @@ def test_a_plane_with_under_three_quarters_of_the_fs_inliers_is_found():
         p = np.c_[v1, np.ones(len(v1))] @ a.matrix_px(h).T
         err = np.linalg.norm(p[:, :2] / p[:, 2:] - v2, axis=1)
         assert np.median(err) < 2.0, (seed, h.form, np.median(err))
+
+
+def test_the_form_a_case_selects_is_reported_as_its_final_estimate():
+    """CMP kusvod2 leafs: F176 wins the decision, none of its cases explains the matches, and
+    a case of the general F, which the data hardly tell from it, selects F251. The decision
+    had not polished F251, which was reported as ranked (criterion 402.9 at seed 0) while its
+    case was fitted from its final estimate (396.9). It is now reported as that estimate: the
+    manual validation points' mean epipolar distance 1.81 -> 1.65 px at seed 0."""
+    d = DATA / "cmp_kusvod2_F"
+    P = np.loadtxt(d / "leafs_pts.txt", ndmin=2)
+    X1, X2 = P[:, [0, 1]] / P[:, [2]], P[:, [3, 4]] / P[:, [5]]
+    tent, val = P[:, 6] == 0, P[:, 6] == 1
+    h, w = read_image(d / "leafsA.jpg").shape[:2]
+
+    def error(F):  # mean symmetric epipolar distance of the validation points, px
+        a, b = np.c_[X1[val], np.ones(val.sum())], np.c_[X2[val], np.ones(val.sum())]
+        l2, l1 = a @ F.T, b @ F
+        r = np.abs(np.sum(b * l2, 1))
+        return np.mean(0.5 * (r / np.hypot(*l2[:, :2].T) + r / np.hypot(*l1[:, :2].T)))
+
+    for seed in (0, 1):
+        kw = dict(image_size=(w, h), seed=seed, distortion=False)
+        decided = analyze(X1[tent], X2[tent], cases=False, **kw)
+        a = analyze(X1[tent], X2[tent], **kw)
+        assert a.parameters["case_form"] == a.selected.form != decided.selected.form
+        ranked = next(c for c in decided.ranking if c.form == a.selected.form)
+        assert a.selected.criterion < ranked.criterion - 1.0
+        assert error(a.matrix_px()) < error(decided.matrix_px(ranked))

@@ -73,9 +73,12 @@ def backtrack(
     ref: Candidate,
     options: AnalyzeOptions = DEFAULT,
     lens=None,
+    finals: dict[str, Candidate] | None = None,
 ) -> dict:
     """Backtrack the selected form of the analysis ``an`` (its final estimate ``ref``) to its
     cases, and the best case's parameters with standard errors: ``Analysis.parameters``.
+    ``finals``: the forms' final estimates that the decision made (by form id); another form
+    backtracked (the general form, a runner-up) is fitted from its own where it has one.
     ``a``, ``b``: the matches in internal coordinates (undistorted by ``lens``, the adopted
     :class:`.distortion.Distortion`, whose own error then enters the parameters':
     :func:`lens_error`). Without a case, ``reason`` says why and ``reason_code`` is
@@ -142,7 +145,8 @@ def backtrack(
     # the general form, if the data cannot tell it from the selected one (within a
     # parameter's penalty), is backtracked too: a general motion that nearly satisfies a
     # pattern's constraint selects the pattern, whose cases are other motions
-    general = _indistinguishable(an, c, a, b, one, opts.alternative_short, options.robust)
+    general = _indistinguishable(an, c, a, b, one, opts.alternative_short, options.robust,
+                                 finals)  # fmt: skip
     forms = [(c, inliers, weights)] + [(r, *case_inliers(r)) for r in general]
     fits, screened, of_form, good_of = [], 0, {}, {}
 
@@ -161,7 +165,7 @@ def backtrack(
     if not any(f.residual <= good and accept(f) for f in fits):
         # none explains the matches: the next forms that the data hardly tell from the
         # selected one (within a parameter's penalty), each judged against its own residuals
-        for r in _runners_up(an, c, a, b, one, opts.runners_up, options.robust):
+        for r in _runners_up(an, c, a, b, one, opts.runners_up, options.robust, finals):
             forms.append((r, *case_inliers(r)))
             backtrack(*forms[-1], explained_below(r))
     # cases of all those forms ranked by the same criterion; ties keep the simpler, then the
@@ -314,7 +318,8 @@ def _estimated_focal(an, best, of_form, forms, a, b, good, phys, accept, seed, o
 
 
 def _indistinguishable(an, c: Candidate, a, b, margin: float, at_most: int,
-                       robust: RobustOptions = DEFAULT.robust) -> list[Candidate]:  # fmt: skip
+                       robust: RobustOptions = DEFAULT.robust,
+                       finals: dict | None = None) -> list[Candidate]:  # fmt: skip
     """The general form of the selected one's kind (the general H or F), polished like the
     selected one, if the data cannot tell them apart: a general motion that nearly satisfies a
     constraint or two of a pattern selects that pattern (a form one or two parameters short of
@@ -329,11 +334,12 @@ def _indistinguishable(an, c: Candidate, a, b, margin: float, at_most: int,
         return []
     near = [r for r in an.ranking[1:] if r.form == general.id
             and r.criterion <= c.criterion + (short + 1) * margin][:1]  # fmt: skip
-    return [_final(an, r, general, a, b, margin, robust) for r in near]
+    return [_final(an, r, general, a, b, margin, robust, finals) for r in near]
 
 
 def _runners_up(an, c: Candidate, a, b, margin: float, at_most: int,
-                robust: RobustOptions = DEFAULT.robust) -> list[Candidate]:  # fmt: skip
+                robust: RobustOptions = DEFAULT.robust,
+                finals: dict | None = None) -> list[Candidate]:  # fmt: skip
     """The next-ranked forms of the selected one's kind, with no more degrees of freedom and a
     criterion within ``margin`` of it, polished like it: a form one parameter richer can win
     by a fluctuation of the noise, and its cases be none of the scene's (a roll of 3.5
@@ -343,12 +349,26 @@ def _runners_up(an, c: Candidate, a, b, margin: float, at_most: int,
         return []  # the general H or F without a case: a plane, or an uncalibrated motion
     near = [r for r in an.ranking[1:] if r.kind == c.kind and r.dof <= c.dof
             and r.criterion <= c.criterion + margin][:at_most]  # fmt: skip
-    return [_final(an, r, catalog.form(r.form), a, b, margin, robust) for r in near]
+    return [_final(an, r, catalog.form(r.form), a, b, margin, robust, finals) for r in near]
 
 
-def _final(an, r: Candidate, form, a, b, margin: float, robust: RobustOptions) -> Candidate:
-    """A form's final estimate as the decision makes it (:func:`final_estimate`: a polish that
-    raises the criterion by more than a parameter's penalty is not kept). Its cases are judged
-    against its residuals: against a diverged polish, a case 74 units above the form as ranked
-    had passed as explaining the matches."""
+def backtracked_estimate(an, r: Candidate, a, b, robust: RobustOptions = DEFAULT.robust,
+                         finals: dict | None = None) -> Candidate:  # fmt: skip
+    """The final estimate that :func:`backtrack` fitted the cases of ``r`` (a runner-up or
+    the general form of the analysis ``an``, matches a, b; ``finals`` as there) from: the
+    form that a case of its selects is reported as that estimate, not as ranked (which may
+    be unpolished)."""
+    margin = parameter_penalty(an.input["criterion"], len(a))
+    return _final(an, r, catalog.form(r.form), a, b, margin, robust, finals)
+
+
+def _final(an, r: Candidate, form, a, b, margin: float, robust: RobustOptions,
+           finals: dict | None = None) -> Candidate:  # fmt: skip
+    """A form's final estimate: the decision's (in ``finals``), or one made as the decision
+    makes it (:func:`final_estimate`: a polish that raises the criterion by more than a
+    parameter's penalty is not kept). Its cases are judged against its residuals: against a
+    diverged polish, a case 74 units above the form as ranked had passed as explaining the
+    matches."""
+    if finals and r.form in finals:
+        return finals[r.form]
     return final_estimate(r, form, a, b, an.sigma, an.input["criterion"], margin, robust)[0]
