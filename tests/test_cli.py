@@ -295,6 +295,7 @@ def _truncated_png(tmp_path):
     return tmp_path / "cut.png", tmp_path / "ok.png"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("verbose", [False, True])
 def test_libpng_chatter_captured_one_error_line(tmp_path, verbose):
     """libpng writes 'libpng error: Read Error' to descriptor 2 from C: captured while the
@@ -338,6 +339,7 @@ def test_catalog_build_to_an_unwritable_path_fails_before_deriving(tmp_path, cap
     assert time.perf_counter() - t < 5  # not after minutes of derivation
 
 
+@pytest.mark.slow
 def test_report_to_an_unwritable_directory_is_exit_2(tmp_path, capsys):
     (tmp_path / "a-file").write_text("x")
     code, out, err = run(capsys, "analyze", "--example", "--report",

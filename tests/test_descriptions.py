@@ -164,6 +164,7 @@ def test_term_descriptions_hold_for_their_cases(cases_by_form):
     assert not wrong, "\n".join(wrong[:20])
 
 
+@pytest.mark.slow
 def test_case_descriptions_hold(cases_by_form):
     """describe() of single cases: the first and last case of every form, both readings."""
     wrong = []

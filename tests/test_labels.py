@@ -28,6 +28,7 @@ def test_canonical_round_trip():
         assert format_case(parse_case(c.label)) == c.label
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("style", ["H-table", "F-table"])
 def test_table_styles_round_trip(style):
     cases = _sample(H_CASES, 200) if style == "H-table" else _sample(F_CASES, 200)

@@ -59,12 +59,14 @@ def test_rectified_stereo_selects_f1():
     assert b.form.kind == "F" and b.form.pattern[:3] == ("0", "0", "0")
 
 
+@pytest.mark.slow
 def test_planar_graffiti_selects_a_general_homography():
     a = analyze_images(OCV / "graffiti_H13" / "graf1.png", OCV / "graffiti_H13" / "graf3.png",
                        cases=False)  # fmt: skip
     assert a.status == "ok" and a.form.kind == "H" and a.form.dof == 8
 
 
+@pytest.mark.slow
 def test_general_motion_selects_an_f_whose_motion_the_essential_matrix_confirms():
     """Leuven (a street seen from a camera that turns by 24 degrees about y and moves
     forward, K known): an F of at least 5 parameters (the essential matrix's). With its lens
@@ -202,6 +204,7 @@ def test_real_zoom_backtracks_to_a_zoom_with_rotation_about_the_optical_axis():
     assert abs(got - angle) < 0.3
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("pair", ["kampa", "zoom"])
 def test_backtracked_cases_of_real_pairs_are_plausible(pair):
     """Several cases explain a real pair's general F, some only with a principal point
@@ -218,6 +221,7 @@ def test_backtracked_cases_of_real_pairs_are_plausible(pair):
             assert abs(x - w / 2) < w and abs(y - h / 2) < h
 
 
+@pytest.mark.slow
 def test_portrait_and_landscape_views_of_a_plane():
     """CMP WhiteBoard: the second photo is portrait (1000 x 1504 against 1504 x 1000). Each
     view keeps its own centre; the planar board selects a homography that agrees with the
@@ -280,6 +284,7 @@ def test_the_rigs_lens_is_found_through_the_forms():
     assert angle is None or angle < 3
 
 
+@pytest.mark.slow
 def test_the_rigs_13_pairs_give_one_lens_near_its_calibration():
     """The stereo rig's 13 pairs, one camera pair: ``estimate_lens`` on their SIFT matches
     together. The cameras' own calibrations give k1 -0.265 and -0.281 at focals 536 and 542

@@ -125,6 +125,7 @@ def _phase_rows(text: str) -> list[str]:
     return table.split("<tr>")[2:]  # past the header
 
 
+@pytest.mark.slow
 def test_video_report_page(tmp_path):
     v = FakeVideo()
     page = video_report(tmp_path / "video", v)
@@ -154,6 +155,7 @@ def test_video_report_page(tmp_path):
     assert "/videos/&lt;script&gt;" in text and "title='a &lt;form&gt;'" in text
 
 
+@pytest.mark.slow
 def test_video_report_without_fps_or_thumbnails(tmp_path):
     v = FakeVideo(fps=0.0, thumbnails=False)
     text = video_report(tmp_path / "video", v).read_text()

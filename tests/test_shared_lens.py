@@ -104,6 +104,7 @@ def test_the_command_line_takes_a_known_lens(tmp_path, capsys):
     assert d["distortion"]["given"] and d["distortion"]["lambda_per_px2"] == pytest.approx(LAM)
 
 
+@pytest.mark.slow
 def test_the_lens_command_reads_pairs_of_images(tmp_path, capsys):
     """``motionforms lens A1 B1 A2 B2``: each pair's features matched, one lens for them all;
     an odd number of images is refused with a message."""

@@ -101,6 +101,7 @@ def test_random_matches_in_a_small_image_are_not_ok(size, n):
         assert a.status == Status.DEGENERATE and a.reason_code == Reason.CHANCE
 
 
+@pytest.mark.slow
 def test_same_input_same_json_across_runs_and_processes():
     """Ties are broken by a stable rule (criteria rounded, then the simpler, then the label),
     so the whole JSON, the cases tried included, is the same in every run and process."""

@@ -306,6 +306,7 @@ def test_a_key_pair_measured_again_adopts_no_lens(tmp_path):
     assert [s["primitives"] for s in v.segments] == [["dolly-out"]]
 
 
+@pytest.mark.slow
 def test_a_clip_s_lens_given_or_found_by_its_turns(tmp_path):
     """The benchmark's pan right (0.3 deg a frame) rendered through a barrel lens of -5e-7 per
     px^2 (32 px at the corner; ``render_moves.through_lens``). Read as it is
