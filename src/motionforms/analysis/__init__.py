@@ -16,8 +16,8 @@ from ..errors import InvalidInputError, LimitExceededError, NoModelError, TooFew
 from ..estimation.coordinates import Coordinates
 from ..estimation.linear import bank
 from ..estimation.pipeline import fit_forms, polish
-from ..interpretation.backtrack import backtrack, backtracked_estimate
-from ..options import DEFAULT, AnalyzeOptions, RobustOptions
+from ..interpretation.backtrack import backtrack
+from ..options import DEFAULT, AnalyzeOptions
 from ..selection.kinds import parallax, plane_noise
 from .decision import _centre_convention, _chance, _decide, _why_selected
 from .inputs import (
@@ -244,21 +244,20 @@ def analyze(
             ref = final.get(best.form) or polish(best, form, a, b, res.sigma, criterion,
                                                  options=options.robust)  # fmt: skip
             out.parameters = backtrack(out, a, b, seed, ref, options, lens=lens, finals=final)
-            _case_breaks_the_tie(out, a, b, options.robust, final)
+            _case_breaks_the_tie(out, final)
         return out
     except NoModelError as e:
         return Analysis(Status.DEGENERATE, str(e), coords, 0.0, None, [], inp, x1=x1, x2=x2,
                         reason_code=Reason.NO_MODEL)  # fmt: skip
 
 
-def _case_breaks_the_tie(an: Analysis, a, b, robust: RobustOptions, finals: dict) -> None:
+def _case_breaks_the_tie(an: Analysis, finals: dict) -> None:
     """Where the reported case is one of another form that the data cannot tell from the
     selected one (a runner-up or the general form, backtracked because the selected form's
     cases do not explain the matches), that form is selected, as the final estimate its
-    cases were fitted from (:func:`backtracked_estimate`; a, b: the matches they were fitted
-    to; ``finals``: the decision's final estimates): the case's evidence breaks the tie, and
-    the form, its description and its case then agree. The ranking's first and ``why`` say
-    so."""
+    cases were fitted from (in ``finals``, where the decision and the backtracking put the
+    forms' final estimates): the case's evidence breaks the tie, and the form, its
+    description and its case then agree. The ranking's first and ``why`` say so."""
     cf = an.parameters.get("case_form")
     sel = an.selected
     if not cf or sel is None or cf == sel.form:
@@ -268,7 +267,7 @@ def _case_breaks_the_tie(an: Analysis, a, b, robust: RobustOptions, finals: dict
     alt = next((c for c in an.ranking if c.form == cf), None)
     if alt is None:
         return
-    final = backtracked_estimate(an, alt, a, b, robust, finals)
+    final = finals.get(cf, alt)
     an.ranking = [final] + [c for c in an.ranking if c is not alt]
     an.selected = final
     an.why = (f"the data hardly tell it from {sel.form} ({sel.criterion:.4f}), none of whose "

@@ -78,7 +78,9 @@ def backtrack(
     """Backtrack the selected form of the analysis ``an`` (its final estimate ``ref``) to its
     cases, and the best case's parameters with standard errors: ``Analysis.parameters``.
     ``finals``: the forms' final estimates that the decision made (by form id); another form
-    backtracked (the general form, a runner-up) is fitted from its own where it has one.
+    backtracked (the general form, a runner-up) is fitted from its own where it has one, and
+    the final estimates made here are added to it (the form that a case of theirs selects is
+    reported as the estimate its case was fitted from).
     ``a``, ``b``: the matches in internal coordinates (undistorted by ``lens``, the adopted
     :class:`.distortion.Distortion`, whose own error then enters the parameters':
     :func:`lens_error`). Without a case, ``reason`` says why and ``reason_code`` is
@@ -86,6 +88,7 @@ def backtrack(
     ``"undetermined"`` (those that do determine none of their parameters: a static camera's
     intrinsics) or ``"implausible"`` (those that do are not a real camera's)."""
     opts = options.backtrack
+    finals = {} if finals is None else finals
 
     c = ref  # the selected form's polished estimate: its cases are fitted as it is
 
@@ -352,23 +355,16 @@ def _runners_up(an, c: Candidate, a, b, margin: float, at_most: int,
     return [_final(an, r, catalog.form(r.form), a, b, margin, robust, finals) for r in near]
 
 
-def backtracked_estimate(an, r: Candidate, a, b, robust: RobustOptions = DEFAULT.robust,
-                         finals: dict | None = None) -> Candidate:  # fmt: skip
-    """The final estimate that :func:`backtrack` fitted the cases of ``r`` (a runner-up or
-    the general form of the analysis ``an``, matches a, b; ``finals`` as there) from: the
-    form that a case of its selects is reported as that estimate, not as ranked (which may
-    be unpolished)."""
-    margin = parameter_penalty(an.input["criterion"], len(a))
-    return _final(an, r, catalog.form(r.form), a, b, margin, robust, finals)
-
-
 def _final(an, r: Candidate, form, a, b, margin: float, robust: RobustOptions,
            finals: dict | None = None) -> Candidate:  # fmt: skip
-    """A form's final estimate: the decision's (in ``finals``), or one made as the decision
-    makes it (:func:`final_estimate`: a polish that raises the criterion by more than a
-    parameter's penalty is not kept). Its cases are judged against its residuals: against a
-    diverged polish, a case 74 units above the form as ranked had passed as explaining the
-    matches."""
-    if finals and r.form in finals:
+    """A form's final estimate: the one in ``finals`` (the decision's), or one made as the
+    decision makes it (:func:`final_estimate`: a polish that raises the criterion by more than
+    a parameter's penalty is not kept), then added to ``finals``. Its cases are judged against
+    its residuals: against a diverged polish, a case 74 units above the form as ranked had
+    passed as explaining the matches."""
+    if finals is not None and r.form in finals:
         return finals[r.form]
-    return final_estimate(r, form, a, b, an.sigma, an.input["criterion"], margin, robust)[0]
+    kept = final_estimate(r, form, a, b, an.sigma, an.input["criterion"], margin, robust)[0]
+    if finals is not None:
+        finals[r.form] = kept
+    return kept
