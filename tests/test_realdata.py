@@ -319,10 +319,10 @@ def test_a_corridors_forward_motion_is_an_f_although_most_matches_are_on_a_plane
     assert an.selected.kind == "F" and hf["why"] == "criterion"
 
 
-def _cmp_pair(name: str):
-    """A CMP homogr pair's tentative matches (flag 0 rows of ``*_pts.txt``) and its manual
+def _cmp_pair(name: str, dataset: str = "cmp_homogr_H"):
+    """A CMP pair's tentative matches (flag 0 rows of ``*_pts.txt``) and its manual
     validation points (flag 1)."""
-    P = np.loadtxt(DATA / "cmp_homogr_H" / f"{name}_pts.txt", ndmin=2)
+    P = np.loadtxt(DATA / dataset / f"{name}_pts.txt", ndmin=2)
     x = P[:, [0, 1]] / P[:, [2]], P[:, [3, 4]] / P[:, [5]]
     tent, val = P[:, 6] == 0, P[:, 6] == 1
     return (x[0][tent], x[1][tent]), (x[0][val], x[1][val])
@@ -349,22 +349,19 @@ def test_the_form_a_case_selects_is_reported_as_its_final_estimate():
     had not polished F251, which was reported as ranked (criterion 402.9 at seed 0) while its
     case was fitted from its final estimate (396.9). It is now reported as that estimate: the
     manual validation points' mean epipolar distance 1.81 -> 1.65 px at seed 0."""
-    d = DATA / "cmp_kusvod2_F"
-    P = np.loadtxt(d / "leafs_pts.txt", ndmin=2)
-    X1, X2 = P[:, [0, 1]] / P[:, [2]], P[:, [3, 4]] / P[:, [5]]
-    tent, val = P[:, 6] == 0, P[:, 6] == 1
-    h, w = read_image(d / "leafsA.jpg").shape[:2]
+    (x1, x2), (v1, v2) = _cmp_pair("leafs", "cmp_kusvod2_F")
+    h, w = read_image(DATA / "cmp_kusvod2_F" / "leafsA.jpg").shape[:2]
 
     def error(F):  # mean symmetric epipolar distance of the validation points, px
-        a, b = np.c_[X1[val], np.ones(val.sum())], np.c_[X2[val], np.ones(val.sum())]
+        a, b = np.c_[v1, np.ones(len(v1))], np.c_[v2, np.ones(len(v2))]
         l2, l1 = a @ F.T, b @ F
         r = np.abs(np.sum(b * l2, 1))
         return np.mean(0.5 * (r / np.hypot(*l2[:, :2].T) + r / np.hypot(*l1[:, :2].T)))
 
     for seed in (0, 1):
         kw = dict(image_size=(w, h), seed=seed, distortion=False)
-        decided = analyze(X1[tent], X2[tent], cases=False, **kw)
-        a = analyze(X1[tent], X2[tent], **kw)
+        decided = analyze(x1, x2, cases=False, **kw)
+        a = analyze(x1, x2, **kw)
         assert a.parameters["case_form"] == a.selected.form != decided.selected.form
         ranked = next(c for c in decided.ranking if c.form == a.selected.form)
         assert a.selected.criterion < ranked.criterion - 1.0
