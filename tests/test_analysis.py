@@ -581,9 +581,9 @@ def test_mirrored_parameterisation_reports_the_true_rotation(monkeypatch):
     seen = []
     original = physical_parameters
 
-    def keep(fit, coords, points=None):
+    def keep(fit, coords, points=None, centre_cov=None):
         seen.append((fit, coords, points))
-        return original(fit, coords, points)
+        return original(fit, coords, points, centre_cov)
 
     monkeypatch.setattr(backtrack, "physical_parameters", keep)
     w, h, f = 640, 480, 560.0

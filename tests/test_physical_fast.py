@@ -279,9 +279,9 @@ def fits():
     """Every (fit, coords, points) that analyses pass to physical_parameters."""
     seen = []
 
-    def keep(fit, coords, points=None):
+    def keep(fit, coords, points=None, centre_cov=None):
         seen.append((fit, coords, points))
-        return physical_parameters(fit, coords, points)
+        return physical_parameters(fit, coords, points, centre_cov)
 
     runs = [(label, seed) for label in LABELS for seed in (0, 1)] + [(m, 0) for m in MORE]
     with pytest.MonkeyPatch.context() as mp:

@@ -594,6 +594,17 @@ def fit_sampson(kind: str, E, C, th, P, sigma: float, iters: int, rtol: float = 
 _NO_WEIGHTS = np.empty(0)
 
 
+def sampson_residuals(kind: str, M: np.ndarray, P: np.ndarray, sigma: float) -> np.ndarray:
+    """The signed Sampson residuals of the matrix M (3, 3) at the matches P (4, N), in units
+    of sigma, as :func:`sampson_jacobian` orders them (H: the n first, then the n second
+    components)."""
+    P = np.ascontiguousarray(P, dtype=np.float64)
+    r = np.empty(P.shape[1] * KINDS[kind].codimension)
+    _sampson_residuals(KINDS[kind].code, np.ascontiguousarray(M, dtype=np.float64).ravel(), P,
+                       float(sigma), r, _NO_WEIGHTS)  # fmt: skip
+    return r
+
+
 def sampson_jacobian(kind: str, E, C, th, P, sigma: float,
                      w_det: float = 0.0) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """The Sampson residuals at th (units of sigma; H: the n first, then the n second

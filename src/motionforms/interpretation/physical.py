@@ -178,7 +178,8 @@ def _variances(G: np.ndarray, cov: np.ndarray, null: np.ndarray) -> np.ndarray:
     return np.where(G.any(1), var, 0.0)
 
 
-def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
+def physical_parameters(fit: CaseFit, coords: Coordinates, points=None,
+                        centre_cov: np.ndarray | None = None) -> dict:  # fmt: skip
     """The case's parameters in physical units, each ``{"value", "std"}``.
 
     Focal lengths, principal point and skew in pixels (internal unit = ``coords.scale``);
@@ -187,7 +188,9 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
     ``points``: the inliers (internal coordinates of both views); for an F they choose, of the
     displacements that give the same matrix (the translation's sign; for an exact rotation
     the twisted pair, turned half a turn about the translation), the one that puts the most
-    matches in front of both cameras.
+    matches in front of both cameras. ``centre_cov``: a second covariance of the parameters
+    (the assumed principal point's share, :func:`.backtrack.centre_error`), propagated the same
+    way to each determined quantity's ``std_centre``.
     """
     sym = list(fit.symbols)
     x, cov = fit.values, fit.cov  # in units of the normalised residuals' variance
@@ -232,16 +235,22 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None) -> dict:
             with np.errstate(invalid="ignore"):
                 moved = np.abs(V[2 * k + 1 :] - V[0]).max(0) > PROBE_TOL * (np.abs(V[0]) + 1)
             std = np.where(moved | ~np.isfinite(V[2 * k + 1 :]).all(0), np.inf, std)
+        extra = None
+        if centre_cov is not None:
+            extra = np.sqrt(np.maximum((g[:, None, :] @ centre_cov @ g[:, :, None])[:, 0, 0], 0))
         # a value the data do not determine (infinite std) is arbitrary: not reported
         vals = [float(u) if np.isfinite(e) else None for u, e in zip(V[0], std)]
         at = 0
         for name, q, scalar in quantities:
+            size = q.shape[1]
+            part = slice(at, at + size)
             if scalar:
                 out[name] = {"value": vals[at], "std": float(std[at])}
             else:
-                size = q.shape[1]
-                out[name] = {"value": vals[at : at + size], "std": std[at : at + size].tolist()}
-            at += q.shape[1]
+                out[name] = {"value": vals[part], "std": std[part].tolist()}
+            if extra is not None and np.isfinite(std[part]).all():
+                out[name]["std_centre"] = float(extra[at]) if scalar else extra[part].tolist()
+            at += size
 
     def val(name, default):  # a parameter at X (2k + 1,), or its default
         return X[:, idx[name]] if name in idx else np.full(len(X), default)
