@@ -180,6 +180,13 @@ class PlausibilityOptions:
     #: not a camera's: lenses are centred on their sensor to a few per cent, and a crop that
     #: moved the centre further is not what a user analyses as a video frame.
     centre: float = 0.2
+    #: Where a case takes the principal point as the image centre and the user gave none, the
+    #: real point's standard deviation about it, a share of the image's width and height on
+    #: each axis: lenses are centred on their sensors to a few per cent (the stereo rig's
+    #: cameras: 16 px of 640 and 1-3 px of 480). Its share of each quantity's uncertainty is
+    #: reported (``std_centre``); a quantity it leaves without information is not determined
+    #: (:func:`motionforms.interpretation.backtrack.centre_error`). 0: not counted.
+    centre_std: float = 0.02
     #: A determined skew beyond this share of the focal length (of the image size where the
     #: focal is not determined) is not a camera's (real pixels are square to a part in 1000).
     skew: float = 0.1
@@ -209,7 +216,7 @@ class PlausibilityOptions:
         )
         _range(self, "aspect", lambda lo, hi: 0 < lo <= 1 <= hi, "with 0 < low <= 1 <= high")
         _positive(self, "centre", "skew", "given_focal_z")
-        _positive(self, "given_focal_std", zero=True)
+        _positive(self, "given_focal_std", "centre_std", zero=True)
         if not isinstance(self.given_focal_first_view, bool):
             raise InvalidInputError(
                 "PlausibilityOptions.given_focal_first_view must be True or False, got "

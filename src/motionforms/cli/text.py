@@ -6,6 +6,8 @@ import json
 import sys
 from collections.abc import Sequence
 
+import numpy as np
+
 
 def _print_json(obj) -> None:
     json.dump(obj, sys.stdout, indent=2, ensure_ascii=False)
@@ -33,17 +35,37 @@ _PHYSICAL = [
 ]
 
 
-def _value_text(v, std, unit: str) -> str:
-    def one(x, s):
-        if s is None or x is None:
-            return "not determined by the data"
-        return f"{x:.6g} ± {s:.2g}{unit}"
+def _two(x: float) -> str:
+    """x to two significant digits, without an exponent where it is not tiny or huge."""
+    return f"{float(f'{x:.2g}'):g}"
 
-    if isinstance(v, list):
+
+def _value_text(v, std, unit: str, std_centre=None) -> str:
+    """A value with its standard error, and the error with the assumed principal point's
+    share (``std_centre``) where there is one."""
+
+    def largest(s):
+        if isinstance(s, list):
+            return None if any(x is None for x in s) else max(s)
+        return s
+
+    vector = isinstance(v, list)
+    if (all(x is None for x in v) if vector else v is None) or largest(std) is None:
+        if std_centre is not None:
+            return "not determined (the principal point's uncertainty leaves it open)"
+        if not vector:
+            return "not determined by the data"
+    if vector:
         vals = ", ".join("not determined" if x is None else f"{x:.4g}" for x in v)
-        stds = None if std is None or any(s is None for s in std) else max(std)
-        return f"({vals})" + ("" if stds is None else f" ± {stds:.2g}") + unit
-    return one(v, std)
+        s = largest(std)
+        text = f"({vals})" + ("" if s is None else f" ± {_two(s)}") + unit
+    else:
+        s = std
+        text = f"{v:.6g} ± {_two(s)}{unit}"
+    c = largest(std_centre)
+    if c and s is not None:  # a value the case fixes has no share of it
+        text += f" (± {_two(float(np.hypot(s, c)))} with the principal point's uncertainty)"
+    return text
 
 
 def _parameters_text(p: dict) -> str:
@@ -56,11 +78,13 @@ def _parameters_text(p: dict) -> str:
     shown = set()
     for key, name, unit in _PHYSICAL:
         if isinstance(p.get(key), dict):
-            lines.append(f"  {name}: {_value_text(p[key]['value'], p[key]['std'], unit)}")
+            q = p[key]
+            text = _value_text(q["value"], q["std"], unit, q.get("std_centre"))
+            lines.append(f"  {name}: {text}")
             shown.add(key)
     for key, v in p.items():  # any other physical parameter (e.g. skew)
         if key not in shown and isinstance(v, dict) and "value" in v and key != "raw":
-            lines.append(f"  {key}: {_value_text(v['value'], v['std'], '')}")
+            lines.append(f"  {key}: {_value_text(v['value'], v['std'], '', v.get('std_centre'))}")
     assumed = p.get("assumed", {})
     if "focal_px" in assumed:
         lines.append(f"  assumed, not given: focal {assumed['focal_px']:.6g} px")

@@ -18,12 +18,14 @@ import numpy as np
 from .. import catalog
 from ..cases.describe import describe
 from ..cases.labels import parse_case
+from ..estimation import lm
 from ..estimation.coordinates import printable
 from ..estimation.distortion import distort, undistort
+from ..estimation.geometry import packed
 from ..estimation.linear import bank
 from ..estimation.pipeline import Candidate, final_estimate, mixture_weights
 from ..kind import KINDS
-from ..options import DEFAULT, AnalyzeOptions, RobustOptions
+from ..options import DEFAULT, AnalyzeOptions, PlausibilityOptions, RobustOptions
 from ..selection.criteria import criterion_penalty, parameter_penalty, prefer_simpler, stable
 from .candidates import form_of_kind
 from .choice import (
@@ -35,6 +37,7 @@ from .choice import (
     no_evidence,
     reported_case,
     undetermined,
+    uninformative,
 )
 from .fitting import case_in_form, enters, fit_case, geometric_fit
 from .model import case_model
@@ -119,7 +122,21 @@ def backtrack(
                                                   cand.dof) + one  # fmt: skip
 
     good = explained_below(c)
-    phys = _per_fit(lambda f: physical_parameters(f, an.coordinates, (a[inliers], b[inliers])))
+    centre_assumed = an.input.get("principal_point") is None
+    width = an.input["image_size"][0]
+
+    @_per_fit
+    def measured(f) -> dict:
+        """The case's physical parameters as fitted, with the assumed principal point's share
+        of their uncertainty (``std_centre``) where the case takes it as known."""
+        cov = None
+        if centre_assumed and f.semantics.intrinsics.c == 1 and f.semantics.intrinsics.p == 3:
+            cov = centre_error(an, f, a[inliers], b[inliers], options.plausibility, weights)
+        return physical_parameters(f, an.coordinates, (a[inliers], b[inliers]), cov)
+
+    # what the case says: the quantities that uncertainty leaves without information are not
+    # determined (a camera's plausibility is judged on the values as fitted)
+    phys = _per_fit(lambda f: informative(measured(f), width, options.plausibility))
     raw = _per_fit(raw_parameters)
 
     sizes = an.input["image_size"], an.input.get("image_size_2")
@@ -132,11 +149,11 @@ def backtrack(
     def why(f) -> str | None:
         perspective = f.semantics.intrinsics.p == 3
         return (no_evidence(f, h_dof) or determines_nothing(phys(f))
-                or implausible(phys(f), *sizes, perspective=perspective,
+                or implausible(measured(f), *sizes, perspective=perspective,
                                options=options.plausibility, given_focal=an.input["focal"])
                 or (at_a_limit(raw(f), sizes[0], options.plausibility)
                     if perspective else None)
-                or (beyond_its_order(phys(f), f.semantics.displacement.R, f.semantics.kind,
+                or (beyond_its_order(measured(f), f.semantics.displacement.R, f.semantics.kind,
                                      x1_px, sigma_px, *sizes, given_focal=an.input["focal"],
                                      options=options.plausibility)
                     if perspective else None))  # fmt: skip
@@ -221,10 +238,11 @@ def backtrack(
     if not an.coordinates.focal_given:
         best = _estimated_focal(an, best, of_form, forms, a, b, good_of[id(best)], phys, accept,
                                 seed, opts)  # fmt: skip
-    quantities = phys(best)
+    quantities = measured(best)
     if lens is not None:
         quantities = lens_error(an, best, quantities, a[inliers], b[inliers], lens, opts.fit_steps,
                                 weights)  # fmt: skip
+    quantities = informative(quantities, width, options.plausibility)
     out = {
         "case": best.label,
         "case_form": of_form[id(best)],
@@ -274,6 +292,70 @@ def lens_error(an, fit, quantities: dict, a: np.ndarray, b: np.ndarray, lens,
         part = np.abs(hi - lo) / 2
         out[name] = {**q, "std": _plain(np.hypot(std, part)), "std_lens": _plain(part)}
     return out
+
+
+def centre_error(an, fit, a: np.ndarray, b: np.ndarray,
+                 options: PlausibilityOptions = DEFAULT.plausibility,
+                 weights=None) -> np.ndarray | None:  # fmt: skip
+    """The covariance of ``fit``'s parameters (a case that takes the principal point as known
+    where the user gave none) from the point's own uncertainty: a point off the centre by
+    ``options.centre_std`` of the image's width and height on each axis, one offset for both
+    views where the case's camera keeps its focal (a camera has one centre), one per view
+    where its focal changes (two cameras, or a zoom). Linear: the fit's response to each
+    offset, (J'J)^+ J' dr, at the inliers ``a``, ``b`` (weighted by ``weights``); None where
+    there is nothing to propagate. :func:`.physical_parameters` propagates it to each
+    quantity's ``std_centre``, and :func:`informative` says which it leaves without
+    information. The stereo rig's pair 03 had reported 11.3 +- 0.46 degrees for a rig that
+    turns by 1 (96 degrees with the centre's share); synthetic motions with the centre 2 % off
+    give an rms z of 3.4 for a general motion's angle without it, 0.8 with it."""
+    model, kind = case_model(fit.semantics), an.selected.kind
+    share = options.centre_std
+    if model.k == 0 or not share > 0 or len(a) == 0:
+        return None
+    P = packed(a, b)
+    r0, J = lm.sampson_jacobian(kind, model.exponents, model.coefficients, fit.values, P,
+                                an.sigma)  # fmt: skip
+    sw = None if weights is None else np.tile(np.sqrt(weights), len(r0) // len(a))
+    if sw is not None:
+        J = J * sw[:, None]
+    M = model.matrix(fit.values)
+    size = an.input["image_size"]
+    sizes = (size, an.input.get("image_size_2") or size)
+    views = ((0,), (1,)) if fit.semantics.intrinsics.f == 3 else ((0, 1),)
+    eps = 1e-6  # internal units (a thousandth of a pixel of a 1000 px image)
+    moves = []
+    for axis in (0, 1):
+        for vs in views:
+            d = np.zeros((4, 1))
+            d[[2 * v + axis for v in vs]] = eps
+            dr = (lm.sampson_residuals(kind, M, P + d, an.sigma) - r0) * (
+                share * sizes[vs[0]][axis] / an.coordinates.scale / eps
+            )
+            moves.append(fit.cov @ (J.T @ (dr if sw is None else dr * sw)))
+    D = np.array(moves)
+    return D.T @ D
+
+
+def informative(
+    quantities: dict, width: float, options: PlausibilityOptions = DEFAULT.plausibility
+) -> dict:
+    """``quantities`` with those whose standard error, with the assumed principal point's
+    share (``std_centre``), carries no information of them (:func:`uninformative`; an image
+    ``width`` px wide) not determined: value None, std infinite; ``std_centre`` kept."""
+    out = dict(quantities)
+    for name, q in quantities.items():
+        if not (isinstance(q, dict) and "std_centre" in q):
+            continue
+        std = np.hypot(np.asarray(q["std"], float), np.asarray(q["std_centre"], float))
+        if np.isfinite(std).all() and uninformative(name, q["value"], std, width, options):
+            out[name] = {**q, "value": _none_like(q["value"]),
+                         "std": _plain(np.full(std.shape, np.inf))}  # fmt: skip
+    return out
+
+
+def _none_like(value):
+    """An undetermined value of the shape of ``value``: None, or a list of them."""
+    return [None] * len(value) if isinstance(value, list) else None
 
 
 def _plain(v: np.ndarray):

@@ -18,6 +18,7 @@ __all__ = [
     "no_evidence",
     "reported_case",
     "undetermined",
+    "uninformative",
 ]
 
 
@@ -291,3 +292,23 @@ def reported_case(fitting: list):
     if best.semantics.intrinsics.c != 1:
         best = next((f for f in ties if f.semantics.intrinsics.c == 1), best)
     return best
+
+
+def uninformative(
+    name: str, value, std, width: float, options: PlausibilityOptions = DEFAULT.plausibility
+) -> bool:
+    """Whether a physical quantity of standard error ``std`` says nothing of it: the error is
+    no smaller than a uniform distribution's over the quantity's whole range (an angle's half
+    turn, a unit vector's sphere, the logarithm of a focal length over the lens range of an
+    image ``width`` px wide, of a ratio of two such focals)."""
+    std = np.asarray(std, float)
+    if name == "rotation_angle_deg":
+        return bool(std >= 180 / np.sqrt(12))
+    if name in ("rotation_axis", "translation_direction"):
+        return bool(std.max() >= 1 / np.sqrt(3))
+    span = np.log(np.divide(*_focal_range(width, options)[::-1]))
+    if name in ("focal_px", "focal_1_px", "focal_2_px") and value:
+        return bool(std / abs(value) >= span / np.sqrt(12))
+    if name == "focal_ratio" and value:
+        return bool(std / abs(value) >= span / np.sqrt(6))
+    return False
