@@ -32,8 +32,9 @@ SCENARIOS = {
 }
 
 
-def matches(rng, f, axis, deg, t, f2, n, noise, outliers):
-    K1 = np.array([[f, 0, (W - 1) / 2], [0, f, (H - 1) / 2], [0, 0, 1]])
+def matches(rng, f, axis, deg, t, f2, n, noise, outliers, centre=(0.0, 0.0)):
+    cx, cy = (W - 1) / 2 + centre[0], (H - 1) / 2 + centre[1]
+    K1 = np.array([[f, 0, cx], [0, f, cy], [0, 0, 1]])
     K2 = K1.copy()
     if f2 is not None:
         K2[0, 0] = K2[1, 1] = f2
@@ -56,6 +57,13 @@ def main() -> None:
     ap.add_argument("--outliers", type=float, default=0.2)
     ap.add_argument("--noise", type=float, default=0.5)
     ap.add_argument("--n", type=int, default=500)
+    ap.add_argument(
+        "--centre",
+        type=float,
+        default=0.0,
+        help="the camera's principal point off the image centre by N(0, this share "
+        "of the image size) per axis and trial, the same in both views",
+    )
     args = ap.parse_args()
     for name, (f, axis, deg, t, f2) in SCENARIOS.items():
         truth = {"rotation_angle_deg": deg}
@@ -64,21 +72,30 @@ def main() -> None:
         else:
             truth["focal_ratio"] = f2 / f
         z: dict[str, list[float]] = {k: [] for k in truth}
+        zc: dict[str, list[float]] = {k: [] for k in truth}
         for trial in range(args.trials):
             rng = np.random.default_rng(1000 + trial)
-            x1, x2 = matches(rng, f, axis, deg, t, f2, args.n, args.noise, args.outliers)
+            off = (0.0, 0.0)
+            if args.centre > 0:
+                off = tuple(np.random.default_rng(5000 + trial).normal(0, args.centre, 2) * [W, H])
+            x1, x2 = matches(rng, f, axis, deg, t, f2, args.n, args.noise, args.outliers, off)
             p = analyze(x1, x2, image_size=(W, H), seed=trial).to_dict()["parameters"]
             for k, v in truth.items():
                 if k in p and p[k]["value"] is not None and (p[k]["std"] or 0) > 0:
                     value = abs(p[k]["value"]) if k == "rotation_angle_deg" else p[k]["value"]
                     z[k].append((value - v) / p[k]["std"])
+                    both = np.hypot(p[k]["std"], p[k].get("std_centre", 0.0))
+                    zc[k].append((value - v) / both)
         for k, zs in z.items():
-            a = np.array(zs)
+            a, c = np.array(zs), np.array(zc[k])
             print(json.dumps({
                 "scenario": name, "parameter": k, "trials": args.trials, "recovered": len(a),
                 "mean_z": round(float(a.mean()), 2) if len(a) else None,
                 "rms_z": round(float(np.sqrt(np.mean(a**2))), 2) if len(a) else None,
                 "beyond_3": int((np.abs(a) > 3).sum()),
+                # with the principal point's share (std_centre) in the standard error
+                "rms_z_centre": round(float(np.sqrt(np.mean(c**2))), 2) if len(c) else None,
+                "beyond_3_centre": int((np.abs(c) > 3).sum()),
             }))  # fmt: skip
 
 
