@@ -100,6 +100,20 @@ def test_the_text_gives_the_error_with_the_centres_share():
     assert "translation direction: (0.9, 0.1, 0.4) ± 0.02\n" in text + "\n"
 
 
+def test_the_report_gives_the_error_with_the_centres_share():
+    """The HTML report's parameter table has a column of the errors with the principal point's
+    share, where the case assumes it, and none where it does not."""
+    from motionforms.report import _parameters_table
+
+    with_centre = _parameters_table(
+        {"rotation_angle_deg": {"value": 7.81, "std": 0.3, "std_centre": 0.4}}
+    )
+    assert "with the principal point's uncertainty" in with_centre
+    assert "<td>± 0.5</td>" in with_centre  # hypot(0.3, 0.4)
+    plain = _parameters_table({"rotation_angle_deg": {"value": 7.81, "std": 0.3}})
+    assert "principal point" not in plain
+
+
 @pytest.mark.slow
 def test_the_rigs_two_focal_reading_is_not_reported():
     """OpenCV's stereo rig, pair 03, seed 0, images through the front end: the general F's

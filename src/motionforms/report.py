@@ -134,23 +134,30 @@ def _drawn(selected: dict, S1: np.ndarray, S2: np.ndarray) -> dict:
 
 
 def _parameters_table(params: dict) -> str:
+    """The case's physical parameters, their standard errors, and the errors with the assumed
+    principal point's share (``std_centre``) where a case assumes it."""
+    centre = any(isinstance(v, dict) and "std_centre" in v for v in params.values())
+    fmt = lambda x: "—" if x is None else f"{x:.6g}"  # noqa: E731
+
+    def shown(x):
+        return ", ".join(fmt(a) for a in x) if isinstance(x, list) else fmt(x)
+
     rows = []
     for k, v in params.items():
         if isinstance(v, dict) and "value" in v:
-            val = v["value"]
-            std = v.get("std")
-            fmt = lambda x: "—" if x is None else f"{x:.6g}"  # noqa: E731
-            if isinstance(val, list):
-                shown = ", ".join(fmt(a) for a in val)
-                err = ", ".join(fmt(a) for a in std) if isinstance(std, list) else fmt(std)
-            else:
-                shown, err = fmt(val), fmt(std)
-            rows.append(f"<tr><td>{html.escape(k)}</td><td>{shown}</td><td>± {err}</td></tr>")
-    return (
-        "<table><tr><th>parameter</th><th>value</th><th>std. error</th></tr>"
-        + "".join(rows)
-        + "</table>"
+            cells = [html.escape(k), shown(v["value"]), "± " + shown(v.get("std"))]
+            if centre:
+                c = v.get("std_centre")
+                both = None if c is None else np.hypot(np.asarray(v["std"], float), c).tolist()
+                cells.append("—" if both is None else "± " + shown(both))
+            rows.append("<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+    head = ["parameter", "value", "std. error"] + (
+        ["with the principal point's uncertainty"] if centre else []
     )
+    return (
+        "<table><tr>" + "".join(f"<th>{h}</th>" for h in head) + "</tr>" + "".join(rows)
+        + "</table>"
+    )  # fmt: skip
 
 
 #: Images are drawn at most this many pixels a side (a figure of 1200 px cannot show more;
