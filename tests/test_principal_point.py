@@ -115,15 +115,19 @@ def test_the_report_gives_the_error_with_the_centres_share():
 
 
 @pytest.mark.slow
-def test_the_rigs_two_focal_reading_is_not_reported():
+def test_the_rigs_two_focal_reading_determines_nothing():
     """OpenCV's stereo rig, pair 03, seed 0, images through the front end: the general F's
-    case of two focal lengths with the principal points at the centres had been reported, 308
-    and 198 px and 11.3 +- 0.46 degrees, for a rig whose calibration gives 535 px and a turn of
-    about 1 degree. That decomposition is known to hang on the principal points (Bougnoux,
-    ICCV 1998): with theirs uncertain by 2 %, none of its quantities is determined, and no
-    rotation is reported."""
+    case of two focal lengths with the principal points at the centres had been reported with
+    308 and 198 px and 11.3 +- 0.46 degrees, for a rig whose calibration gives 535 px and a
+    turn of about 1 degree. That decomposition is known to hang on the principal points
+    (Bougnoux, ICCV 1998): with theirs uncertain by 2 %, none of its quantities is
+    determined, and no rotation is reported (the case, which explains the matches, is)."""
     rig = RIG / "stereo_rig_chessboard"
     an = analyze_images(rig / "left03.jpg", rig / "right03.jpg", seed=0)
-    angle = (an.parameters.get("rotation_angle_deg") or {}).get("value")
+    p = an.parameters
     assert an.selected.kind == "F"
+    angle = (p.get("rotation_angle_deg") or {}).get("value")
     assert angle is None or angle < 5
+    for key in ("focal_1_px", "focal_2_px"):
+        if key in p:
+            assert p[key]["value"] is None and "std_centre" in p[key]

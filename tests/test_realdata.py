@@ -348,13 +348,7 @@ def test_the_form_a_case_selects_is_reported_as_its_final_estimate():
     a case of the general F, which the data hardly tell from it, selects F251. The decision
     had not polished F251, which was reported as ranked (criterion 402.9 at seed 0) while its
     case was fitted from its final estimate (396.9). It is now reported as that estimate: the
-    manual validation points' mean epipolar distance 1.81 -> 1.65 px at seed 0. That case
-    (two focal lengths) is one whose every quantity the principal point's uncertainty leaves
-    open, and so not reported by default: the principal point is taken as exact here
-    (``centre_std`` 0), as it was then, to keep the tie-break's case."""
-    from motionforms.options import AnalyzeOptions, PlausibilityOptions
-
-    exact = AnalyzeOptions(plausibility=PlausibilityOptions(centre_std=0.0))
+    manual validation points' mean epipolar distance 1.81 -> 1.65 px at seed 0."""
     (x1, x2), (v1, v2) = _cmp_pair("leafs", "cmp_kusvod2_F")
     h, w = read_image(DATA / "cmp_kusvod2_F" / "leafsA.jpg").shape[:2]
 
@@ -365,7 +359,7 @@ def test_the_form_a_case_selects_is_reported_as_its_final_estimate():
         return np.mean(0.5 * (r / np.hypot(*l2[:, :2].T) + r / np.hypot(*l1[:, :2].T)))
 
     for seed in (0, 1):
-        kw = dict(image_size=(w, h), seed=seed, distortion=False, options=exact)
+        kw = dict(image_size=(w, h), seed=seed, distortion=False)
         decided = analyze(x1, x2, cases=False, **kw)
         a = analyze(x1, x2, **kw)
         assert a.parameters["case_form"] == a.selected.form != decided.selected.form

@@ -134,9 +134,6 @@ def backtrack(
             cov = centre_error(an, f, a[inliers], b[inliers], options.plausibility, weights)
         return physical_parameters(f, an.coordinates, (a[inliers], b[inliers]), cov)
 
-    # what the case says: the quantities that uncertainty leaves without information are not
-    # determined (a camera's plausibility is judged on the values as fitted)
-    phys = _per_fit(lambda f: informative(measured(f), width, options.plausibility))
     raw = _per_fit(raw_parameters)
 
     sizes = an.input["image_size"], an.input.get("image_size_2")
@@ -148,7 +145,7 @@ def backtrack(
     @_per_fit
     def why(f) -> str | None:
         perspective = f.semantics.intrinsics.p == 3
-        return (no_evidence(f, h_dof) or determines_nothing(phys(f))
+        return (no_evidence(f, h_dof) or determines_nothing(measured(f))
                 or implausible(measured(f), *sizes, perspective=perspective,
                                options=options.plausibility, given_focal=an.input["focal"])
                 or (at_a_limit(raw(f), sizes[0], options.plausibility)
@@ -236,12 +233,15 @@ def backtrack(
         }
     best = reported_case(plausible)
     if not an.coordinates.focal_given:
-        best = _estimated_focal(an, best, of_form, forms, a, b, good_of[id(best)], phys, accept,
+        best = _estimated_focal(an, best, of_form, forms, a, b, good_of[id(best)], measured, accept,
                                 seed, opts)  # fmt: skip
     quantities = measured(best)
     if lens is not None:
         quantities = lens_error(an, best, quantities, a[inliers], b[inliers], lens, opts.fit_steps,
                                 weights)  # fmt: skip
+    # what the case says: the quantities that the centre's uncertainty leaves without
+    # information are not determined (which case explains the matches, and whether it is a
+    # camera's, is judged on the values as fitted: the case's evidence is its fit)
     quantities = informative(quantities, width, options.plausibility)
     out = {
         "case": best.label,
@@ -298,16 +298,16 @@ def centre_error(an, fit, a: np.ndarray, b: np.ndarray,
                  options: PlausibilityOptions = DEFAULT.plausibility,
                  weights=None) -> np.ndarray | None:  # fmt: skip
     """The covariance of ``fit``'s parameters (a case that takes the principal point as known
-    where the user gave none) from the point's own uncertainty: a point off the centre by
-    ``options.centre_std`` of the image's width and height on each axis, one offset for both
-    views where the case's camera keeps its focal (a camera has one centre), one per view
-    where its focal changes (two cameras, or a zoom). Linear: the fit's response to each
-    offset, (J'J)^+ J' dr, at the inliers ``a``, ``b`` (weighted by ``weights``); None where
-    there is nothing to propagate. :func:`.physical_parameters` propagates it to each
-    quantity's ``std_centre``, and :func:`informative` says which it leaves without
-    information. The stereo rig's pair 03 had reported 11.3 +- 0.46 degrees for a rig that
-    turns by 1 (96 degrees with the centre's share); synthetic motions with the centre 2 % off
-    give an rms z of 3.4 for a general motion's angle without it, 0.8 with it."""
+    where the user gave none) from the point's own uncertainty: off the centre by
+    ``options.centre_std`` of the image's width and height on each axis, the same in both
+    views (one camera has one centre; a zoom moves it much less, and two cameras' independent
+    offsets are not modelled: a relative offset is confounded with a small pan). Linear: the
+    fit's response to each offset, (J'J)^+ J' dr, at the inliers ``a``, ``b`` (weighted by
+    ``weights``); None where there is nothing to propagate. :func:`.physical_parameters`
+    propagates it to each quantity's ``std_centre``, and :func:`informative` says which it
+    leaves without information. The stereo rig's pair 03 had reported 11.3 +- 0.46 degrees
+    for a rig that turns by 1; synthetic general motions with the centre 2 % off give an rms
+    z of 3.4 for the angle without the centre's share."""
     model, kind = case_model(fit.semantics), an.selected.kind
     share = options.centre_std
     if model.k == 0 or not share > 0 or len(a) == 0:
@@ -320,18 +320,15 @@ def centre_error(an, fit, a: np.ndarray, b: np.ndarray,
         J = J * sw[:, None]
     M = model.matrix(fit.values)
     size = an.input["image_size"]
-    sizes = (size, an.input.get("image_size_2") or size)
-    views = ((0,), (1,)) if fit.semantics.intrinsics.f == 3 else ((0, 1),)
     eps = 1e-6  # internal units (a thousandth of a pixel of a 1000 px image)
     moves = []
-    for axis in (0, 1):
-        for vs in views:
-            d = np.zeros((4, 1))
-            d[[2 * v + axis for v in vs]] = eps
-            dr = (lm.sampson_residuals(kind, M, P + d, an.sigma) - r0) * (
-                share * sizes[vs[0]][axis] / an.coordinates.scale / eps
-            )
-            moves.append(fit.cov @ (J.T @ (dr if sw is None else dr * sw)))
+    for axis in (0, 1):  # both views' points moved: one camera's centre off
+        d = np.zeros((4, 1))
+        d[[axis, 2 + axis]] = eps
+        dr = (lm.sampson_residuals(kind, M, P + d, an.sigma) - r0) * (
+            share * size[axis] / an.coordinates.scale / eps
+        )
+        moves.append(fit.cov @ (J.T @ (dr if sw is None else dr * sw)))
     D = np.array(moves)
     return D.T @ D
 
