@@ -330,7 +330,7 @@ def centre_error(an, fit, a: np.ndarray, b: np.ndarray,
         )
         moves.append(fit.cov @ (J.T @ (dr if sw is None else dr * sw)))
     D = np.array(moves)
-    return D.T @ D
+    return D.T @ D if np.isfinite(D).all() else None  # a match on a residual's singularity
 
 
 def informative(
