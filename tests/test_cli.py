@@ -366,3 +366,23 @@ def test_an_h_chosen_over_significant_parallax_says_so(capsys, tmp_path):
     assert code == 0 and hf["chosen"] == "H" and hf["parallax"]["significant"]
     code, text, _ = run(capsys, "analyze", "--matches", str(q), "--image-size", "1280", "960")
     assert "beyond chance: the scene may be 3-D" in text
+
+
+def test_analyze_centre_std_on_the_command_line(tmp_path, capsys):
+    """``--centre-std``: the share of the assumed principal point in each value's error, in
+    the text and the JSON (``std_centre``); 0 takes the centre as exact; a negative share is a
+    usage error (exit 2) that says which option."""
+    import numpy as np
+
+    from motionforms.synthetic import scene
+
+    sc = scene("p3g1f2b1B1c1T1t13R4u1Z3a2", np.random.default_rng(0), n=300, noise=0.5)
+    p = _write_matches(tmp_path, sc.x1, sc.x2)
+    base = ("analyze", "--matches", str(p), "--image-size", "800", "600")
+    code, text, _ = run(capsys, *base)
+    assert code == 0 and "with the principal point's uncertainty" in text
+    code, out, _ = run(capsys, *base, "--json", "--centre-std", "0")
+    angle = json.loads(out)["parameters"]["rotation_angle_deg"]
+    assert code == 0 and angle["value"] is not None and "std_centre" not in angle
+    code, _, err = run(capsys, *base, "--centre-std", "-1")
+    assert code == 2 and "centre_std" in err

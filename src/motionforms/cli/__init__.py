@@ -54,6 +54,8 @@ def _limit_flags(s: argparse.ArgumentParser, matches: bool = True) -> None:
 
 
 def _parser() -> argparse.ArgumentParser:
+    from ..options import PlausibilityOptions
+
     p = _Parser(
         prog="motionforms",
         description=__doc__.split("\n\n")[0],
@@ -103,6 +105,12 @@ def _parser() -> argparse.ArgumentParser:
                    help="the second image's size, where it differs (a portrait frame)")  # fmt: skip
     s.add_argument("--focal", type=float, help="focal length in pixels, if known")
     s.add_argument("--principal-point", nargs=2, type=float, metavar=("CX", "CY"))
+    s.add_argument(
+        "--centre-std", type=float, metavar="SHARE", default=PlausibilityOptions.centre_std,
+        help="where a case assumes the principal point at the image centre (none given), its "
+        "standard deviation about it, a share of the image size (default %(default)s; 0: "
+        "taken as exact): each value's error with it is shown beside the noise's",
+    )  # fmt: skip
     s.add_argument(
         "--lens", type=float, metavar="LAMBDA",
         help="a known lens: the division model's lambda per px^2 about the image centre (as the "

@@ -149,7 +149,7 @@ def _cmd_build(args) -> int:
 def _cmd_analyze(args) -> int:
     from ..analysis import DEFAULT_MIN_NOISE_PX, FEATURE_MIN_NOISE_PX, analyze, analyze_images
     from ..io import read_matches
-    from ..options import AnalyzeOptions, LimitOptions
+    from ..options import AnalyzeOptions, LimitOptions, PlausibilityOptions
 
     if args.example:
         from importlib import resources
@@ -161,7 +161,8 @@ def _cmd_analyze(args) -> int:
     limits = LimitOptions(max_matches=args.max_matches, max_pixels=args.max_pixels)
     kw = dict(
         focal=args.focal, principal_point=args.principal_point, seed=args.seed,
-        criterion=args.criterion, options=AnalyzeOptions(limits=limits), lens=args.lens,
+        criterion=args.criterion, lens=args.lens, options=AnalyzeOptions(
+            limits=limits, plausibility=PlausibilityOptions(centre_std=args.centre_std)),
     )  # fmt: skip
     if args.images:
         if len(args.images) != 2:
