@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import json
+import math
 import sys
 from collections.abc import Sequence
-
-import numpy as np
 
 
 def _print_json(obj) -> None:
@@ -64,7 +63,7 @@ def _value_text(v, std, unit: str, std_centre=None) -> str:
         text = f"{v:.6g} ± {_two(s)}{unit}"
     c = largest(std_centre)
     if c and s is not None:  # a value the case fixes has no share of it
-        text += f" (± {_two(float(np.hypot(s, c)))} with the principal point's uncertainty)"
+        text += f" (± {_two(math.hypot(s, c))} with the principal point's uncertainty)"
     return text
 
 

@@ -122,7 +122,6 @@ def backtrack(
                                                   cand.dof) + one  # fmt: skip
 
     good = explained_below(c)
-    centre_assumed = an.input.get("principal_point") is None
     width = an.input["image_size"][0]
 
     @_per_fit
@@ -130,7 +129,7 @@ def backtrack(
         """The case's physical parameters as fitted, with the assumed principal point's share
         of their uncertainty (``std_centre``) where the case takes it as known."""
         cov = None
-        if centre_assumed and f.semantics.intrinsics.c == 1 and f.semantics.intrinsics.p == 3:
+        if f.semantics.intrinsics.p == 3 and "principal_point_px" in _assumed(an, f):
             cov = centre_error(an, f, a[inliers], b[inliers], options.plausibility, weights)
         return physical_parameters(f, an.coordinates, (a[inliers], b[inliers]), cov)
 

@@ -237,7 +237,7 @@ def physical_parameters(fit: CaseFit, coords: Coordinates, points=None,
             std = np.where(moved | ~np.isfinite(V[2 * k + 1 :]).all(0), np.inf, std)
         extra = None
         if centre_cov is not None:
-            extra = np.sqrt(np.maximum((g[:, None, :] @ centre_cov @ g[:, :, None])[:, 0, 0], 0))
+            extra = np.sqrt(np.maximum(_variances(g, centre_cov, fit.null[:, :0]), 0))
         # a value the data do not determine (infinite std) is arbitrary: not reported
         vals = [float(u) if np.isfinite(e) else None for u, e in zip(V[0], std)]
         at = 0
