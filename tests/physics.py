@@ -84,3 +84,27 @@ def numeric_pattern(m: np.ndarray, tol: float = 1e-9) -> list[int]:
                     break
         out.append(code)
     return out
+
+
+def general_motion(rng, n: int = 500, noise: float = 0.5, outliers: float = 0.2, centre=None,
+                   size=(1280, 720)):  # fmt: skip
+    """n noisy matches (x1, x2) of a camera of focal 1100 px turning by 8 degrees about
+    (0.3, 1, 0.2) and moving along (0.8, 0.1, 0.3) through a box of points 8-30 units deep
+    (bench/uncertainty.py's general motion), its principal point at ``centre`` px (default the
+    image centre), the same in both views; the first ``outliers`` share of the second view's
+    points replaced by uniform ones. The rotation is motionforms.rotations' (Rodrigues)."""
+    from motionforms.rotations import rotation as rodrigues
+
+    w, h = size
+    cx, cy = ((w - 1) / 2, (h - 1) / 2) if centre is None else centre
+    K = np.array([[1100.0, 0, cx], [0, 1100.0, cy], [0, 0, 1]])
+    axis = np.array([0.3, 1.0, 0.2])
+    R = rodrigues(axis / np.linalg.norm(axis), 8.0)
+    X = np.c_[rng.uniform(-8, 8, 8 * n), rng.uniform(-5, 5, 8 * n), rng.uniform(8, 30, 8 * n)]
+    p1, p2 = X @ K.T, (X @ R.T + np.array([0.8, 0.1, 0.3])) @ K.T
+    p1, p2 = p1[:, :2] / p1[:, 2:], p2[:, :2] / p2[:, 2:]
+    ok = (p1 > 0).all(1) & (p1 < [w, h]).all(1) & (p2 > 0).all(1) & (p2 < [w, h]).all(1)
+    p1, p2 = p1[ok][:n] + rng.normal(0, noise, (n, 2)), p2[ok][:n] + rng.normal(0, noise, (n, 2))
+    m = int(outliers * n)
+    p2[:m] = np.c_[rng.uniform(0, w, m), rng.uniform(0, h, m)]
+    return p1, p2

@@ -13,6 +13,7 @@ from motionforms.errors import InvalidInputError, TooFewMatchesError
 from motionforms.estimation.geometry import sampson
 from motionforms.estimation.linear import bank
 from motionforms.synthetic import scene
+from physics import general_motion
 
 # a dozen forms of both kinds, as labels (their forms come from the catalog)
 EXACT = [
@@ -806,22 +807,10 @@ def test_a_focal_that_cannot_enter_is_not_fitted(monkeypatch):
 
 
 def _weak_general_motion(seed: int):
-    """80 matches of a general motion, half of them outliers, 1.5 px of noise, focal 1100 px
-    not given (a 1280 x 720 camera turning 8 deg about (0.3, 1, 0.2) while moving along
-    (0.8, 0.1, 0.3), points 8-30 units deep)."""
-    from motionforms.rotations import rotation
-
-    rng = np.random.default_rng(seed)
-    w, h, f = 1280, 720, 1100.0
-    K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
-    R = rotation(np.array([0.3, 1.0, 0.2]) / np.linalg.norm([0.3, 1.0, 0.2]), 8.0)
-    X = np.c_[rng.uniform(-8, 8, 640), rng.uniform(-5, 5, 640), rng.uniform(8, 30, 640)]
-    p1, p2 = X @ K.T, (X @ R.T + np.array([0.8, 0.1, 0.3])) @ K.T
-    p1, p2 = p1[:, :2] / p1[:, 2:], p2[:, :2] / p2[:, 2:]
-    ok = (p1 > 0).all(1) & (p1 < [w, h]).all(1) & (p2 > 0).all(1) & (p2 < [w, h]).all(1)
-    p1, p2 = p1[ok][:80] + rng.normal(0, 1.5, (80, 2)), p2[ok][:80] + rng.normal(0, 1.5, (80, 2))
-    p2[:40] = np.c_[rng.uniform(0, w, 40), rng.uniform(0, h, 40)]
-    return p1, p2, (w, h)
+    """80 matches of a general motion (:func:`physics.general_motion`), half of them outliers,
+    1.5 px of noise, focal 1100 px not given, 1280 x 720."""
+    return (*general_motion(np.random.default_rng(seed), n=80, noise=1.5, outliers=0.5),
+            (1280, 720))  # fmt: skip
 
 
 def test_a_runner_ups_case_is_judged_against_an_estimate_no_worse_than_its_ranked_one():

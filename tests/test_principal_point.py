@@ -11,27 +11,10 @@ import pytest
 from motionforms.analysis import analyze, analyze_images
 from motionforms.interpretation.choice import uninformative
 from motionforms.options import PlausibilityOptions
-from motionforms.rotations import rotation
+from physics import general_motion
 
 W, H = 1280, 720
 RIG = Path(__file__).resolve().parents[2] / "shared" / "realdata" / "opencv_samples"
-
-
-def _general_motion(rng, centre, n=500, noise=0.5, outliers=0.2):
-    """A camera of focal 1100 px turning by 8 degrees about (0.3, 1, 0.2) and moving along
-    (0.8, 0.1, 0.3) through a box of points 8-30 units deep (bench/uncertainty.py's general
-    motion), its principal point at ``centre`` px, the same in both views."""
-    K = np.array([[1100.0, 0, centre[0]], [0, 1100.0, centre[1]], [0, 0, 1]])
-    axis = np.array([0.3, 1, 0.2])
-    R = rotation(axis / np.linalg.norm(axis), 8.0)
-    X = np.c_[rng.uniform(-8, 8, 8 * n), rng.uniform(-5, 5, 8 * n), rng.uniform(8, 30, 8 * n)]
-    p1, p2 = X @ K.T, (X @ R.T + [0.8, 0.1, 0.3]) @ K.T
-    p1, p2 = p1[:, :2] / p1[:, 2:], p2[:, :2] / p2[:, 2:]
-    ok = (p1 > 0).all(1) & (p1 < [W, H]).all(1) & (p2 > 0).all(1) & (p2 < [W, H]).all(1)
-    p1, p2 = p1[ok][:n] + rng.normal(0, noise, (n, 2)), p2[ok][:n] + rng.normal(0, noise, (n, 2))
-    m = int(outliers * n)
-    p2[:m] = np.c_[rng.uniform(0, W, m), rng.uniform(0, H, m)]
-    return p1, p2
 
 
 @pytest.mark.slow
@@ -45,7 +28,7 @@ def test_an_assumed_principal_point_is_counted_in_the_uncertainty():
     z, z_centre = [], []
     for trial in range(4):
         centre = ((W - 1) / 2 + off[0], (H - 1) / 2 + off[1])
-        x1, x2 = _general_motion(np.random.default_rng(1000 + trial), centre)
+        x1, x2 = general_motion(np.random.default_rng(1000 + trial), centre=centre)
         q = analyze(x1, x2, image_size=(W, H), seed=trial).parameters["rotation_angle_deg"]
         z.append((q["value"] - 8.0) / q["std"])
         z_centre.append((q["value"] - 8.0) / np.hypot(q["std"], q["std_centre"]))
@@ -57,7 +40,7 @@ def test_a_given_principal_point_has_no_share_of_the_uncertainty():
     """Where the user gives the principal point nothing is assumed: no ``std_centre``, and the
     same standard errors."""
     centre = ((W - 1) / 2 + 20, (H - 1) / 2 - 10)
-    x1, x2 = _general_motion(np.random.default_rng(7), centre)
+    x1, x2 = general_motion(np.random.default_rng(7), centre=centre)
     p = analyze(x1, x2, image_size=(W, H), seed=0, principal_point=centre).parameters
     q = p["rotation_angle_deg"]
     assert "std_centre" not in q and "assumed" not in p
