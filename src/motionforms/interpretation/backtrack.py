@@ -122,17 +122,7 @@ def backtrack(
                                                   cand.dof) + one  # fmt: skip
 
     good = explained_below(c)
-    width = an.input["image_size"][0]
-
-    @_per_fit
-    def measured(f) -> dict:
-        """The case's physical parameters as fitted, with the assumed principal point's share
-        of their uncertainty (``std_centre``) where the case takes it as known."""
-        cov = None
-        if f.semantics.intrinsics.p == 3 and "principal_point_px" in _assumed(an, f):
-            cov = centre_error(an, f, a[inliers], b[inliers], options.plausibility, weights)
-        return physical_parameters(f, an.coordinates, (a[inliers], b[inliers]), cov)
-
+    phys = _per_fit(lambda f: physical_parameters(f, an.coordinates, (a[inliers], b[inliers])))
     raw = _per_fit(raw_parameters)
 
     sizes = an.input["image_size"], an.input.get("image_size_2")
@@ -144,12 +134,12 @@ def backtrack(
     @_per_fit
     def why(f) -> str | None:
         perspective = f.semantics.intrinsics.p == 3
-        return (no_evidence(f, h_dof) or determines_nothing(measured(f))
-                or implausible(measured(f), *sizes, perspective=perspective,
+        return (no_evidence(f, h_dof) or determines_nothing(phys(f))
+                or implausible(phys(f), *sizes, perspective=perspective,
                                options=options.plausibility, given_focal=an.input["focal"])
                 or (at_a_limit(raw(f), sizes[0], options.plausibility)
                     if perspective else None)
-                or (beyond_its_order(measured(f), f.semantics.displacement.R, f.semantics.kind,
+                or (beyond_its_order(phys(f), f.semantics.displacement.R, f.semantics.kind,
                                      x1_px, sigma_px, *sizes, given_focal=an.input["focal"],
                                      options=options.plausibility)
                     if perspective else None))  # fmt: skip
@@ -232,16 +222,21 @@ def backtrack(
         }
     best = reported_case(plausible)
     if not an.coordinates.focal_given:
-        best = _estimated_focal(an, best, of_form, forms, a, b, good_of[id(best)], measured, accept,
+        best = _estimated_focal(an, best, of_form, forms, a, b, good_of[id(best)], phys, accept,
                                 seed, opts)  # fmt: skip
-    quantities = measured(best)
+    quantities = phys(best)
+    if best.semantics.intrinsics.p == 3 and "principal_point_px" in _assumed(an, best):
+        # the assumed centre's share of the uncertainty (``std_centre``), for the reported
+        # case only: which case explains, and whether it is a camera's, is judged without it
+        cov = centre_error(an, best, a[inliers], b[inliers], options.plausibility, weights)
+        if cov is not None:
+            quantities = physical_parameters(best, an.coordinates, (a[inliers], b[inliers]), cov)
     if lens is not None:
         quantities = lens_error(an, best, quantities, a[inliers], b[inliers], lens, opts.fit_steps,
                                 weights)  # fmt: skip
-    # what the case says: the quantities that the centre's uncertainty leaves without
-    # information are not determined (which case explains the matches, and whether it is a
-    # camera's, is judged on the values as fitted: the case's evidence is its fit)
-    quantities = informative(quantities, width, options.plausibility)
+    # the quantities that the centre's uncertainty leaves without information are not
+    # determined (the case's evidence is its fit: the values as fitted chose it)
+    quantities = informative(quantities, an.input["image_size"][0], options.plausibility)
     out = {
         "case": best.label,
         "case_form": of_form[id(best)],
