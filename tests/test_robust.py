@@ -155,3 +155,21 @@ def test_a_point_matched_many_times_does_not_pull_the_epipole():
     fit = robust_general("F", a, b, np.random.default_rng(0), threshold=3.0 / c.scale)
     assert fit.inliers[:100].sum() > 90 and fit.inliers[100:].sum() <= 1
     assert abs(fit.sigma * c.scale / 0.5 - 1) < 0.3
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_a_few_inliers_do_not_measure_a_noise_level_of_zero(seed):
+    """With a dozen inliers among many outliers, the best F can be a 7-point sample's own,
+    through 7 matches exactly. Those residuals are the fit's, not the noise: their median had
+    given a noise level of 1e-12 px, at which the analysis found no inlier for any form (the
+    CMP pair ExtremeZoom). With no more equations than the fit absorbs, the noise level is the
+    threshold's prior, not zero."""
+    rng = np.random.default_rng(seed)
+    sc = scene(GENERAL["F"], rng, n=12, noise=1.0, outliers=0.0)
+    c = Coordinates.for_image(sc.image_size, None, None)
+    junk = rng.uniform(0, 1, size=(2, 40, 2)) * sc.image_size
+    a = c.to_internal(np.vstack([sc.x1, junk[0]]))
+    b = c.to_internal(np.vstack([sc.x2, junk[1]]))
+    fit = robust_general("F", a, b, np.random.default_rng(0), threshold=3.0 / c.scale,
+                         max_hypotheses=2000)  # fmt: skip
+    assert 0.2 < fit.sigma * c.scale < 3.0

@@ -272,11 +272,15 @@ def _final_fit(kind: str, M: np.ndarray, r: np.ndarray, x2, t: float, hypotheses
     it (a cluster of matches that the model fits exactly, its own sample, is not the noise);
     the inliers are within 2.5 of it (``<=``: noise-free data has sigma 0). Of matches sharing
     a point, only the closest counts (``groups``)."""
-    dof = KINDS[kind].general_dof
+    K = KINDS[kind]
+    dof = K.general_dof
     rc = credited(r, groups)
     inl0 = rc < t**2
     sig0 = t / 2.5
-    if inl0.sum() >= 5:
+    # the inliers' median measures the noise where they are redundant: n matches give
+    # n * codimension equations, of which the fit absorbs dof; with fewer than dof left over,
+    # their residuals are the fit's (a minimal sample's own matches, fitted exactly)
+    if inl0.sum() * K.codimension >= 2 * dof:
         sig0 = sigma_from_median(kind, float(np.median(rc[inl0])), int(inl0.sum()), dof) or sig0
     sig = max(mixture_scale(kind, rc, sig0, outlier_density(kind, x2))[0], 0.5 * sig0)
     return RobustFit(kind, M, r, rc <= (2.5 * sig) ** 2, sig, hypotheses, groups)
