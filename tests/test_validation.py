@@ -137,6 +137,29 @@ def test_random_matches_in_a_thin_or_coarse_image_are_not_ok():
             assert a.status == Status.DEGENERATE, (size, seed, a.selected and a.selected.form)
 
 
+@pytest.mark.slow
+def test_a_few_real_matches_among_many_wrong_ones_pass_the_chance_test():
+    """15 matches of a zoom with a roll among 30 random ones: the H explains 10 to 14 of the
+    45 at the noise level found, the general H fitted to the matches re-paired 4 or 5, of
+    which 4 are its own minimal sample, which any data give. Counted with the samples (12
+    against 2 x 5 + 5), the real H had been "no better than chance" at every seed; beyond
+    them (8 against 2 x 1 + 5) it passes, and the random matches alone still do not."""
+    from motionforms.synthetic import scene
+
+    ok = 0
+    for seed in range(8):
+        rng = np.random.default_rng(seed)
+        sc = scene("p3g1f3b1B1c1T1t13R4u9Z3a2", rng, n=15, noise=0.5, outliers=0.0)
+        junk = rng.uniform(0, 1, size=(2, 30, 2)) * sc.image_size
+        a = analyze(np.vstack([sc.x1, junk[0]]), np.vstack([sc.x2, junk[1]]),
+                    image_size=sc.image_size, seed=seed, cases=False)  # fmt: skip
+        ok += a.status == Status.OK and a.selected.kind == "H"
+        r = analyze(junk[0], junk[1][rng.permutation(30)], image_size=sc.image_size, seed=seed,
+                    cases=False)  # fmt: skip
+        assert r.status == Status.DEGENERATE, (seed, r.selected and r.selected.form)
+    assert ok >= 6
+
+
 def test_random_matches_the_fuzzer_found_ok_are_not_ok(tmp_path):
     """bench/fuzz.py seed 3, random_matches:36: 1149 random matches in a 121 x 107 image. A
     near-singular H34 took 1147 of them at a noise level of 17 px; the re-paired matches'

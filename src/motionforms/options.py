@@ -261,7 +261,8 @@ class SelectionOptions:
     #: default centre, re-fitting alone gave up to 4.
     centre_margin: float = 0.75
     #: The best model must have this many times more inliers than the same estimator finds in
-    #: randomly re-paired matches, plus ``chance_margin`` matches.
+    #: randomly re-paired matches, plus ``chance_margin`` matches (both counted beyond the
+    #: kind's minimal sample, whose matches any data give).
     chance_ratio: float = 2.0
     chance_margin: int = 5
 

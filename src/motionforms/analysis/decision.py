@@ -15,6 +15,7 @@ from ..estimation.pipeline import (
     linear_best_moved,
     moved_general,
 )
+from ..kind import KINDS
 from ..options import DEFAULT, RobustOptions, SelectionOptions
 from ..selection.criteria import CAP, parameter_penalty, prefer_simpler
 from ..selection.kinds import choose_kind
@@ -172,8 +173,15 @@ def _chance(
         best.kind, a[sub], b[rng.permutation(len(b))[:m]], rng, threshold=threshold,
         max_hypotheses=hi, min_hypotheses=lo, local_optimisations=1,
     )  # fmt: skip
-    null = int((shuffled.residuals < CAP * sigma**2).sum()) * len(a) / m
-    if real < sel.chance_ratio * null + sel.chance_margin:
+    found = int((shuffled.residuals < CAP * sigma**2).sum())
+    null = found * len(a) / m
+    # the matches a minimal sample passes through are explained whatever the data: the
+    # evidence is what each model explains beyond them (of the 5 that the re-paired fit found
+    # in 42 matches, 4 were its sample's; an extreme zoom's H with 11 inliers, 7 beyond them,
+    # had not passed)
+    free = KINDS[best.kind].minimal_sample
+    beyond = max(found - free, 0) * len(a) / m
+    if real - free < sel.chance_ratio * beyond + sel.chance_margin:
         return (
             f"no form explains the matches better than chance ({best.form}: {real} inliers; "
             f"randomly re-paired matches: {null:.0f})"
