@@ -343,6 +343,22 @@ def test_a_plane_with_under_three_quarters_of_the_fs_inliers_is_found():
         assert np.median(err) < 2.0, (seed, h.form, np.median(err))
 
 
+@pytest.mark.slow
+def test_a_real_zoom_on_few_tentative_matches_is_not_called_chance():
+    """CMP ExtremeZoom's own tentative matches: 42 distinct, of which the dataset's H explains
+    12. Its F's noise level had come from its 7-point sample's exact fit (1e-12 px), and the
+    chance test counted the re-paired fit's own 4-point sample as chance: "degenerate" at every
+    seed. Now the zoom's form, whose zoom and roll match the dataset's homography, transfers
+    the manual validation points better than OpenCV's MAGSAC on the same matches (0.87 px)."""
+    (x1, x2), (v1, v2) = _cmp_pair("ExtremeZoom")
+    a = analyze(x1, x2, image_size=(1519, 1006), seed=0)
+    assert a.status == "ok" and a.selected.kind == "H", a.reason
+    p = np.c_[v1, np.ones(len(v1))] @ a.matrix_px().T
+    err = np.linalg.norm(p[:, :2] / p[:, 2:] - v2, axis=1)
+    assert err.mean() < 0.87, (a.selected.form, err.mean())
+    assert abs(a.parameters["focal_ratio"]["value"] - 0.159) < 0.01  # the dataset's scale
+
+
 def test_the_form_a_case_selects_is_reported_as_its_final_estimate():
     """CMP kusvod2 leafs: F176 wins the decision, none of its cases explains the matches, and
     a case of the general F, which the data hardly tell from it, selects F251. The decision
