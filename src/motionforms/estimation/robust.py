@@ -268,8 +268,9 @@ PARALLAX_SAMPLES = 256
 def _final_fit(kind: str, M: np.ndarray, r: np.ndarray, x2, t: float, hypotheses: int,
                groups=None):  # fmt: skip
     """A RobustFit from a model and its residuals: the noise level is the mixture's scale
-    (:mod:`.noise`), from the median scale of the residuals within ``t`` and not below half of
-    it (a cluster of matches that the model fits exactly, its own sample, is not the noise);
+    (:mod:`.noise`), from the median scale of the residuals within ``t`` (where they are
+    redundant; else ``t`` / 2.5) and not below half of it (a cluster of matches that the model
+    fits exactly, its own sample, is not the noise);
     the inliers are within 2.5 of it (``<=``: noise-free data has sigma 0). Of matches sharing
     a point, only the closest counts (``groups``)."""
     K = KINDS[kind]
