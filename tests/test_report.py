@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from motionforms.analysis import analyze_images
+from motionforms.analysis import analyze, analyze_images
 from motionforms.io import read_image
 from motionforms.report import _cumulative_series, _magnification, pair_report, video_report
 
@@ -195,3 +195,15 @@ def test_magnification():
     walkers = np.r_[np.full((90, 2), 0.01), np.full((10, 2), 3.0)]
     k, med = _magnification(walkers, 640)
     assert med == pytest.approx(0.01 * np.sqrt(2)) and k == 10.0  # 0.12 * 640 / (3 sqrt 2)
+
+
+def test_pair_report_of_colour_images(tmp_path):
+    """Images as ``cv2.imread`` gives them (3 channels) are drawn in grey: the matches' canvas
+    had been one channel, and a colour image stopped the report with a broadcast error."""
+    from motionforms.synthetic import scene
+
+    sc = scene("p3g1f2b1B1c1T1t13R4u1Z3a2", np.random.default_rng(0), n=200)
+    a = analyze(sc.x1, sc.x2, image_size=sc.image_size, seed=0, cases=False)
+    colour = np.full((sc.image_size[1], sc.image_size[0], 3), 128, np.uint8)
+    page = pair_report(tmp_path, a, colour, colour)
+    assert page.read_text().count("data:image/png;base64,") == 3

@@ -166,8 +166,11 @@ DISPLAY_SIDE = 1600
 
 
 def _for_display(img: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The image reduced to :data:`DISPLAY_SIDE`, and the 3 x 3 map of its pixels (centres at
-    integers) from the full image's."""
+    """The image in grey (a colour one, as OpenCV reads it, is converted) reduced to
+    :data:`DISPLAY_SIDE`, and the 3 x 3 map of its pixels (centres at integers) from the full
+    image's."""
+    if img.ndim == 3:
+        img = img[..., :3].mean(axis=2).astype(img.dtype)
     h, w = img.shape[:2]
     s = min(1.0, DISPLAY_SIDE / max(h, w))
     if s == 1.0:
@@ -215,6 +218,10 @@ def pair_report(directory: str | Path, analysis, img1, img2) -> Path:
         elif p:
             body += [f"<h2>Case {html.escape(p.get('case', ''))}</h2>",
                      f"<p>{html.escape(p.get('case_description', ''))}</p>",
+                     *(f"<p>The matches cannot tell it from <code>{html.escape(q['case'])}"
+                       f"</code> ({html.escape(q['case_description'])}; criterion "
+                       f"{q['criterion_gap']:+.2f}).</p>"
+                       for q in p.get("equally_explained_by", [])),
                      _parameters_table(p)]  # fmt: skip
     body.append("<h2>Data</h2><pre>" + html.escape(json.dumps(d, indent=1)[:20000]) + "</pre>")
     out = directory / "index.html"

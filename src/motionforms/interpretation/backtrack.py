@@ -241,6 +241,7 @@ def backtrack(
         "case": best.label,
         "case_form": of_form[id(best)],
         "case_description": describe(parse_case(best.label)),
+        **_equally(best, plausible, options.selection.tie, of_form),
         "cases_tried": tried,
         "forms_backtracked": [cand.form for cand, *_ in forms],
         "raw": raw(best),
@@ -251,6 +252,36 @@ def backtrack(
     if assumed:
         out["assumed"] = assumed
     return out
+
+
+def _equally(best, plausible: list, tie: float, of_form: dict, at_most: int = 3) -> dict:
+    """``{"equally_explained_by": [...]}``: the other plausible cases whose criterion is within
+    ``tie`` of the reported one's and whose reading differs from it and from each other (their
+    description, a rotation's first- and second-order expansions read as the rotation: a
+    varying focal for a displaced principal point, an orthographic camera for a perspective
+    one), at most ``at_most``, each with its criterion's gap; empty where none.
+    The data cannot tell them from the reported case, which the tie-breaks chose (the simpler,
+    the principal point at the centre)."""
+
+    def reading(label: str) -> str:  # a rotation's expansions (R2, R3) read as the rotation
+        case = parse_case(label)
+        return describe(case.replace(R=4) if case["R"] in (2, 3) else case)
+
+    seen = {reading(best.label)}
+    alike = []
+    for f in plausible:
+        if f is best or abs(f.criterion - best.criterion) >= tie:
+            continue
+        words = reading(f.label)
+        if words in seen:  # the same reading (an axis's other sign, its normalisation)
+            continue
+        seen.add(words)
+        alike.append({"case": f.label, "form": of_form[id(f)],
+                      "criterion_gap": round(f.criterion - best.criterion, 4),
+                      "case_description": describe(parse_case(f.label))})  # fmt: skip
+        if len(alike) == at_most:
+            break
+    return {"equally_explained_by": alike} if alike else {}
 
 
 def lens_error(an, fit, quantities: dict, a: np.ndarray, b: np.ndarray, lens,
