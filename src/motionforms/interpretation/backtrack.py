@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import replace
+from functools import lru_cache
 
 import numpy as np
 
@@ -240,7 +241,7 @@ def backtrack(
     out = {
         "case": best.label,
         "case_form": of_form[id(best)],
-        "case_description": describe(parse_case(best.label)),
+        "case_description": _description(best.label),
         **_equally(best, plausible, options.selection.tie, of_form),
         "cases_tried": tried,
         "forms_backtracked": [cand.form for cand, *_ in forms],
@@ -254,6 +255,19 @@ def backtrack(
     return out
 
 
+@lru_cache(maxsize=4096)
+def _description(label: str) -> str:
+    return describe(parse_case(label))
+
+
+@lru_cache(maxsize=4096)
+def _reading(label: str) -> str:
+    """What a case says of the matches: its description, a rotation's first- and second-order
+    expansions (R2, R3) read as the rotation."""
+    case = parse_case(label)
+    return describe(case.replace(R=4)) if case["R"] in (2, 3) else _description(label)
+
+
 def _equally(best, plausible: list, tie: float, of_form: dict, at_most: int = 3) -> dict:
     """``{"equally_explained_by": [...]}``: the other plausible cases whose criterion is within
     ``tie`` of the reported one's and whose reading differs from it and from each other (their
@@ -263,22 +277,18 @@ def _equally(best, plausible: list, tie: float, of_form: dict, at_most: int = 3)
     The data cannot tell them from the reported case, which the tie-breaks chose (the simpler,
     the principal point at the centre)."""
 
-    def reading(label: str) -> str:  # a rotation's expansions (R2, R3) read as the rotation
-        case = parse_case(label)
-        return describe(case.replace(R=4) if case["R"] in (2, 3) else case)
-
-    seen = {reading(best.label)}
+    seen = {_reading(best.label)}
     alike = []
     for f in plausible:
         if f is best or abs(f.criterion - best.criterion) >= tie:
             continue
-        words = reading(f.label)
+        words = _reading(f.label)
         if words in seen:  # the same reading (an axis's other sign, its normalisation)
             continue
         seen.add(words)
         alike.append({"case": f.label, "form": of_form[id(f)],
                       "criterion_gap": round(f.criterion - best.criterion, 4),
-                      "case_description": describe(parse_case(f.label))})  # fmt: skip
+                      "case_description": _description(f.label)})  # fmt: skip
         if len(alike) == at_most:
             break
     return {"equally_explained_by": alike} if alike else {}
