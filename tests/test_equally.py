@@ -58,6 +58,7 @@ def test_the_report_names_the_equal_readings(tmp_path):
     blank = np.zeros((sc.image_size[1], sc.image_size[0]), np.uint8)
     html = pair_report(tmp_path, a, blank, blank).read_text(encoding="utf-8")
     assert "The matches cannot tell it from <code>" in html
+    assert "(focal known; constant principal point; criterion" in html
 
 
 def test_a_rotations_expansions_are_not_other_readings():
@@ -79,4 +80,5 @@ def test_a_rotations_expansions_are_not_other_readings():
     got = _equally(best, [best, *others], 1.0, {id(f): "H1" for f in [best, *others]})
     assert [q["case"] for q in got["equally_explained_by"]] == [others[2].label]
     assert got["equally_explained_by"][0]["criterion_gap"] == 0.4
+    assert got["equally_explained_by"][0]["differs"] == "perspective projection"
     assert _equally(best, [best, *others[:2]], 1.0, {id(f): "H1" for f in others}) == {}

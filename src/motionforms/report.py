@@ -219,7 +219,7 @@ def pair_report(directory: str | Path, analysis, img1, img2) -> Path:
             body += [f"<h2>Case {html.escape(p.get('case', ''))}</h2>",
                      f"<p>{html.escape(p.get('case_description', ''))}</p>",
                      *(f"<p>The matches cannot tell it from <code>{html.escape(q['case'])}"
-                       f"</code> ({html.escape(q['case_description'])}; criterion "
+                       f"</code> ({html.escape(q['differs'])}; criterion "
                        f"{q['criterion_gap']:+.2f}).</p>"
                        for q in p.get("equally_explained_by", [])),
                      _parameters_table(p)]  # fmt: skip

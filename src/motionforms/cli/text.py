@@ -74,11 +74,9 @@ def _parameters_text(p: dict) -> str:
     if p.get("case") is None:
         return f"case: none recovered ({p.get('reason', '')})"
     lines = [f"case: {p['case']}: {p.get('case_description', '')}"]
-    mine = set(p.get("case_description", "").split("; "))
     for alt in p.get("equally_explained_by", []):
-        differs = "; ".join(w for w in alt["case_description"].split("; ") if w not in mine)
-        lines.append(f"  the matches cannot tell it from {alt['case']} ({differs}; criterion "
-                     f"{alt['criterion_gap']:+.2f})")  # fmt: skip
+        lines.append(f"  the matches cannot tell it from {alt['case']} ({alt['differs']}; "
+                     f"criterion {alt['criterion_gap']:+.2f})")  # fmt: skip
     shown = set()
     for key, name, unit in _PHYSICAL:
         if isinstance(p.get(key), dict):

@@ -273,22 +273,26 @@ def _equally(best, plausible: list, tie: float, of_form: dict, at_most: int = 3)
     ``tie`` of the reported one's and whose reading differs from it and from each other (their
     description, a rotation's first- and second-order expansions read as the rotation: a
     varying focal for a displaced principal point, an orthographic camera for a perspective
-    one), at most ``at_most``, each with its criterion's gap; empty where none.
+    one), at most ``at_most``, each with its criterion's gap and the phrases of its description
+    that the reported one's lacks (``differs``); empty where none.
     The data cannot tell them from the reported case, which the tie-breaks chose (the simpler,
     the principal point at the centre)."""
 
     seen = {_reading(best.label)}
+    mine = set(_description(best.label).split("; "))
     alike = []
     for f in plausible:
         if f is best or abs(f.criterion - best.criterion) >= tie:
             continue
-        words = _reading(f.label)
-        if words in seen:  # the same reading (an axis's other sign, its normalisation)
+        read = _reading(f.label)
+        if read in seen:  # the same reading (an axis's other sign, its normalisation)
             continue
-        seen.add(words)
+        seen.add(read)
+        words = _description(f.label)
+        differs = "; ".join(w for w in words.split("; ") if w not in mine)
         alike.append({"case": f.label, "form": of_form[id(f)],
                       "criterion_gap": round(f.criterion - best.criterion, 4),
-                      "case_description": _description(f.label)})  # fmt: skip
+                      "case_description": words, "differs": differs})  # fmt: skip
         if len(alike) == at_most:
             break
     return {"equally_explained_by": alike} if alike else {}
