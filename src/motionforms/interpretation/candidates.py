@@ -23,6 +23,7 @@ __all__ = [
     "form_of_kind",
     "forms_of",
     "ordered",
+    "ordered_after",
     "ordered_head",
     "parameter_count",
     "reading_and_count",
@@ -147,6 +148,28 @@ def ordered_head(form_id: str, max_cases: int, n: int) -> list[Group]:
     and the whole list of a general F (1726 groups) takes 15 ms to read."""
     key = f"ordered:{form_id}:{max_cases}:{n}"
     return store.cached(key, lambda: ordered(form_id, max_cases)[:n])
+
+
+#: :func:`ordered_after` reads the groups in chunks of this many: a search past the simplest
+#: mostly ends within the first, and the whole list of a general F (1726 groups) takes 5-15 ms
+#: to read, and more where the reading triggers a full garbage collection.
+CHUNK = 64
+
+
+@catalog.register_cache
+@lru_cache(maxsize=512)
+def _ordered_chunk(form_id: str, max_cases: int, i: int) -> list[Group]:
+    key = f"ordered:{form_id}:{max_cases}:chunk{CHUNK}:{i}"
+    return store.cached(key, lambda: ordered(form_id, max_cases)[i * CHUNK : (i + 1) * CHUNK])
+
+
+def ordered_after(form_id: str, max_cases: int, start: int):
+    """The groups of :func:`ordered` from ``start`` on, read a chunk at a time as the caller
+    goes (stored apart on disk)."""
+    i, skip = divmod(start, CHUNK)
+    while chunk := _ordered_chunk(form_id, max_cases, i):
+        yield from chunk[skip:]
+        skip, i = 0, i + 1
 
 
 def common_key(case: Case) -> tuple[int, int] | None:

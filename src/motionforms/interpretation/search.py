@@ -10,7 +10,13 @@ from .. import catalog
 from ..derivation.semantics import Semantics
 from ..options import DEFAULT, BacktrackOptions
 from ..selection.criteria import parameter_penalty, prefer_simpler, stable
-from .candidates import common_candidates, ordered, ordered_head, parameter_count, reading_and_count
+from .candidates import (
+    common_candidates,
+    ordered_after,
+    ordered_head,
+    parameter_count,
+    reading_and_count,
+)
 from .fitting import CaseFit, fit_group
 from .model import case_model
 from .screening import linearised, screen
@@ -24,11 +30,6 @@ class Backtracking:
 
     fits: list[CaseFit]
     screened: int
-
-
-def _after(form_id: str, max_cases: int, start: int):
-    """The form's groups in order from ``start`` on; the whole list is read at the first."""
-    yield from ordered(form_id, max_cases)[start:]
 
 
 def interpret(
@@ -72,7 +73,7 @@ def interpret(
     else:
         further = (  # lazy: read only if the first phases find nothing
             kv
-            for kv in _after(form.id, options.max_candidate_cases, options.simplest)
+            for kv in ordered_after(form.id, options.max_candidate_cases, options.simplest)
             if parameter_count(kv[1][0]) <= form.dof + 1
         )
         common = common_candidates(form, M_hat, options.max_common)
