@@ -346,7 +346,7 @@ def test_a_plane_with_under_three_quarters_of_the_fs_inliers_is_found():
 @pytest.mark.slow
 def test_a_real_zoom_on_few_tentative_matches_is_not_called_chance():
     """CMP ExtremeZoom's own tentative matches: 42 distinct, of which the dataset's H explains
-    12. Its F's noise level had come from its 7-point sample's exact fit (1e-12 px), and the
+    12. Its F's noise level had come from its 7-point sample's exact fit (1e-9 px), and the
     chance test counted the re-paired fit's own 4-point sample as chance: "degenerate" at every
     seed. Now the zoom's form, whose zoom and roll match the dataset's homography, transfers
     the manual validation points better than OpenCV's MAGSAC on the same matches (0.87 px)."""

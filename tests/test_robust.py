@@ -161,7 +161,7 @@ def test_a_point_matched_many_times_does_not_pull_the_epipole():
 def test_a_few_inliers_do_not_measure_a_noise_level_of_zero(seed):
     """With a dozen inliers among many outliers, the best F can be a 7-point sample's own,
     through 7 matches exactly. Those residuals are the fit's, not the noise: their median had
-    given a noise level of 1e-12 px, at which the analysis found no inlier for any form (the
+    given a noise level of 1e-9 px, at which the analysis found no inlier for any form (the
     CMP pair ExtremeZoom). With no more equations than the fit absorbs, the noise level is the
     threshold's prior, not zero."""
     rng = np.random.default_rng(seed)
